@@ -1,0 +1,395 @@
+//! Trait-based geometry (SPEC §5): shapes answer a signed distance and a bounding box.
+//!
+//! Fluid, walls and obstacles are all made by filling shapes on the particle lattice
+//! (points (i + ½) l₀ along every axis). Users implement [`Shape`] for their own geometry
+//! in their own crates; the crate ships boxes, an open-top tank, a vertical cylinder, a
+//! ball and the combinators union, difference and translation.
+
+use crate::space::Vector;
+
+/// An axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb<V: Vector> {
+    /// Lower corner.
+    pub min: V,
+    /// Upper corner.
+    pub max: V,
+}
+
+impl<V: Vector> Aabb<V> {
+    /// The box `[min, max]`.
+    pub fn new(min: V, max: V) -> Self {
+        Self { min, max }
+    }
+    /// The smallest box holding both.
+    pub fn union(&self, o: &Self) -> Self {
+        Self::new(self.min.min(o.min), self.max.max(o.max))
+    }
+    /// The box grown by `margin` on every side.
+    pub fn grown(&self, margin: f64) -> Self {
+        Self::new(self.min - V::splat(margin), self.max + V::splat(margin))
+    }
+    /// Whether `p` lies inside or on the box.
+    pub fn contains(&self, p: V) -> bool {
+        (0..V::DIM).all(|k| p.get(k) >= self.min.get(k) && p.get(k) <= self.max.get(k))
+    }
+    /// The box's extent max − min.
+    pub fn size(&self) -> V {
+        self.max - self.min
+    }
+}
+
+/// A region of space: negative signed distance inside, positive outside.
+///
+/// Required: [`signed_distance`](Shape::signed_distance) and [`bounds`](Shape::bounds).
+/// The signed distance need only be exact near the surface (within a few l₀); far from it
+/// a bound of the right sign suffices.
+///
+/// ```
+/// use mps::geometry::{Aabb, Shape};
+/// use glam::DVec2;
+///
+/// /// A half-plane below an inclined line through the origin, clipped to a box.
+/// struct Slope { angle: f64 }
+/// impl Shape<DVec2> for Slope {
+///     fn signed_distance(&self, p: DVec2) -> f64 {
+///         let n = DVec2::new(-self.angle.sin(), self.angle.cos());
+///         p.dot(n)
+///     }
+///     fn bounds(&self) -> Aabb<DVec2> {
+///         Aabb::new(DVec2::new(-1.0, -1.0), DVec2::new(1.0, 1.0))
+///     }
+/// }
+/// let s = Slope { angle: 0.3 };
+/// assert!(s.contains(DVec2::new(0.5, -0.5)));
+/// assert!(!s.contains(DVec2::new(0.0, 0.5)));
+/// ```
+pub trait Shape<V: Vector>: Send + Sync {
+    /// Signed distance from `p` to the surface: negative inside.
+    fn signed_distance(&self, p: V) -> f64;
+    /// A box that holds the whole shape.
+    fn bounds(&self) -> Aabb<V>;
+
+    /// Whether `p` is strictly inside.
+    fn contains(&self, p: V) -> bool {
+        self.signed_distance(p) < 0.0
+    }
+
+    /// Signed distance to the part of the surface that fluid can wet. Boundary particles
+    /// are laid in layers below this surface (the first layer is the wall, the others
+    /// dummy). Defaults to [`signed_distance`](Shape::signed_distance); a tank overrides
+    /// it so that the outside of its walls carries no particles.
+    fn wet_distance(&self, p: V) -> f64 {
+        self.signed_distance(p)
+    }
+
+    /// The wall thickness, for shapes that have one (checked against the boundary layers
+    /// the kernel needs).
+    fn thickness(&self) -> Option<f64> {
+        None
+    }
+
+    /// Checks that the shape is well formed (finite, non-degenerate bounds). Shapes with
+    /// parameters of their own extend this.
+    fn validate(&self) -> Result<(), String> {
+        let b = self.bounds();
+        if !b.min.is_finite() || !b.max.is_finite() {
+            return Err(format!("non-finite bounds {:?}..{:?}", b.min, b.max));
+        }
+        if (0..V::DIM).any(|k| b.max.get(k) <= b.min.get(k)) {
+            return Err(format!(
+                "empty or inverted bounds {:?}..{:?}",
+                b.min.to_vec(),
+                b.max.to_vec()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The points of the lattice (i + ½) l₀ inside the shape, in a fixed order.
+    fn lattice_points(&self, l0: f64) -> Vec<V>
+    where
+        Self: Sized,
+    {
+        lattice_points_in(self, l0, 0.0)
+    }
+}
+
+/// Every point p of the lattice (i + ½) l₀ within the shape's bounds with
+/// sd(p) < −`inset`, in a fixed order.
+pub(crate) fn lattice_points_in<V: Vector>(shape: &dyn Shape<V>, l0: f64, inset: f64) -> Vec<V> {
+    let b = shape.bounds();
+    let lo: Vec<i64> = (0..3)
+        .map(|k| {
+            if k < V::DIM {
+                (b.min.get(k) / l0 - 0.5).floor() as i64
+            } else {
+                0
+            }
+        })
+        .collect();
+    let hi: Vec<i64> = (0..3)
+        .map(|k| {
+            if k < V::DIM {
+                (b.max.get(k) / l0 - 0.5).ceil() as i64
+            } else {
+                0
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    for a in lo[0]..=hi[0] {
+        for c in lo[1]..=hi[1] {
+            for e in lo[2]..=hi[2] {
+                let idx = [a, c, e];
+                let p = V::from_fn(|k| (idx[k] as f64 + 0.5) * l0);
+                if shape.signed_distance(p) < -inset {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    out
+}
+
+impl<V: Vector> Shape<V> for Box<dyn Shape<V>> {
+    fn signed_distance(&self, p: V) -> f64 {
+        (**self).signed_distance(p)
+    }
+    fn bounds(&self) -> Aabb<V> {
+        (**self).bounds()
+    }
+    fn validate(&self) -> Result<(), String> {
+        (**self).validate()
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        (**self).wet_distance(p)
+    }
+    fn thickness(&self) -> Option<f64> {
+        (**self).thickness()
+    }
+}
+
+/// A solid axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxShape<V: Vector> {
+    /// Lower corner.
+    pub min: V,
+    /// Upper corner.
+    pub max: V,
+}
+
+impl<V: Vector> BoxShape<V> {
+    /// The box `[min, max]`.
+    pub fn new(min: V, max: V) -> Self {
+        Self { min, max }
+    }
+}
+
+fn box_sd<V: Vector>(min: V, max: V, p: V) -> f64 {
+    let c = (min + max) * 0.5;
+    let h = (max - min) * 0.5;
+    let q = (p - c).abs() - h;
+    let outside = q.max(V::ZERO).length();
+    let inside = q.max_element().min(0.0);
+    outside + inside
+}
+
+impl<V: Vector> Shape<V> for BoxShape<V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        box_sd(self.min, self.max, p)
+    }
+    fn bounds(&self) -> Aabb<V> {
+        Aabb::new(self.min, self.max)
+    }
+}
+
+/// An open-top tank: the solid walls and floor of thickness `thickness` around the inner
+/// cavity `[inner_min, inner_max]`; the walls end at the cavity's top.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tank<V: Vector> {
+    /// Lower corner of the cavity (the inside of the floor and walls).
+    pub inner_min: V,
+    /// Upper corner of the cavity (its vertical component is the walls' height).
+    pub inner_max: V,
+    /// Wall and floor thickness.
+    pub thickness: f64,
+}
+
+impl<V: Vector> Tank<V> {
+    /// A tank around the cavity `[inner_min, inner_max]` with walls `thickness` thick.
+    pub fn new(inner_min: V, inner_max: V, thickness: f64) -> Self {
+        Self {
+            inner_min,
+            inner_max,
+            thickness,
+        }
+    }
+    fn outer_max(&self) -> V {
+        let up = V::DIM - 1;
+        V::from_fn(|k| {
+            self.inner_max.get(k) + if k == up { 0.0 } else { self.thickness }
+        })
+    }
+}
+
+impl<V: Vector> Shape<V> for Tank<V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        let t = self.thickness;
+        let up = V::DIM - 1;
+        let outer = box_sd(self.inner_min - V::splat(t), self.outer_max(), p);
+        let cavity_top = V::from_fn(|k| {
+            self.inner_max.get(k) + if k == up { 2.0 * t + 1.0 } else { 0.0 }
+        });
+        let cavity = box_sd(self.inner_min, cavity_top, p);
+        outer.max(-cavity)
+    }
+    fn bounds(&self) -> Aabb<V> {
+        Aabb::new(self.inner_min - V::splat(self.thickness), self.outer_max())
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        let up = V::DIM - 1;
+        let cavity_top = V::from_fn(|k| {
+            self.inner_max.get(k) + if k == up { 2.0 * self.thickness + 1.0 } else { 0.0 }
+        });
+        -box_sd(self.inner_min, cavity_top, p)
+    }
+    fn thickness(&self) -> Option<f64> {
+        Some(self.thickness)
+    }
+    fn validate(&self) -> Result<(), String> {
+        if !self.thickness.is_finite() || self.thickness <= 0.0 {
+            return Err(format!("thickness {} must be positive", self.thickness));
+        }
+        BoxShape::new(self.inner_min, self.inner_max).validate()
+    }
+}
+
+/// A vertical cylinder (axis along the vertical direction) of radius `radius` between the
+/// heights `bottom` and `top`; in 2D a vertical strip of half-width `radius`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cylinder<V: Vector> {
+    /// A point on the axis; its vertical component is ignored.
+    pub center: V,
+    /// Radius.
+    pub radius: f64,
+    /// Height of the base.
+    pub bottom: f64,
+    /// Height of the top.
+    pub top: f64,
+}
+
+impl<V: Vector> Shape<V> for Cylinder<V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        let up = V::DIM - 1;
+        let mut d = p - self.center;
+        d = V::from_fn(|k| if k == up { 0.0 } else { d.get(k) });
+        let radial = d.length() - self.radius;
+        let mid = 0.5 * (self.top + self.bottom);
+        let axial = (p.vertical() - mid).abs() - 0.5 * (self.top - self.bottom);
+        let outside = (radial.max(0.0).powi(2) + axial.max(0.0).powi(2)).sqrt();
+        outside + radial.max(axial).min(0.0)
+    }
+    fn bounds(&self) -> Aabb<V> {
+        let up = V::DIM - 1;
+        let lo = V::from_fn(|k| if k == up { self.bottom } else { self.center.get(k) - self.radius });
+        let hi = V::from_fn(|k| if k == up { self.top } else { self.center.get(k) + self.radius });
+        Aabb::new(lo, hi)
+    }
+    fn validate(&self) -> Result<(), String> {
+        if !(self.radius > 0.0) || !self.radius.is_finite() {
+            return Err(format!("radius {} must be positive and finite", self.radius));
+        }
+        let b = self.bounds();
+        BoxShape::new(b.min, b.max).validate()
+    }
+}
+
+/// A ball (a disc in 2D).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ball<V: Vector> {
+    /// Centre.
+    pub center: V,
+    /// Radius.
+    pub radius: f64,
+}
+
+impl<V: Vector> Shape<V> for Ball<V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        (p - self.center).length() - self.radius
+    }
+    fn bounds(&self) -> Aabb<V> {
+        Aabb::new(self.center - V::splat(self.radius), self.center + V::splat(self.radius))
+    }
+    fn validate(&self) -> Result<(), String> {
+        if !(self.radius > 0.0) || !self.radius.is_finite() {
+            return Err(format!("radius {} must be positive and finite", self.radius));
+        }
+        BoxShape::new(self.center - V::splat(self.radius), self.center + V::splat(self.radius))
+            .validate()
+    }
+}
+
+/// The union of two shapes.
+#[derive(Clone, Copy, Debug)]
+pub struct Union<A, B>(pub A, pub B);
+
+impl<V: Vector, A: Shape<V>, B: Shape<V>> Shape<V> for Union<A, B> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.0.signed_distance(p).min(self.1.signed_distance(p))
+    }
+    fn bounds(&self) -> Aabb<V> {
+        self.0.bounds().union(&self.1.bounds())
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.0.wet_distance(p).min(self.1.wet_distance(p))
+    }
+    fn validate(&self) -> Result<(), String> {
+        self.0.validate().and(self.1.validate())
+    }
+}
+
+/// The first shape with the second removed.
+#[derive(Clone, Copy, Debug)]
+pub struct Difference<A, B>(pub A, pub B);
+
+impl<V: Vector, A: Shape<V>, B: Shape<V>> Shape<V> for Difference<A, B> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.0.signed_distance(p).max(-self.1.signed_distance(p))
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.0.wet_distance(p).max(-self.1.signed_distance(p))
+    }
+    fn bounds(&self) -> Aabb<V> {
+        self.0.bounds()
+    }
+    fn validate(&self) -> Result<(), String> {
+        self.0.validate().and(self.1.validate())
+    }
+}
+
+/// A shape moved by `offset`.
+#[derive(Clone, Copy, Debug)]
+pub struct Translated<S, V>(pub S, pub V);
+
+impl<V: Vector, S: Shape<V>> Shape<V> for Translated<S, V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.0.signed_distance(p - self.1)
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.0.wet_distance(p - self.1)
+    }
+    fn thickness(&self) -> Option<f64> {
+        self.0.thickness()
+    }
+    fn bounds(&self) -> Aabb<V> {
+        let b = self.0.bounds();
+        Aabb::new(b.min + self.1, b.max + self.1)
+    }
+    fn validate(&self) -> Result<(), String> {
+        if !self.1.is_finite() {
+            return Err(format!("non-finite offset {:?}", self.1.to_vec()));
+        }
+        self.0.validate()
+    }
+}

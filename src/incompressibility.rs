@@ -1,0 +1,252 @@
+//! The pressure Poisson equation (SPEC §4 stage 4 and §6, paper eq. 11).
+//!
+//! ⟨∇²P⟩ᵢⁿ⁺¹ − (α ρ / Δt²) Pᵢⁿ⁺¹ = −γ (ρ / Δt²) (n*ᵢ − n⁰) / n⁰
+//!
+//! is written for every fluid and wall particle not on the free surface. Multiplying by
+//! −λ n⁰ / (2d) (Laplacian radius) gives the symmetric positive definite system A P = b with
+//!
+//! * Aᵢᵢ = Σⱼ wᵢⱼ + α ρ λ n⁰ / (2d Δt²), the sum over the fluid and wall neighbours,
+//!   free-surface ones included (their P = 0 is the Dirichlet condition);
+//! * Aᵢⱼ = −wᵢⱼ for a neighbour j that is itself a row;
+//! * bᵢ = γ ρ λ n⁰ / (2d Δt²) · (n*ᵢ − n⁰) / n⁰ (n⁰ of the number-density radius).
+//!
+//! Dummy particles are not in the system. The matrix is built straight from the neighbour
+//! lists into compressed rows (diagonal kept apart), in parallel.
+
+use crate::neighbors::par_fill_rows;
+use crate::operators::OperatorContext;
+use crate::space::Vector;
+use rayon::prelude::*;
+
+/// Marks a particle that owns no row of the system.
+pub(crate) const NO_ROW: u32 = u32::MAX;
+
+/// The stabilising coefficients of the pressure equation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoissonCoefficients {
+    /// Fluid density ρ [kg/m³].
+    pub density: f64,
+    /// Time step Δt [s].
+    pub dt: f64,
+    /// Relaxation factor γ on the source term (0 < γ ≤ 1).
+    pub relaxation: f64,
+    /// Artificial compressibility α [1/Pa] on the diagonal (α ≥ 0).
+    pub compressibility: f64,
+}
+
+/// The assembled pressure system A P = b in compressed rows, with the map between rows
+/// and particles. Allocations are reused from one step to the next.
+#[derive(Clone, Debug, Default)]
+pub struct PressureSystem {
+    pub(crate) row_of: Vec<u32>,
+    pub(crate) particle_of: Vec<u32>,
+    pub(crate) diag: Vec<f64>,
+    pub(crate) offsets: Vec<usize>,
+    pub(crate) cols: Vec<u32>,
+    pub(crate) vals: Vec<f64>,
+    pub(crate) rhs: Vec<f64>,
+}
+
+impl PressureSystem {
+    /// Number of unknowns (rows).
+    pub fn unknowns(&self) -> usize {
+        self.particle_of.len()
+    }
+
+    /// Number of stored off-diagonal entries.
+    pub fn off_diagonals(&self) -> usize {
+        self.cols.len()
+    }
+
+    /// The particle that owns `row`.
+    pub fn particle(&self, row: usize) -> usize {
+        self.particle_of[row] as usize
+    }
+
+    /// The right-hand side b.
+    pub fn rhs(&self) -> &[f64] {
+        &self.rhs
+    }
+
+    /// Assembles the system from the number density `n_star` and the surface flags (both
+    /// indexed by particle, for the rows of the neighbour list).
+    pub fn assemble<V: Vector>(
+        &mut self,
+        ctx: &OperatorContext<'_, V>,
+        n_star: &[f64],
+        surface: &[bool],
+        coeffs: &PoissonCoefficients,
+    ) {
+        let np = ctx.pressure_particles;
+        // Rows: pressure particles off the free surface, in particle order.
+        self.row_of.resize(np, NO_ROW);
+        self.particle_of.clear();
+        for i in 0..np {
+            if surface[i] {
+                self.row_of[i] = NO_ROW;
+            } else {
+                self.row_of[i] = self.particle_of.len() as u32;
+                self.particle_of.push(i as u32);
+            }
+        }
+        let rows = self.particle_of.len();
+        let d = ctx.dim();
+        let scale = ctx.lattice_lap.lambda * ctx.lattice_lap.n0 / (2.0 * d * coeffs.dt * coeffs.dt);
+        let diag_alpha = coeffs.compressibility * coeffs.density * scale;
+        let source = coeffs.relaxation * coeffs.density * scale;
+        let n0 = ctx.lattice.n0;
+
+        let row_of = &self.row_of;
+        let particle_of = &self.particle_of;
+        let is_coupled = |nb: &crate::neighbors::Neighbor| {
+            nb.w_lap > 0.0 && ctx.has_pressure(nb.j as usize)
+        };
+        self.offsets.resize(rows + 1, 0);
+        self.offsets[0] = 0;
+        self.diag.resize(rows, 0.0);
+        self.rhs.resize(rows, 0.0);
+        self.offsets[1..]
+            .par_iter_mut()
+            .zip(self.diag.par_iter_mut())
+            .zip(self.rhs.par_iter_mut())
+            .enumerate()
+            .for_each(|(r, ((count, diag), rhs))| {
+                let i = particle_of[r] as usize;
+                let (mut c, mut s) = (0, diag_alpha);
+                for nb in ctx.neighbors.of(i).iter().filter(|nb| is_coupled(nb)) {
+                    s += nb.w_lap;
+                    if row_of[nb.j as usize] != NO_ROW {
+                        c += 1;
+                    }
+                }
+                *count = c;
+                *diag = s;
+                *rhs = source * (n_star[i] - n0) / n0;
+            });
+        for r in 0..rows {
+            self.offsets[r + 1] += self.offsets[r];
+        }
+        let nnz = self.offsets[rows];
+        self.cols.resize(nnz, 0);
+        self.vals.resize(nnz, 0.0);
+        let coupled_rows = |r: usize| {
+            ctx.neighbors
+                .of(particle_of[r] as usize)
+                .iter()
+                .filter(|nb| is_coupled(nb))
+                .filter_map(|nb| {
+                    let c = row_of[nb.j as usize];
+                    (c != NO_ROW).then_some((c, nb.w_lap))
+                })
+        };
+        par_fill_rows(&self.offsets, &mut self.cols, |r, row| {
+            for (slot, (c, _)) in row.iter_mut().zip(coupled_rows(r)) {
+                *slot = c;
+            }
+        });
+        par_fill_rows(&self.offsets, &mut self.vals, |r, row| {
+            for (slot, (_, w)) in row.iter_mut().zip(coupled_rows(r)) {
+                *slot = -w;
+            }
+        });
+    }
+
+    /// y = A x.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(crate::neighbors::ROW_BLOCK)
+            .enumerate()
+            .for_each(|(b, chunk)| {
+                let first = b * crate::neighbors::ROW_BLOCK;
+                for (k, yr) in chunk.iter_mut().enumerate() {
+                    let r = first + k;
+                    let mut s = self.diag[r] * x[r];
+                    for e in self.offsets[r]..self.offsets[r + 1] {
+                        s += self.vals[e] * x[self.cols[e] as usize];
+                    }
+                    *yr = s;
+                }
+            });
+    }
+
+    /// The row-sum surplus Aᵢᵢ − Σⱼ|Aᵢⱼ| of `row`: positive where the row is coupled to a
+    /// Dirichlet (free-surface) particle or carries compressibility.
+    fn surplus(&self, row: usize) -> f64 {
+        let off: f64 = self.vals[self.offsets[row]..self.offsets[row + 1]]
+            .iter()
+            .map(|v| v.abs())
+            .sum();
+        self.diag[row] - off
+    }
+
+    /// Finds a connected cluster of rows with no Dirichlet coupling (a singular block of
+    /// A). Returns a particle of the first such cluster. O(non-zeros).
+    pub fn find_floating_cluster(&self) -> Option<usize> {
+        let rows = self.unknowns();
+        let mut parent: Vec<u32> = (0..rows as u32).collect();
+        fn find(parent: &mut [u32], mut a: u32) -> u32 {
+            while parent[a as usize] != a {
+                parent[a as usize] = parent[parent[a as usize] as usize];
+                a = parent[a as usize];
+            }
+            a
+        }
+        for r in 0..rows {
+            for e in self.offsets[r]..self.offsets[r + 1] {
+                let (a, b) = (find(&mut parent, r as u32), find(&mut parent, self.cols[e]));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+        let mut grounded = vec![false; rows];
+        for r in 0..rows {
+            if self.surplus(r) > 1e-12 * self.diag[r].abs().max(f64::MIN_POSITIVE) {
+                let root = find(&mut parent, r as u32);
+                grounded[root as usize] = true;
+            }
+        }
+        (0..rows)
+            .find(|&r| !grounded[find(&mut parent, r as u32) as usize])
+            .map(|r| self.particle(r))
+    }
+
+    /// ‖b − A x‖ / ‖b‖ (or ‖b − A x‖ when b = 0).
+    pub fn relative_residual(&self, x: &[f64], scratch: &mut Vec<f64>) -> f64 {
+        scratch.resize(self.unknowns(), 0.0);
+        self.apply(x, scratch);
+        let (mut rr, mut bb) = (0.0, 0.0);
+        for (ax, b) in scratch.iter().zip(&self.rhs) {
+            rr += (b - ax) * (b - ax);
+            bb += b * b;
+        }
+        if bb > 0.0 { (rr / bb).sqrt() } else { rr.sqrt() }
+    }
+
+    /// The rows of A as sorted (column, value) lists including the diagonal, upper part
+    /// only (column ≥ row): the lower triangle of A in compressed columns.
+    pub(crate) fn lower_csc(&self) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let rows = self.unknowns();
+        let mut ptr = Vec::with_capacity(rows + 1);
+        let mut idx = Vec::new();
+        let mut val = Vec::new();
+        ptr.push(0);
+        let mut row: Vec<(usize, f64)> = Vec::new();
+        for r in 0..rows {
+            row.clear();
+            row.push((r, self.diag[r]));
+            for e in self.offsets[r]..self.offsets[r + 1] {
+                let c = self.cols[e] as usize;
+                if c > r {
+                    row.push((c, self.vals[e]));
+                }
+            }
+            row.sort_unstable_by_key(|e| e.0);
+            for &(c, v) in &row {
+                idx.push(c);
+                val.push(v);
+            }
+            ptr.push(idx.len());
+        }
+        (ptr, idx, val)
+    }
+}

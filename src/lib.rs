@@ -1,0 +1,63 @@
+//! # mps — Moving Particle Semi-implicit simulation of violent free-surface flow
+//!
+//! `mps` simulates incompressible free-surface flow — dam breaks, bores, wave impact on
+//! structures — with the MPS method of Koshizuka & Oka (1996), following the formulation of
+//! Kim, Jung, Lee, Hwang & Park (2007). One code path serves 2D (`glam::DVec2`) and 3D
+//! (`glam::DVec3`).
+//!
+//! ## A tour
+//!
+//! * [`kernel`]: the weight w(r) = rₑ/r − 1 and the lattice constants n⁰, λ.
+//! * [`neighbors`]: the cell grid and the neighbour list shared by every operator.
+//! * [`number_density`], [`gradient`], [`laplacian`]: the particle interaction models.
+//! * [`free_surface`]: n* < β n⁰ marks the Dirichlet particles.
+//! * [`incompressibility`] and [`solver`]: the pressure Poisson equation and its faer solve.
+//! * [`geometry`] and [`scene`]: shapes, and filling them with fluid, wall and dummy particles.
+//! * [`probe`]: opt-in measurements.
+//! * [`Simulation`]: the builder and the semi-implicit step.
+//!
+//! ## Example: water settling in a 2D tank
+//!
+//! ```
+//! use glam::DVec2;
+//! use mps::geometry::{BoxShape, Tank};
+//! use mps::{Parameters, Probe, Simulation};
+//!
+//! let l0 = 0.02;
+//! let mut sim = Simulation::<DVec2>::builder()
+//!     .parameters(Parameters { l0, ..Parameters::default() })
+//!     .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.4, 0.2)))
+//!     .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.4), 3.0 * l0))
+//!     .probe(Probe::pressure("bottom", DVec2::new(0.2, 0.5 * l0)))
+//!     .build()?;
+//! let info = sim.run_until(0.05)?;
+//! assert!(info.max_speed < 1.0);
+//! assert!(sim.probe_values()[0] > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod free_surface;
+pub mod geometry;
+pub mod gradient;
+pub mod incompressibility;
+pub mod kernel;
+pub mod laplacian;
+pub mod neighbors;
+pub mod number_density;
+pub mod operators;
+pub mod params;
+pub mod probe;
+pub mod scene;
+pub mod simulation;
+pub mod solver;
+pub mod space;
+
+pub use error::{BuildError, StepError};
+pub use params::{Collision, Parameters, TimeStep};
+pub use probe::Probe;
+pub use scene::FluidOverlap;
+pub use simulation::{Obstacle, ParticleKind, Simulation, SimulationBuilder, StepInfo};
+pub use solver::{Preconditioner, PressureSolver};
+pub use space::Vector;

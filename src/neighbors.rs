@@ -1,0 +1,296 @@
+//! Neighbour search on a uniform cell grid, and the neighbour list shared by all operators.
+//!
+//! The grid's cell edge is the largest support radius, so the neighbours of a particle lie
+//! in its own and the 3ᵈ − 1 adjacent cells. The list is stored in compressed rows (one row
+//! per particle that needs one: fluid and wall particles), and each entry carries the weight
+//! of the pair for both support radii, computed once and read by every operator.
+//! The order of the neighbours of a particle is deterministic (by cell, then by particle
+//! index), whatever the number of threads.
+
+use crate::kernel::Kernel;
+use crate::space::Vector;
+use rayon::prelude::*;
+
+/// Rows per parallel task when filling compressed rows.
+pub(crate) const ROW_BLOCK: usize = 512;
+
+/// One neighbour j of a particle i.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Neighbor {
+    /// Index of the neighbour particle j.
+    pub j: u32,
+    /// w(|rᵢⱼ|) for the number-density and gradient radius rₑ.
+    pub w: f64,
+    /// w(|rᵢⱼ|) for the Laplacian radius rₑ,ₗₐₚ.
+    pub w_lap: f64,
+}
+
+/// A uniform grid of cubic cells of edge h over an axis-aligned domain.
+#[derive(Clone, Debug)]
+pub struct CellGrid<V: Vector> {
+    origin: V,
+    cell: f64,
+    dims: [usize; 3],
+    /// `start[c]..start[c + 1]` indexes `sorted` for the particles of cell c.
+    start: Vec<u32>,
+    /// Particle indices sorted by cell (stable: by index inside a cell).
+    sorted: Vec<u32>,
+    /// The cell of each particle.
+    cell_of: Vec<u32>,
+}
+
+impl<V: Vector> CellGrid<V> {
+    /// A grid with cell edge `cell` covering the box `[lo, hi]`.
+    pub fn new(lo: V, hi: V, cell: f64) -> Self {
+        let mut dims = [1usize; 3];
+        for (k, d) in dims.iter_mut().enumerate().take(V::DIM) {
+            *d = (((hi.get(k) - lo.get(k)) / cell).ceil() as usize).max(1);
+        }
+        let cells = dims[0] * dims[1] * dims[2];
+        Self {
+            origin: lo,
+            cell,
+            dims,
+            start: vec![0; cells + 1],
+            sorted: Vec::new(),
+            cell_of: Vec::new(),
+        }
+    }
+
+    /// The lower corner of the domain.
+    pub fn lower(&self) -> V {
+        self.origin
+    }
+
+    /// The upper corner of the domain.
+    pub fn upper(&self) -> V {
+        V::from_fn(|k| self.origin.get(k) + self.dims[k] as f64 * self.cell)
+    }
+
+    #[inline]
+    fn coords(&self, p: V) -> Option<[usize; 3]> {
+        let mut c = [0usize; 3];
+        for (k, ck) in c.iter_mut().enumerate().take(V::DIM) {
+            let x = (p.get(k) - self.origin.get(k)) / self.cell;
+            // `!(x >= 0)` also rejects NaN.
+            if !(x >= 0.0) || x >= self.dims[k] as f64 {
+                return None;
+            }
+            *ck = x as usize;
+        }
+        Some(c)
+    }
+
+    #[inline]
+    fn linear(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// Sorts the particles into cells. Returns the index of the first particle (lowest
+    /// index) found outside the domain, if any.
+    pub fn bin(&mut self, positions: &[V]) -> Result<(), usize> {
+        let n = positions.len();
+        self.cell_of.resize(n, 0);
+        let mut cell_of = std::mem::take(&mut self.cell_of);
+        let outside = cell_of
+            .par_iter_mut()
+            .zip(positions.par_iter())
+            .enumerate()
+            .filter_map(|(i, (c, &p))| match self.coords_const(p) {
+                Some(lin) => {
+                    *c = lin as u32;
+                    None
+                }
+                None => Some(i),
+            })
+            .min();
+        self.cell_of = cell_of;
+        if let Some(i) = outside {
+            return Err(i);
+        }
+        // Counting sort, stable in the particle index.
+        self.start.iter_mut().for_each(|s| *s = 0);
+        for &c in &self.cell_of {
+            self.start[c as usize + 1] += 1;
+        }
+        for c in 1..self.start.len() {
+            self.start[c] += self.start[c - 1];
+        }
+        self.sorted.resize(n, 0);
+        let mut fill = self.start.clone();
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            self.sorted[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn coords_const(&self, p: V) -> Option<usize> {
+        self.coords(p).map(|c| self.linear(c))
+    }
+
+    /// Calls `f(j, rⱼ − rᵢ, |rⱼ − rᵢ|²)` for every particle j ≠ i closer than `radius`
+    /// (at most the cell edge) to `p`, the position of particle `i`, in deterministic
+    /// order. Pass `i = usize::MAX` to query an arbitrary point.
+    #[inline]
+    pub fn for_each_near(
+        &self,
+        positions: &[V],
+        i: usize,
+        p: V,
+        radius: f64,
+        mut f: impl FnMut(usize, V, f64),
+    ) {
+        let r2max = radius * radius;
+        let Some(c) = self.coords(p) else { return };
+        let offsets: &[[i64; 3]] = if V::DIM == 2 { &CELLS_2D } else { &CELLS_3D };
+        for o in offsets {
+            let mut cc = [0usize; 3];
+            let mut inside = true;
+            for k in 0..V::DIM {
+                let v = c[k] as i64 + o[k];
+                if v < 0 || v >= self.dims[k] as i64 {
+                    inside = false;
+                    break;
+                }
+                cc[k] = v as usize;
+            }
+            if !inside {
+                continue;
+            }
+            let lin = self.linear(cc);
+            let (a, b) = (self.start[lin] as usize, self.start[lin + 1] as usize);
+            for &j in &self.sorted[a..b] {
+                let j = j as usize;
+                if j == i {
+                    continue;
+                }
+                let d = positions[j] - p;
+                let r2 = d.length_squared();
+                if r2 < r2max {
+                    f(j, d, r2);
+                }
+            }
+        }
+    }
+
+    /// The particle indices in cell order (particles of one cell are adjacent).
+    pub fn cell_order(&self) -> &[u32] {
+        &self.sorted
+    }
+}
+
+/// The 3ᵈ cell offsets, in a fixed order.
+const fn cell_offsets<const N: usize>(dim: usize) -> [[i64; 3]; N] {
+    let mut out = [[0i64; 3]; N];
+    let mut n = 0;
+    let mut a = -1;
+    while a <= 1 {
+        let mut b = -1;
+        while b <= 1 {
+            let mut c = if dim == 3 { -1 } else { 0 };
+            while c <= if dim == 3 { 1 } else { 0 } {
+                out[n] = [a, b, c];
+                n += 1;
+                c += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    out
+}
+const CELLS_2D: [[i64; 3]; 9] = cell_offsets(2);
+const CELLS_3D: [[i64; 3]; 27] = cell_offsets(3);
+
+/// The neighbours of the first `rows` particles, in compressed rows.
+#[derive(Clone, Debug, Default)]
+pub struct NeighborList {
+    offsets: Vec<usize>,
+    entries: Vec<Neighbor>,
+}
+
+impl NeighborList {
+    /// Rebuilds the list for particles `0..rows` from a binned grid: every j within the
+    /// larger of `re` and `re_lap`, with both weights.
+    pub fn rebuild<V: Vector, K: Kernel>(
+        &mut self,
+        grid: &CellGrid<V>,
+        positions: &[V],
+        rows: usize,
+        kernel: &K,
+        re: f64,
+        re_lap: f64,
+    ) {
+        let rmax = re.max(re_lap);
+        self.offsets.resize(rows + 1, 0);
+        self.offsets[0] = 0;
+        self.offsets[1..].par_iter_mut().enumerate().for_each(|(i, c)| {
+            let mut n = 0;
+            grid.for_each_near(positions, i, positions[i], rmax, |_, _, _| n += 1);
+            *c = n;
+        });
+        for i in 0..rows {
+            self.offsets[i + 1] += self.offsets[i];
+        }
+        self.entries.resize(self.offsets[rows], Neighbor::default());
+        par_fill_rows(&self.offsets, &mut self.entries, |i, row| {
+            let mut k = 0;
+            grid.for_each_near(positions, i, positions[i], rmax, |j, _, r2| {
+                let r = r2.sqrt();
+                row[k] = Neighbor {
+                    j: j as u32,
+                    w: kernel.weight(r, re),
+                    w_lap: kernel.weight(r, re_lap),
+                };
+                k += 1;
+            });
+        });
+    }
+
+    /// Number of rows (particles with a neighbour list).
+    #[inline]
+    pub fn rows(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// The neighbours of particle `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[Neighbor] {
+        &self.entries[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Total number of stored pairs.
+    pub fn pairs(&self) -> usize {
+        self.entries.len()
+    }
+}
+
+/// Fills compressed rows in parallel: `f(i, row_i)` for each row, where row i is
+/// `data[offsets[i]..offsets[i + 1]]`. Rows are handed out in blocks of [`ROW_BLOCK`].
+pub(crate) fn par_fill_rows<T: Send>(
+    offsets: &[usize],
+    data: &mut [T],
+    f: impl Fn(usize, &mut [T]) + Sync,
+) {
+    let rows = offsets.len() - 1;
+    let mut blocks = Vec::with_capacity(rows / ROW_BLOCK + 1);
+    let mut rest = data;
+    let mut first = 0;
+    while first < rows {
+        let last = (first + ROW_BLOCK).min(rows);
+        let (head, tail) = rest.split_at_mut(offsets[last] - offsets[first]);
+        blocks.push((first, last, head));
+        rest = tail;
+        first = last;
+    }
+    blocks.into_par_iter().for_each(|(first, last, block)| {
+        let mut block = block;
+        for i in first..last {
+            let (row, tail) = block.split_at_mut(offsets[i + 1] - offsets[i]);
+            f(i, row);
+            block = tail;
+        }
+    });
+}

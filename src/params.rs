@@ -1,0 +1,226 @@
+//! Simulation parameters, with their defaults and their validation in one place.
+
+use crate::error::BuildError;
+use crate::free_surface::FreeSurfaceCriterion;
+use crate::gradient::GradientForm;
+use crate::solver::PressureSolver;
+use crate::space::Vector;
+
+/// How the time step Δt is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeStep {
+    /// A constant Δt [s].
+    Fixed(f64),
+    /// Δt = min(Δt_max, C l₀ / |u|max) (Courant condition, SPEC §4), and Δt ≤ 0.2 l₀²/ν
+    /// when ν > 0.
+    Courant {
+        /// Courant number C (0 < C ≤ 1; 0.1–0.2 usual).
+        courant: f64,
+        /// Largest allowed Δt_max [s].
+        max: f64,
+    },
+}
+
+/// The collision (anti-clustering) correction of Koshizuka et al. (1998): fluid pairs
+/// closer than δ l₀ that approach each other exchange momentum as in an inelastic
+/// collision with restitution e.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Collision {
+    /// δ: the collision distance as a fraction of l₀ (0 < δ < 1; 0.5 usual).
+    pub distance: f64,
+    /// e: the coefficient of restitution (0 ≤ e ≤ 1; 0.2 usual).
+    pub restitution: f64,
+}
+
+impl Default for Collision {
+    fn default() -> Self {
+        Self {
+            distance: 0.5,
+            restitution: 0.2,
+        }
+    }
+}
+
+/// Every numeric parameter of a run (SPEC §3–§6). `Default` gives the standard MPS of the
+/// seed paper for water at l₀ = 0.01 m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameters<V: Vector> {
+    /// Initial particle spacing l₀ [m].
+    pub l0: f64,
+    /// Fluid density ρ [kg/m³].
+    pub density: f64,
+    /// Body force per unit mass g [m/s²]; zero switches the stage off.
+    pub gravity: V,
+    /// Kinematic viscosity ν [m²/s]; the explicit ν∇²u stage runs only when ν > 0.
+    pub viscosity: f64,
+    /// Support radius of the number density and gradient, rₑ / l₀ (2.1 usual).
+    pub radius: f64,
+    /// Support radius of the Laplacian, rₑ,ₗₐₚ / l₀ (2.1 in 3D, 3.1 common in 2D).
+    pub laplacian_radius: f64,
+    /// Free-surface criterion (β and the optional neighbour-count ratio).
+    pub free_surface: FreeSurfaceCriterion,
+    /// Relaxation factor γ of the pressure-equation source (0 < γ ≤ 1).
+    pub relaxation: f64,
+    /// Artificial compressibility α [1/Pa] of the pressure equation (α ≥ 0). With α > 0
+    /// every cluster gives a solvable system, a closed box full of water included.
+    pub compressibility: f64,
+    /// How Δt is chosen.
+    pub time_step: TimeStep,
+    /// The linear solver of the pressure equation.
+    pub solver: PressureSolver,
+    /// The gradient's reference pressure P̂ᵢ.
+    pub gradient: GradientForm,
+    /// The collision correction, if any.
+    pub collision: Option<Collision>,
+    /// Boundary particle layers (wall + dummy); `None` uses the minimum,
+    /// floor(rₑ,max / l₀) + 1.
+    pub boundary_layers: Option<usize>,
+}
+
+impl<V: Vector> Default for Parameters<V> {
+    fn default() -> Self {
+        Self {
+            l0: 0.01,
+            density: 1000.0,
+            gravity: V::unit(V::DIM - 1) * -9.81,
+            viscosity: 0.0,
+            radius: 2.1,
+            laplacian_radius: 2.1,
+            free_surface: FreeSurfaceCriterion::default(),
+            relaxation: 0.2,
+            compressibility: 0.0,
+            time_step: TimeStep::Courant {
+                courant: 0.2,
+                max: 1e-3,
+            },
+            solver: PressureSolver::default(),
+            gradient: GradientForm::default(),
+            collision: None,
+            boundary_layers: None,
+        }
+    }
+}
+
+fn check(
+    ok: bool,
+    field: &'static str,
+    value: f64,
+    expected: &'static str,
+) -> Result<(), BuildError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(BuildError::InvalidParameter {
+            field,
+            value,
+            expected,
+        })
+    }
+}
+
+impl<V: Vector> Parameters<V> {
+    /// The largest support radius rₑ,max / l₀.
+    pub fn max_radius(&self) -> f64 {
+        self.radius.max(self.laplacian_radius)
+    }
+
+    /// The least number of boundary layers for the support radius: floor(rₑ,max/l₀) + 1.
+    pub fn required_layers(&self) -> usize {
+        self.max_radius().floor() as usize + 1
+    }
+
+    /// Checks every parameter; the error names the field and the value.
+    pub fn validate(&self) -> Result<(), BuildError> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        check(pos(self.l0), "l0", self.l0, "finite and > 0")?;
+        check(pos(self.density), "density", self.density, "finite and > 0")?;
+        for k in 0..V::DIM {
+            let g = self.gravity.get(k);
+            check(g.is_finite(), "gravity", g, "finite")?;
+        }
+        check(
+            self.viscosity.is_finite() && self.viscosity >= 0.0,
+            "viscosity",
+            self.viscosity,
+            "finite and >= 0",
+        )?;
+        check(
+            self.radius.is_finite() && self.radius >= 1.0,
+            "radius",
+            self.radius,
+            "finite and >= 1 (in units of l0)",
+        )?;
+        check(
+            self.laplacian_radius.is_finite() && self.laplacian_radius >= 1.0,
+            "laplacian_radius",
+            self.laplacian_radius,
+            "finite and >= 1 (in units of l0)",
+        )?;
+        let beta = self.free_surface.beta;
+        check(beta > 0.0 && beta < 1.0, "free_surface.beta", beta, "in (0, 1)")?;
+        if let Some(r) = self.free_surface.neighbor_ratio {
+            check(r > 0.0 && r < 1.0, "free_surface.neighbor_ratio", r, "in (0, 1)")?;
+        }
+        let g = self.relaxation;
+        check(g > 0.0 && g <= 1.0, "relaxation", g, "in (0, 1]")?;
+        let a = self.compressibility;
+        check(a.is_finite() && a >= 0.0, "compressibility", a, "finite and >= 0")?;
+        match self.time_step {
+            TimeStep::Fixed(dt) => check(pos(dt), "time_step", dt, "finite and > 0")?,
+            TimeStep::Courant { courant, max } => {
+                check(
+                    courant.is_finite() && courant > 0.0 && courant <= 1.0,
+                    "time_step.courant",
+                    courant,
+                    "in (0, 1]",
+                )?;
+                check(pos(max), "time_step.max", max, "finite and > 0")?;
+            }
+        }
+        if let PressureSolver::ConjugateGradient {
+            tolerance,
+            max_iterations,
+            ..
+        } = self.solver
+        {
+            check(
+                tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0,
+                "solver.tolerance",
+                tolerance,
+                "in (0, 1)",
+            )?;
+            check(
+                max_iterations > 0,
+                "solver.max_iterations",
+                max_iterations as f64,
+                ">= 1",
+            )?;
+        }
+        if let Some(c) = self.collision {
+            check(
+                c.distance > 0.0 && c.distance < 1.0,
+                "collision.distance",
+                c.distance,
+                "in (0, 1)",
+            )?;
+            check(
+                (0.0..=1.0).contains(&c.restitution),
+                "collision.restitution",
+                c.restitution,
+                "in [0, 1]",
+            )?;
+        }
+        if let Some(layers) = self.boundary_layers {
+            let required = self.required_layers();
+            if layers < required {
+                return Err(BuildError::TooFewBoundaryLayers {
+                    field: "boundary_layers".into(),
+                    layers,
+                    required,
+                    radius: self.max_radius(),
+                });
+            }
+        }
+        Ok(())
+    }
+}

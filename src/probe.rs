@@ -1,0 +1,159 @@
+//! Probes: opt-in measurements sampled after every step.
+//!
+//! A scene with no probe does no probe work. Each probe yields a fixed number of values
+//! (its columns), named with their units for output.
+
+use crate::kernel::Kernel;
+use crate::space::Vector;
+
+/// What a probe measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ProbeKind<V: Vector> {
+    /// Mean velocity of the fluid particles within `radius` of `point` [m/s], one column
+    /// per component; zero when no particle is there.
+    Velocity {
+        /// Where.
+        point: V,
+        /// Averaging radius [m].
+        radius: f64,
+    },
+    /// Kernel-weighted mean pressure of the fluid and wall particles within rₑ of `point`
+    /// [Pa]: Σ w Pⱼ / Σ w.
+    Pressure {
+        /// Where.
+        point: V,
+    },
+    /// Height of the highest fluid particle within l₀ (horizontally) of `point`, plus
+    /// l₀/2 [m]; the bottom of the search column is `point`'s height.
+    WaterLevel {
+        /// The horizontal position (its vertical component is the floor's height).
+        point: V,
+    },
+    /// The largest coordinate along `axis` among fluid particles lower than `max_height`,
+    /// plus l₀/2 [m] (the surge front).
+    SurgeFront {
+        /// The axis (0 = x).
+        axis: usize,
+        /// Only particles below this height count [m].
+        max_height: f64,
+    },
+}
+
+/// A named probe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe<V: Vector> {
+    /// Name (unique in a scene), used in output column headers.
+    pub name: String,
+    /// What it measures.
+    pub kind: ProbeKind<V>,
+}
+
+impl<V: Vector> Probe<V> {
+    /// A velocity probe.
+    pub fn velocity(name: impl Into<String>, point: V, radius: f64) -> Self {
+        Self { name: name.into(), kind: ProbeKind::Velocity { point, radius } }
+    }
+    /// A pressure probe.
+    pub fn pressure(name: impl Into<String>, point: V) -> Self {
+        Self { name: name.into(), kind: ProbeKind::Pressure { point } }
+    }
+    /// A water-level probe.
+    pub fn water_level(name: impl Into<String>, point: V) -> Self {
+        Self { name: name.into(), kind: ProbeKind::WaterLevel { point } }
+    }
+    /// A surge-front probe along `axis` counting particles below `max_height`.
+    pub fn surge_front(name: impl Into<String>, axis: usize, max_height: f64) -> Self {
+        Self { name: name.into(), kind: ProbeKind::SurgeFront { axis, max_height } }
+    }
+
+    /// The probe's anchor point, if it has one (checked to lie in the domain).
+    pub fn point(&self) -> Option<V> {
+        match self.kind {
+            ProbeKind::Velocity { point, .. }
+            | ProbeKind::Pressure { point }
+            | ProbeKind::WaterLevel { point } => Some(point),
+            ProbeKind::SurgeFront { .. } => None,
+        }
+    }
+
+    /// Column names with units, e.g. `ldv_ux [m/s]`.
+    pub fn columns(&self) -> Vec<String> {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        match self.kind {
+            ProbeKind::Velocity { .. } => (0..V::DIM)
+                .map(|k| format!("{}_u{} [m/s]", self.name, AXES[k]))
+                .collect(),
+            ProbeKind::Pressure { .. } => vec![format!("{}_p [Pa]", self.name)],
+            ProbeKind::WaterLevel { .. } => vec![format!("{}_level [m]", self.name)],
+            ProbeKind::SurgeFront { .. } => vec![format!("{}_front [m]", self.name)],
+        }
+    }
+}
+
+/// The particle state a probe reads.
+pub struct ProbeInput<'a, V: Vector, K: Kernel> {
+    /// Positions of all particles.
+    pub positions: &'a [V],
+    /// Velocities of all particles.
+    pub velocities: &'a [V],
+    /// Pressures of all particles.
+    pub pressure: &'a [f64],
+    /// Particles `0..fluid` are fluid.
+    pub fluid: usize,
+    /// Particles `0..pressure_particles` carry a pressure.
+    pub pressure_particles: usize,
+    /// l₀.
+    pub l0: f64,
+    /// rₑ [m].
+    pub re: f64,
+    /// The kernel.
+    pub kernel: &'a K,
+}
+
+impl<V: Vector> Probe<V> {
+    /// Samples the probe, appending its values to `out`.
+    pub fn sample<K: Kernel>(&self, s: &ProbeInput<'_, V, K>, out: &mut Vec<f64>) {
+        let fluid = &s.positions[..s.fluid];
+        match self.kind {
+            ProbeKind::Velocity { point, radius } => {
+                let (mut sum, mut n) = (V::ZERO, 0usize);
+                for (i, p) in fluid.iter().enumerate() {
+                    if (*p - point).length_squared() < radius * radius {
+                        sum += s.velocities[i];
+                        n += 1;
+                    }
+                }
+                let mean = if n > 0 { sum * (1.0 / n as f64) } else { V::ZERO };
+                out.extend((0..V::DIM).map(|k| mean.get(k)));
+            }
+            ProbeKind::Pressure { point } => {
+                let (mut wp, mut ws) = (0.0, 0.0);
+                for (i, p) in s.positions[..s.pressure_particles].iter().enumerate() {
+                    let w = s.kernel.weight((*p - point).length(), s.re);
+                    wp += w * s.pressure[i];
+                    ws += w;
+                }
+                out.push(if ws > 0.0 { wp / ws } else { 0.0 });
+            }
+            ProbeKind::WaterLevel { point } => {
+                let up = V::DIM - 1;
+                let mut level = point.vertical();
+                for p in fluid {
+                    let horizontal = (0..up).map(|k| (p.get(k) - point.get(k)).powi(2)).sum::<f64>();
+                    if horizontal < s.l0 * s.l0 && p.vertical() >= point.vertical() {
+                        level = level.max(p.vertical() + 0.5 * s.l0);
+                    }
+                }
+                out.push(level);
+            }
+            ProbeKind::SurgeFront { axis, max_height } => {
+                let front = fluid
+                    .iter()
+                    .filter(|p| p.vertical() < max_height)
+                    .map(|p| p.get(axis) + 0.5 * s.l0)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                out.push(front);
+            }
+        }
+    }
+}

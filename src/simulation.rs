@@ -1,0 +1,710 @@
+//! The simulation: its builder, its state and the semi-implicit time step (SPEC §4).
+
+use crate::error::{BuildError, StepError};
+use crate::free_surface;
+use crate::geometry::{Aabb, Shape};
+use crate::gradient::pressure_gradient;
+use crate::incompressibility::{NO_ROW, PoissonCoefficients, PressureSystem};
+use crate::kernel::{Kernel, LatticeConstants, StandardKernel};
+use crate::laplacian::laplacian_vector;
+use crate::neighbors::{CellGrid, NeighborList};
+use crate::number_density::number_density;
+use crate::operators::OperatorContext;
+use crate::params::{Parameters, TimeStep};
+use crate::probe::{Probe, ProbeInput};
+use crate::scene::{FluidOverlap, ObstacleParticles, Solid, fill};
+use crate::solver::{SolveFailure, SolverWorkspace};
+use crate::space::Vector;
+use rayon::prelude::*;
+
+/// What kind of particle an index is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ParticleKind {
+    /// A fluid particle: moves, carries pressure.
+    Fluid,
+    /// A wall particle: fixed, in the pressure equation.
+    Wall,
+    /// A dummy particle: fixed, counts in the number density only (P = 0).
+    Dummy,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepInfo {
+    /// Step number (1 for the first).
+    pub step: u64,
+    /// Simulated time at the end of the step [s].
+    pub time: f64,
+    /// The step size Δt [s].
+    pub dt: f64,
+    /// Pressure-solver iterations (0 for Cholesky).
+    pub iterations: usize,
+    /// Final relative residual of the pressure solve.
+    pub residual: f64,
+    /// Unknowns of the pressure system.
+    pub unknowns: usize,
+    /// Fluid and wall particles detected on the free surface.
+    pub free_surface: usize,
+    /// Largest fluid speed |u|max at the end of the step [m/s].
+    pub max_speed: f64,
+}
+
+/// A named solid whose net pressure force is measured every step.
+#[derive(Clone, Debug)]
+pub struct Obstacle<V: Vector> {
+    name: String,
+    particles: ObstacleParticles<V>,
+    force: V,
+}
+
+impl<V: Vector> Obstacle<V> {
+    /// The obstacle's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Net pressure force on the obstacle after the last step [N] (per metre of depth in
+    /// 2D): F = Σᵢ Pᵢ Aᵢ over its wall particles, Aᵢ the particle's wetted lattice faces.
+    pub fn force(&self) -> V {
+        self.force
+    }
+    /// Number of wall particles carrying a wetted face.
+    pub fn face_particles(&self) -> usize {
+        self.particles.faces.len()
+    }
+}
+
+/// Builds a [`Simulation`]: parameters, shapes, obstacles and probes; `build()` validates
+/// everything and fills the shapes with particles.
+#[must_use]
+pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
+    params: Parameters<V>,
+    kernel: K,
+    fluids: Vec<(Box<dyn Shape<V>>, V)>,
+    solids: Vec<Solid<V>>,
+    probes: Vec<Probe<V>>,
+    overlap: FluidOverlap,
+    domain: Option<Aabb<V>>,
+}
+
+impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
+    /// Sets every numeric parameter.
+    pub fn parameters(mut self, params: Parameters<V>) -> Self {
+        self.params = params;
+        self
+    }
+    /// Uses another weight function.
+    pub fn kernel<K2: Kernel>(self, kernel: K2) -> SimulationBuilder<V, K2> {
+        SimulationBuilder {
+            params: self.params,
+            kernel,
+            fluids: self.fluids,
+            solids: self.solids,
+            probes: self.probes,
+            overlap: self.overlap,
+            domain: self.domain,
+        }
+    }
+    /// Adds fluid filling `shape`, at rest.
+    pub fn fluid(self, shape: impl Shape<V> + 'static) -> Self {
+        self.fluid_moving(shape, V::ZERO)
+    }
+    /// Adds fluid filling `shape` with initial velocity `velocity`.
+    pub fn fluid_moving(mut self, shape: impl Shape<V> + 'static, velocity: V) -> Self {
+        self.fluids.push((Box::new(shape), velocity));
+        self
+    }
+    /// Adds a fixed boundary solid (walls, floor, tank).
+    pub fn boundary(mut self, shape: impl Shape<V> + 'static) -> Self {
+        let name = format!("boundary {}", self.solids.iter().filter(|s| !s.obstacle).count());
+        self.solids.push(Solid { name, shape: Box::new(shape), obstacle: false });
+        self
+    }
+    /// Adds a named obstacle: a fixed solid whose pressure force is measured every step.
+    pub fn obstacle(mut self, name: impl Into<String>, shape: impl Shape<V> + 'static) -> Self {
+        self.solids.push(Solid { name: name.into(), shape: Box::new(shape), obstacle: true });
+        self
+    }
+    /// Adds a probe, sampled after every step.
+    pub fn probe(mut self, probe: Probe<V>) -> Self {
+        self.probes.push(probe);
+        self
+    }
+    /// What to do with fluid that overlaps a solid (default: reject).
+    pub fn fluid_overlap(mut self, policy: FluidOverlap) -> Self {
+        self.overlap = policy;
+        self
+    }
+    /// The simulation domain; a particle leaving it is an error. Default: the bounding box
+    /// of all particles grown by a quarter of its largest extent (at least 4 rₑ).
+    pub fn domain(mut self, domain: Aabb<V>) -> Self {
+        self.domain = Some(domain);
+        self
+    }
+
+    /// Validates the parameters and the scene and fills the shapes with particles.
+    pub fn build(self) -> Result<Simulation<V, K>, BuildError> {
+        let p = self.params;
+        p.validate()?;
+        let l0 = p.l0;
+        for (k, (f, _)) in self.fluids.iter().enumerate() {
+            f.validate()
+                .map_err(|reason| BuildError::InvalidShape { name: format!("fluid {k}"), reason })?;
+        }
+        for (k, v) in self.fluids.iter().map(|f| f.1).enumerate() {
+            if !v.is_finite() {
+                return Err(BuildError::InvalidShape {
+                    name: format!("fluid {k}"),
+                    reason: format!("non-finite velocity {:?}", v.to_vec()),
+                });
+            }
+        }
+        let layers = p.boundary_layers.unwrap_or(p.required_layers());
+        let mut names = std::collections::HashSet::new();
+        for s in &self.solids {
+            s.shape
+                .validate()
+                .map_err(|reason| BuildError::InvalidShape { name: s.name.clone(), reason })?;
+            if s.obstacle && !names.insert(s.name.clone()) {
+                return Err(BuildError::DuplicateName { name: s.name.clone() });
+            }
+            if let Some(t) = s.shape.thickness() {
+                let have = (t / l0 + 1e-6).floor() as usize;
+                if have < p.required_layers() {
+                    return Err(BuildError::TooFewBoundaryLayers {
+                        field: format!("{} thickness ({t} m)", s.name),
+                        layers: have,
+                        required: p.required_layers(),
+                        radius: p.max_radius(),
+                    });
+                }
+            }
+        }
+        for pr in &self.probes {
+            if !names.insert(pr.name.clone()) {
+                return Err(BuildError::DuplicateName { name: pr.name.clone() });
+            }
+        }
+        let shapes: Vec<&dyn Shape<V>> = self.fluids.iter().map(|(s, _)| s.as_ref()).collect();
+        let filled = fill(&shapes, &self.solids, l0, layers, self.overlap)?;
+        if filled.fluid == 0 {
+            return Err(BuildError::EmptyFluid { shapes: self.fluids.len(), l0 });
+        }
+        let fluid_pos = &filled.positions[..filled.fluid];
+        let boundaries: Vec<&Solid<V>> = self.solids.iter().filter(|s| !s.obstacle).collect();
+        if !boundaries.is_empty() {
+            let walls = boundaries
+                .iter()
+                .map(|s| s.shape.bounds())
+                .reduce(|a, b| a.union(&b))
+                .expect("non-empty");
+            if let Some(q) = fluid_pos.iter().find(|q| !walls.contains(**q)) {
+                return Err(BuildError::FluidOutsideWalls {
+                    position: q.to_vec(),
+                    lower: walls.min.to_vec(),
+                    upper: walls.max.to_vec(),
+                });
+            }
+        }
+        let mut velocities = vec![V::ZERO; filled.positions.len()];
+        for (i, q) in fluid_pos.iter().enumerate() {
+            if let Some((_, v)) = self.fluids.iter().find(|(s, _)| s.contains(*q)) {
+                velocities[i] = *v;
+            }
+        }
+
+        let re = p.radius * l0;
+        let re_lap = p.laplacian_radius * l0;
+        let rmax = re.max(re_lap);
+        let bounds = filled
+            .positions
+            .iter()
+            .fold(Aabb::new(filled.positions[0], filled.positions[0]), |b, q| {
+                Aabb::new(b.min.min(*q), b.max.max(*q))
+            });
+        let domain = self.domain.unwrap_or_else(|| {
+            let extent = bounds.size().max_element();
+            bounds.grown((0.25 * extent).max(4.0 * rmax))
+        });
+        for pr in &self.probes {
+            if let Some(pt) = pr.point()
+                && !(pt.is_finite() && domain.contains(pt))
+            {
+                return Err(BuildError::ProbeOutsideDomain {
+                    name: pr.name.clone(),
+                    position: pt.to_vec(),
+                    lower: domain.min.to_vec(),
+                    upper: domain.max.to_vec(),
+                });
+            }
+        }
+        let mut grid = CellGrid::new(domain.min, domain.max, rmax);
+        if let Err(i) = grid.bin(&filled.positions) {
+            return Err(BuildError::InvalidShape {
+                name: "domain".into(),
+                reason: format!(
+                    "particle at {:?} lies outside the domain {:?}..{:?}",
+                    filled.positions[i].to_vec(),
+                    domain.min.to_vec(),
+                    domain.max.to_vec()
+                ),
+            });
+        }
+        let obstacles = self
+            .solids
+            .iter()
+            .filter(|s| s.obstacle)
+            .zip(filled.obstacles)
+            .map(|(s, particles)| Obstacle { name: s.name.clone(), particles, force: V::ZERO })
+            .collect();
+        let n = filled.positions.len();
+        let max_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
+        Ok(Simulation {
+            lattice: self.kernel.lattice_constants::<V>(l0, re),
+            lattice_lap: self.kernel.lattice_constants::<V>(l0, re_lap),
+            kernel: self.kernel,
+            params: p,
+            re,
+            re_lap,
+            positions: filled.positions,
+            velocities,
+            pressure: vec![0.0; n],
+            density: Vec::new(),
+            surface: Vec::new(),
+            fluid: filled.fluid,
+            wall: filled.wall,
+            removed_fluid: filled.removed_fluid,
+            domain,
+            grid,
+            neighbors: NeighborList::default(),
+            system: PressureSystem::default(),
+            workspace: SolverWorkspace::default(),
+            solution: Vec::new(),
+            scratch: Vec::new(),
+            obstacles,
+            probes: self.probes,
+            probe_values: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            max_speed,
+        })
+    }
+}
+
+/// A running MPS simulation, generic over the dimension (`DVec2` or `DVec3`) and the
+/// kernel.
+pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
+    params: Parameters<V>,
+    kernel: K,
+    re: f64,
+    re_lap: f64,
+    lattice: LatticeConstants,
+    lattice_lap: LatticeConstants,
+    positions: Vec<V>,
+    velocities: Vec<V>,
+    pressure: Vec<f64>,
+    density: Vec<f64>,
+    surface: Vec<bool>,
+    fluid: usize,
+    wall: usize,
+    removed_fluid: usize,
+    domain: Aabb<V>,
+    grid: CellGrid<V>,
+    neighbors: NeighborList,
+    system: PressureSystem,
+    workspace: SolverWorkspace,
+    solution: Vec<f64>,
+    scratch: Vec<V>,
+    obstacles: Vec<Obstacle<V>>,
+    probes: Vec<Probe<V>>,
+    probe_values: Vec<f64>,
+    time: f64,
+    steps: u64,
+    max_speed: f64,
+}
+
+impl<V: Vector> Simulation<V, StandardKernel> {
+    /// Starts a builder with default [`Parameters`] and the standard kernel.
+    pub fn builder() -> SimulationBuilder<V, StandardKernel> {
+        SimulationBuilder {
+            params: Parameters::default(),
+            kernel: StandardKernel,
+            fluids: Vec::new(),
+            solids: Vec::new(),
+            probes: Vec::new(),
+            overlap: FluidOverlap::default(),
+            domain: None,
+        }
+    }
+}
+
+impl<V: Vector, K: Kernel> Simulation<V, K> {
+    /// Particles that carry a pressure (fluid and wall): they own neighbour lists.
+    fn pressure_particles(&self) -> usize {
+        self.fluid + self.wall
+    }
+
+    fn context(&self) -> OperatorContext<'_, V> {
+        OperatorContext {
+            positions: &self.positions,
+            neighbors: &self.neighbors,
+            lattice: self.lattice,
+            lattice_lap: self.lattice_lap,
+            pressure_particles: self.pressure_particles(),
+        }
+    }
+
+    /// Bins the particles and rebuilds the neighbour lists at the current positions.
+    fn search_neighbors(&mut self, step: u64) -> Result<(), StepError> {
+        if let Err(i) = self.grid.bin(&self.positions) {
+            let position = self.positions[i];
+            return Err(if position.is_finite() {
+                StepError::ParticleLeftDomain { step, time: self.time, particle: i, position: position.to_vec() }
+            } else {
+                StepError::NonFinite { step, time: self.time, particle: i, quantity: "position" }
+            });
+        }
+        let rows = self.pressure_particles();
+        self.neighbors
+            .rebuild(&self.grid, &self.positions, rows, &self.kernel, self.re, self.re_lap);
+        Ok(())
+    }
+
+    /// The step size for the next step (SPEC §4: Courant and viscous limits).
+    pub fn next_dt(&self) -> f64 {
+        match self.params.time_step {
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Courant { courant, max } => {
+                let mut dt = max;
+                if self.max_speed > 0.0 {
+                    dt = dt.min(courant * self.params.l0 / self.max_speed);
+                }
+                if self.params.viscosity > 0.0 {
+                    dt = dt.min(0.2 * self.params.l0 * self.params.l0 / self.params.viscosity);
+                }
+                dt
+            }
+        }
+    }
+
+    /// Advances one time step, the stages of SPEC §4.
+    pub fn step(&mut self) -> Result<StepInfo, StepError> {
+        let step = self.steps + 1;
+        let time = self.time;
+        let dt = self.next_dt();
+        let nf = self.fluid;
+
+        // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
+        //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.
+        let g = self.params.gravity;
+        if self.params.viscosity > 0.0 {
+            self.search_neighbors(step)?;
+            let nu = self.params.viscosity;
+            let mut acc = std::mem::take(&mut self.scratch);
+            acc.resize(nf, V::ZERO);
+            let ctx = self.context();
+            acc.par_iter_mut()
+                .enumerate()
+                .for_each(|(i, a)| *a = laplacian_vector(&ctx, &self.velocities, i) * nu);
+            self.velocities[..nf]
+                .par_iter_mut()
+                .zip(acc.par_iter())
+                .for_each(|(u, a)| *u += (*a + g) * dt);
+            self.scratch = acc;
+        } else if g != V::ZERO {
+            self.velocities[..nf].par_iter_mut().for_each(|u| *u += g * dt);
+        }
+        self.positions[..nf]
+            .par_iter_mut()
+            .zip(self.velocities[..nf].par_iter())
+            .for_each(|(r, u)| *r += *u * dt);
+
+        // 2. Number density n* at r* (paper eq. 4), on fresh neighbour lists.
+        self.search_neighbors(step)?;
+        number_density(&self.neighbors, &mut self.density);
+
+        // 3. Free-surface detection (paper §2.3): n*ᵢ < β n⁰ ⇒ Pᵢ = 0.
+        free_surface::detect(
+            &self.params.free_surface,
+            &self.density,
+            &self.neighbors,
+            self.lattice.n0,
+            self.lattice.neighbors,
+            &mut self.surface,
+        );
+
+        // 4. Pressure Poisson equation (paper eq. 11), solved with faer.
+        let report = self.solve_pressure(step, dt)?;
+
+        // 5. Correction (paper eq. 12): u' = −(Δt/ρ)⟨∇P⟩, uⁿ⁺¹ = u* + u', rⁿ⁺¹ = r* + Δt u'.
+        let mut du = std::mem::take(&mut self.scratch);
+        du.resize(nf, V::ZERO);
+        let ctx = self.context();
+        let form = self.params.gradient;
+        let scale = -dt / self.params.density;
+        du.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, d)| *d = pressure_gradient(&ctx, &self.pressure, form, i) * scale);
+        self.velocities[..nf]
+            .par_iter_mut()
+            .zip(self.positions[..nf].par_iter_mut())
+            .zip(du.par_iter())
+            .for_each(|((u, r), d)| {
+                *u += *d;
+                *r += *d * dt;
+            });
+        self.scratch = du;
+
+        // 6. Collision correction (opt-in, Koshizuka et al. 1998).
+        if let Some(c) = self.params.collision {
+            self.collide(c.distance * self.params.l0, c.restitution);
+        }
+
+        // 7. Health check: every fluid particle finite; |u|max for the next Δt.
+        let (bad, vmax) = self.velocities[..nf]
+            .par_iter()
+            .zip(self.positions[..nf].par_iter())
+            .enumerate()
+            .map(|(i, (u, r))| {
+                let ok = u.is_finite() && r.is_finite();
+                (if ok { usize::MAX } else { i }, u.length())
+            })
+            .reduce(|| (usize::MAX, 0.0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
+        if bad != usize::MAX {
+            let quantity = if self.positions[bad].is_finite() { "velocity" } else { "position" };
+            return Err(StepError::NonFinite { step, time, particle: bad, quantity });
+        }
+        self.max_speed = vmax;
+        self.time += dt;
+        self.steps = step;
+
+        // 8. Measurements (only those the scene asked for).
+        if !self.obstacles.is_empty() {
+            let pressure = &self.pressure;
+            for o in &mut self.obstacles {
+                o.force = o
+                    .particles
+                    .faces
+                    .iter()
+                    .fold(V::ZERO, |f, &(i, a)| f + a * pressure[i as usize]);
+            }
+        }
+        if !self.probes.is_empty() {
+            self.sample_probes();
+        }
+
+        Ok(StepInfo {
+            step,
+            time: self.time,
+            dt,
+            iterations: report.iterations,
+            residual: report.residual,
+            unknowns: self.system.unknowns(),
+            free_surface: self.surface.iter().filter(|s| **s).count(),
+            max_speed: vmax,
+        })
+    }
+
+    /// Stage 4: assembles and solves the pressure system, then sets Pᵢ for every pressure
+    /// particle (0 on the free surface, negative values clamped to 0).
+    fn solve_pressure(&mut self, step: u64, dt: f64) -> Result<crate::solver::SolveReport, StepError> {
+        let time = self.time;
+        let coeffs = PoissonCoefficients {
+            density: self.params.density,
+            dt,
+            relaxation: self.params.relaxation,
+            compressibility: self.params.compressibility,
+        };
+        let mut system = std::mem::take(&mut self.system);
+        system.assemble(&self.context(), &self.density, &self.surface, &coeffs);
+        if self.params.compressibility == 0.0
+            && let Some(particle) = system.find_floating_cluster()
+        {
+            self.system = system;
+            return Err(StepError::SingularPressureSystem { step, time, particle });
+        }
+        // Warm start from the previous pressure.
+        let rows = system.unknowns();
+        self.solution.resize(rows, 0.0);
+        for (x, &i) in self.solution.iter_mut().zip(&system.particle_of) {
+            *x = self.pressure[i as usize];
+        }
+        let result = self.params.solver.solve(&system, &mut self.solution, &mut self.workspace);
+        let report = match result {
+            Ok(r) => r,
+            Err(SolveFailure::NoConvergence { iterations, residual }) => {
+                self.system = system;
+                return Err(StepError::PressureNotConverged { step, time, iterations, residual });
+            }
+            Err(e) => {
+                self.system = system;
+                return Err(StepError::PressureSolveFailed { step, time, reason: format!("{e:?}") });
+            }
+        };
+        if let Some(r) = self.solution.iter().position(|x| !x.is_finite()) {
+            let particle = system.particle(r);
+            self.system = system;
+            return Err(StepError::NonFinite { step, time, particle, quantity: "pressure" });
+        }
+        let np = self.pressure_particles();
+        let solution = &self.solution;
+        let row_of = &system.row_of;
+        self.pressure[..np].par_iter_mut().enumerate().for_each(|(i, p)| {
+            let r = row_of[i];
+            *p = if r == NO_ROW { 0.0 } else { solution[r as usize].max(0.0) };
+        });
+        self.system = system;
+        Ok(report)
+    }
+
+    /// Stage 6: fluid pairs closer than `dist` that approach exchange momentum
+    /// (equal masses, restitution `e`).
+    fn collide(&mut self, dist: f64, e: f64) {
+        let nf = self.fluid;
+        let d2 = dist * dist;
+        let mut du = std::mem::take(&mut self.scratch);
+        du.resize(nf, V::ZERO);
+        let (pos, vel, nbs) = (&self.positions, &self.velocities, &self.neighbors);
+        du.par_iter_mut().enumerate().for_each(|(i, d)| {
+            let mut acc = V::ZERO;
+            for nb in nbs.of(i) {
+                let j = nb.j as usize;
+                if j >= nf {
+                    continue;
+                }
+                let r = pos[j] - pos[i];
+                let r2 = r.length_squared();
+                if r2 < d2 && r2 > 0.0 {
+                    let approach = (vel[j] - vel[i]).dot(r);
+                    if approach < 0.0 {
+                        acc += r * (0.5 * (1.0 + e) * approach / r2);
+                    }
+                }
+            }
+            *d = acc;
+        });
+        self.velocities[..nf]
+            .par_iter_mut()
+            .zip(du.par_iter())
+            .for_each(|(u, d)| *u += *d);
+        self.scratch = du;
+    }
+
+    fn sample_probes(&mut self) {
+        let input = ProbeInput {
+            positions: &self.positions,
+            velocities: &self.velocities,
+            pressure: &self.pressure,
+            fluid: self.fluid,
+            pressure_particles: self.pressure_particles(),
+            l0: self.params.l0,
+            re: self.re,
+            kernel: &self.kernel,
+        };
+        self.probe_values.clear();
+        for p in &self.probes {
+            p.sample(&input, &mut self.probe_values);
+        }
+    }
+
+    /// Steps until the simulated time reaches `t_end`; returns the last step's info (the
+    /// default info if no step was needed).
+    pub fn run_until(&mut self, t_end: f64) -> Result<StepInfo, StepError> {
+        let mut last = StepInfo { time: self.time, ..StepInfo::default() };
+        while self.time < t_end {
+            last = self.step()?;
+        }
+        Ok(last)
+    }
+
+    /// The parameters of the run.
+    pub fn parameters(&self) -> &Parameters<V> {
+        &self.params
+    }
+    /// Lattice constants (n⁰, λ, N⁰) of the number-density radius rₑ.
+    pub fn lattice(&self) -> LatticeConstants {
+        self.lattice
+    }
+    /// Lattice constants of the Laplacian radius rₑ,ₗₐₚ.
+    pub fn lattice_laplacian(&self) -> LatticeConstants {
+        self.lattice_lap
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// All particle positions (fluid first, then wall, then dummy).
+    pub fn positions(&self) -> &[V] {
+        &self.positions
+    }
+    /// All particle velocities.
+    pub fn velocities(&self) -> &[V] {
+        &self.velocities
+    }
+    /// All particle pressures [Pa] (zero for dummy particles).
+    pub fn pressures(&self) -> &[f64] {
+        &self.pressure
+    }
+    /// Number density n* of the fluid and wall particles at the last step.
+    pub fn number_densities(&self) -> &[f64] {
+        &self.density
+    }
+    /// Free-surface flags of the fluid and wall particles at the last step.
+    pub fn free_surface(&self) -> &[bool] {
+        &self.surface
+    }
+    /// The kind of particle `i`.
+    pub fn kind(&self, i: usize) -> ParticleKind {
+        if i < self.fluid {
+            ParticleKind::Fluid
+        } else if i < self.fluid + self.wall {
+            ParticleKind::Wall
+        } else {
+            ParticleKind::Dummy
+        }
+    }
+    /// Total number of particles.
+    pub fn particle_count(&self) -> usize {
+        self.positions.len()
+    }
+    /// Number of fluid particles (indices `0..fluid_count()`).
+    pub fn fluid_count(&self) -> usize {
+        self.fluid
+    }
+    /// Number of wall particles (they follow the fluid).
+    pub fn wall_count(&self) -> usize {
+        self.wall
+    }
+    /// Fluid particles removed at build for overlapping a solid ([`FluidOverlap::Remove`]).
+    pub fn removed_fluid(&self) -> usize {
+        self.removed_fluid
+    }
+    /// The simulation domain.
+    pub fn domain(&self) -> Aabb<V> {
+        self.domain
+    }
+    /// The obstacles, with their last measured force.
+    pub fn obstacles(&self) -> &[Obstacle<V>] {
+        &self.obstacles
+    }
+    /// The obstacle named `name`.
+    pub fn obstacle(&self, name: &str) -> Option<&Obstacle<V>> {
+        self.obstacles.iter().find(|o| o.name == name)
+    }
+    /// The probes of the scene.
+    pub fn probes(&self) -> &[Probe<V>] {
+        &self.probes
+    }
+    /// The values of every probe after the last step, concatenated in probe order (see
+    /// [`Probe::columns`]).
+    pub fn probe_values(&self) -> &[f64] {
+        &self.probe_values
+    }
+    /// The support radii rₑ and rₑ,ₗₐₚ [m].
+    pub fn radii(&self) -> (f64, f64) {
+        (self.re, self.re_lap)
+    }
+}

@@ -1,0 +1,60 @@
+//! Validation rung 2 (SPEC §8): still water in a tank keeps the hydrostatic pressure
+//! p = ρ g (H − z), stays in the tank and stays finite.
+
+use approx::assert_relative_eq;
+use glam::{DVec2, DVec3};
+use mps::geometry::{BoxShape, Tank};
+use mps::{Parameters, Probe, Simulation, Vector};
+
+/// Runs still water of depth `h` in a tank and returns the time-averaged pressure of a
+/// probe at height `z_probe` over [t_settle, t_end], with the expected value.
+fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f64, f64) {
+    let up = V::DIM - 1;
+    let top = V::from_fn(|k| if k == up { h } else { width.get(k) });
+    let tank_top = V::from_fn(|k| if k == up { 2.0 * h } else { width.get(k) });
+    let z_probe = 2.5 * l0;
+    let probe_at = V::from_fn(|k| if k == up { z_probe } else { 0.5 * width.get(k) });
+    let params = Parameters::<V> { l0, ..Parameters::default() };
+    let mut sim = Simulation::<V>::builder()
+        .parameters(params)
+        .fluid(BoxShape::new(V::ZERO, top))
+        .boundary(Tank::new(V::ZERO, tank_top, 3.0 * l0))
+        .probe(Probe::pressure("bottom", probe_at))
+        .build()
+        .expect("valid scene");
+    let n_fluid = sim.fluid_count();
+    let (mut sum, mut samples) = (0.0, 0usize);
+    while sim.time() < t_end {
+        let info = sim.step().expect("step");
+        if sim.time() >= t_settle {
+            sum += sim.probe_values()[0];
+            samples += 1;
+        }
+        assert!(info.max_speed.is_finite());
+    }
+    // No particle lost, and none crosses the centre line of the wall layer (½ l0 behind
+    // the tank's inner face).
+    assert_eq!(sim.fluid_count(), n_fluid);
+    for p in &sim.positions()[..n_fluid] {
+        for k in 0..V::DIM {
+            let (lo, hi) = (-0.5 * l0, tank_top.get(k) + 0.5 * l0);
+            assert!(p.get(k) > lo && p.get(k) < hi, "particle outside the tank: {p:?}");
+        }
+    }
+    let expected = 1000.0 * 9.81 * (h - z_probe);
+    (sum / samples as f64, expected)
+}
+
+#[test]
+fn hydrostatic_2d_pressure_near_bottom_within_3_percent() {
+    let (p, expected) = settle(DVec2::new(0.4, 0.0), 0.2, 0.01, 1.0, 2.0);
+    eprintln!("2D mean bottom pressure {p:.1} Pa, expected {expected:.1} Pa");
+    assert_relative_eq!(p, expected, max_relative = 0.03);
+}
+
+#[test]
+fn hydrostatic_3d_pressure_near_bottom_within_3_percent() {
+    let (p, expected) = settle(DVec3::new(0.1, 0.1, 0.0), 0.2, 0.01, 0.5, 1.0);
+    eprintln!("3D mean bottom pressure {p:.1} Pa, expected {expected:.1} Pa");
+    assert_relative_eq!(p, expected, max_relative = 0.03);
+}
