@@ -32,7 +32,9 @@ pub enum BuildError {
         reason: String,
     },
     /// Fluid particles overlap a solid and the overlap policy is `Reject`.
-    #[error("{count} fluid particles overlap solid `{solid}` (first at {first:?}); remove them with `FluidOverlap::Remove` or move the fluid")]
+    #[error(
+        "{count} fluid particles overlap solid `{solid}` (first at {first:?}); remove them with `FluidOverlap::Remove` or move the fluid"
+    )]
     FluidOverlapsSolid {
         /// Number of overlapping fluid particles.
         count: usize,
@@ -42,7 +44,9 @@ pub enum BuildError {
         first: Vec<f64>,
     },
     /// A fluid particle lies outside every boundary's bounding box.
-    #[error("fluid particle at {position:?} lies outside the walls (boundary box {lower:?}..{upper:?})")]
+    #[error(
+        "fluid particle at {position:?} lies outside the walls (boundary box {lower:?}..{upper:?})"
+    )]
     FluidOutsideWalls {
         /// Position of the first such particle.
         position: Vec<f64>,
@@ -52,7 +56,9 @@ pub enum BuildError {
         upper: Vec<f64>,
     },
     /// The boundary has fewer particle layers than the kernel support needs.
-    #[error("`{field}` gives {layers} boundary layers, but radius {radius} l0 needs at least {required}")]
+    #[error(
+        "`{field}` gives {layers} boundary layers, but radius {radius} l0 needs at least {required}"
+    )]
     TooFewBoundaryLayers {
         /// The parameter or shape that set the thickness.
         field: String,
@@ -108,7 +114,7 @@ pub enum StepError {
     NonFinite {
         /// Step number (1 for the first step).
         step: u64,
-        /// Simulated time at the start of the failed step [s].
+        /// Simulated time at the start of the failed step (s).
         time: f64,
         /// Index of the first offending particle.
         particle: usize,
@@ -116,11 +122,13 @@ pub enum StepError {
         quantity: &'static str,
     },
     /// The conjugate gradient reached its iteration cap.
-    #[error("pressure solve did not converge at step {step}, t = {time} s: {iterations} iterations, relative residual {residual:e}")]
+    #[error(
+        "pressure solve did not converge at step {step}, t = {time} s: {iterations} iterations, relative residual {residual:e}"
+    )]
     PressureNotConverged {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time (s).
         time: f64,
         /// Iterations taken.
         iterations: usize,
@@ -132,35 +140,39 @@ pub enum StepError {
     PressureSolveFailed {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time (s).
         time: f64,
         /// faer's reason.
         reason: String,
     },
     /// A cluster of particles without any free-surface particle makes the pressure system
     /// singular; set a compressibility α > 0 (see [`Parameters::compressibility`](crate::Parameters::compressibility)).
-    #[error("singular pressure system at step {step}, t = {time} s: the cluster of particle {particle} has no free-surface particle and compressibility is 0")]
+    #[error(
+        "singular pressure system at step {step}, t = {time} s: the cluster of particle {particle} has no free-surface particle and compressibility is 0"
+    )]
     SingularPressureSystem {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time (s).
         time: f64,
         /// A particle of the floating cluster.
         particle: usize,
     },
     /// A particle left the simulation domain.
-    #[error("particle {particle} left the domain at step {step}, t = {time} s, position {position:?}")]
+    #[error(
+        "particle {particle} left the domain at step {step}, t = {time} s, position {position:?}"
+    )]
     ParticleLeftDomain {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time (s).
         time: f64,
         /// The particle.
         particle: usize,
         /// Its position.
         position: Vec<f64>,
     },
-    /// Writing output failed (files written before stay valid).
+    /// Writing output failed; every file written before stays valid.
     #[error("cannot write output `{path}` at step {step}: {reason}")]
     Output {
         /// Step number.

@@ -227,9 +227,7 @@ impl<V: Vector> Tank<V> {
     }
     fn outer_max(&self) -> V {
         let up = V::DIM - 1;
-        V::from_fn(|k| {
-            self.inner_max.get(k) + if k == up { 0.0 } else { self.thickness }
-        })
+        V::from_fn(|k| self.inner_max.get(k) + if k == up { 0.0 } else { self.thickness })
     }
 }
 
@@ -238,9 +236,8 @@ impl<V: Vector> Shape<V> for Tank<V> {
         let t = self.thickness;
         let up = V::DIM - 1;
         let outer = box_sd(self.inner_min - V::splat(t), self.outer_max(), p);
-        let cavity_top = V::from_fn(|k| {
-            self.inner_max.get(k) + if k == up { 2.0 * t + 1.0 } else { 0.0 }
-        });
+        let cavity_top =
+            V::from_fn(|k| self.inner_max.get(k) + if k == up { 2.0 * t + 1.0 } else { 0.0 });
         let cavity = box_sd(self.inner_min, cavity_top, p);
         outer.max(-cavity)
     }
@@ -250,7 +247,12 @@ impl<V: Vector> Shape<V> for Tank<V> {
     fn wet_distance(&self, p: V) -> f64 {
         let up = V::DIM - 1;
         let cavity_top = V::from_fn(|k| {
-            self.inner_max.get(k) + if k == up { 2.0 * self.thickness + 1.0 } else { 0.0 }
+            self.inner_max.get(k)
+                + if k == up {
+                    2.0 * self.thickness + 1.0
+                } else {
+                    0.0
+                }
         });
         -box_sd(self.inner_min, cavity_top, p)
     }
@@ -292,13 +294,28 @@ impl<V: Vector> Shape<V> for Cylinder<V> {
     }
     fn bounds(&self) -> Aabb<V> {
         let up = V::DIM - 1;
-        let lo = V::from_fn(|k| if k == up { self.bottom } else { self.center.get(k) - self.radius });
-        let hi = V::from_fn(|k| if k == up { self.top } else { self.center.get(k) + self.radius });
+        let lo = V::from_fn(|k| {
+            if k == up {
+                self.bottom
+            } else {
+                self.center.get(k) - self.radius
+            }
+        });
+        let hi = V::from_fn(|k| {
+            if k == up {
+                self.top
+            } else {
+                self.center.get(k) + self.radius
+            }
+        });
         Aabb::new(lo, hi)
     }
     fn validate(&self) -> Result<(), String> {
-        if !(self.radius > 0.0) || !self.radius.is_finite() {
-            return Err(format!("radius {} must be positive and finite", self.radius));
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return Err(format!(
+                "radius {} must be positive and finite",
+                self.radius
+            ));
         }
         let b = self.bounds();
         BoxShape::new(b.min, b.max).validate()
@@ -319,14 +336,23 @@ impl<V: Vector> Shape<V> for Ball<V> {
         (p - self.center).length() - self.radius
     }
     fn bounds(&self) -> Aabb<V> {
-        Aabb::new(self.center - V::splat(self.radius), self.center + V::splat(self.radius))
+        Aabb::new(
+            self.center - V::splat(self.radius),
+            self.center + V::splat(self.radius),
+        )
     }
     fn validate(&self) -> Result<(), String> {
-        if !(self.radius > 0.0) || !self.radius.is_finite() {
-            return Err(format!("radius {} must be positive and finite", self.radius));
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return Err(format!(
+                "radius {} must be positive and finite",
+                self.radius
+            ));
         }
-        BoxShape::new(self.center - V::splat(self.radius), self.center + V::splat(self.radius))
-            .validate()
+        BoxShape::new(
+            self.center - V::splat(self.radius),
+            self.center + V::splat(self.radius),
+        )
+        .validate()
     }
 }
 

@@ -32,7 +32,7 @@ pub fn pressure_gradient<V: Vector>(
         GradientForm::Plain => pi,
         GradientForm::MinimumPressure => nbs
             .iter()
-            .filter(|nb| nb.w > 0.0 && ctx.has_pressure(nb.j as usize))
+            .filter(|nb| nb.w != 0.0 && ctx.has_pressure(nb.j as usize))
             .map(|nb| pressure[nb.j as usize])
             .fold(pi, f64::min),
     };
@@ -40,7 +40,7 @@ pub fn pressure_gradient<V: Vector>(
     let mut g = V::ZERO;
     for nb in nbs {
         let j = nb.j as usize;
-        if nb.w > 0.0 && ctx.has_pressure(j) {
+        if nb.w != 0.0 && ctx.has_pressure(j) {
             let d = ctx.positions[j] - ri;
             g += d * ((pressure[j] - p_hat) * nb.w / d.length_squared());
         }

@@ -13,10 +13,13 @@
 //! Dummy particles are not in the system. The matrix is built straight from the neighbour
 //! lists into compressed rows (diagonal kept apart), in parallel.
 
-use crate::neighbors::par_fill_rows;
+use crate::neighbors::{ROW_BLOCK, par_fill_rows};
 use crate::operators::OperatorContext;
 use crate::space::Vector;
 use rayon::prelude::*;
+
+/// Systems smaller than this are multiplied on one thread.
+pub const PARALLEL_ROWS: usize = 16_384;
 
 /// Marks a particle that owns no row of the system.
 pub(crate) const NO_ROW: u32 = u32::MAX;
@@ -24,13 +27,13 @@ pub(crate) const NO_ROW: u32 = u32::MAX;
 /// The stabilising coefficients of the pressure equation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoissonCoefficients {
-    /// Fluid density ρ [kg/m³].
+    /// Fluid density ρ (kg/m³).
     pub density: f64,
-    /// Time step Δt [s].
+    /// Time step Δt (s).
     pub dt: f64,
     /// Relaxation factor γ on the source term (0 < γ ≤ 1).
     pub relaxation: f64,
-    /// Artificial compressibility α [1/Pa] on the diagonal (α ≥ 0).
+    /// Artificial compressibility α (1/Pa) on the diagonal (α ≥ 0).
     pub compressibility: f64,
 }
 
@@ -81,11 +84,11 @@ impl PressureSystem {
         // Rows: pressure particles off the free surface, in particle order.
         self.row_of.resize(np, NO_ROW);
         self.particle_of.clear();
-        for i in 0..np {
-            if surface[i] {
-                self.row_of[i] = NO_ROW;
+        for (i, (row, &on_surface)) in self.row_of.iter_mut().zip(&surface[..np]).enumerate() {
+            if on_surface {
+                *row = NO_ROW;
             } else {
-                self.row_of[i] = self.particle_of.len() as u32;
+                *row = self.particle_of.len() as u32;
                 self.particle_of.push(i as u32);
             }
         }
@@ -98,9 +101,8 @@ impl PressureSystem {
 
         let row_of = &self.row_of;
         let particle_of = &self.particle_of;
-        let is_coupled = |nb: &crate::neighbors::Neighbor| {
-            nb.w_lap > 0.0 && ctx.has_pressure(nb.j as usize)
-        };
+        let is_coupled =
+            |nb: &crate::neighbors::Neighbor| nb.w_lap != 0.0 && ctx.has_pressure(nb.j as usize);
         self.offsets.resize(rows + 1, 0);
         self.offsets[0] = 0;
         self.diag.resize(rows, 0.0);
@@ -151,21 +153,25 @@ impl PressureSystem {
         });
     }
 
-    /// y = A x.
+    /// y = A x, rows in parallel (sequential below [`PARALLEL_ROWS`] rows, where
+    /// spawning tasks costs more than the product).
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
-        y.par_chunks_mut(crate::neighbors::ROW_BLOCK)
-            .enumerate()
-            .for_each(|(b, chunk)| {
-                let first = b * crate::neighbors::ROW_BLOCK;
-                for (k, yr) in chunk.iter_mut().enumerate() {
-                    let r = first + k;
-                    let mut s = self.diag[r] * x[r];
-                    for e in self.offsets[r]..self.offsets[r + 1] {
-                        s += self.vals[e] * x[self.cols[e] as usize];
-                    }
-                    *yr = s;
+        let block = |(b, chunk): (usize, &mut [f64])| {
+            let first = b * ROW_BLOCK;
+            for (k, yr) in chunk.iter_mut().enumerate() {
+                let r = first + k;
+                let mut s = self.diag[r] * x[r];
+                for e in self.offsets[r]..self.offsets[r + 1] {
+                    s += self.vals[e] * x[self.cols[e] as usize];
                 }
-            });
+                *yr = s;
+            }
+        };
+        if y.len() < PARALLEL_ROWS {
+            y.chunks_mut(ROW_BLOCK).enumerate().for_each(block);
+        } else {
+            y.par_chunks_mut(ROW_BLOCK).enumerate().for_each(block);
+        }
     }
 
     /// The row-sum surplus Aᵢᵢ − Σⱼ|Aᵢⱼ| of `row`: positive where the row is coupled to a
@@ -219,7 +225,11 @@ impl PressureSystem {
             rr += (b - ax) * (b - ax);
             bb += b * b;
         }
-        if bb > 0.0 { (rr / bb).sqrt() } else { rr.sqrt() }
+        if bb > 0.0 {
+            (rr / bb).sqrt()
+        } else {
+            rr.sqrt()
+        }
     }
 
     /// The rows of A as sorted (column, value) lists including the diagonal, upper part

@@ -13,7 +13,7 @@
 //! * [`free_surface`]: n* < β n⁰ marks the Dirichlet particles.
 //! * [`incompressibility`] and [`solver`]: the pressure Poisson equation and its faer solve.
 //! * [`geometry`] and [`scene`]: shapes, and filling them with fluid, wall and dummy particles.
-//! * [`probe`]: opt-in measurements.
+//! * [`probe`] and [`output`]: opt-in measurements, CSV time series and ParaView frames.
 //! * [`Simulation`]: the builder and the semi-implicit step.
 //!
 //! ## Example: water settling in a 2D tank
@@ -47,6 +47,7 @@ pub mod laplacian;
 pub mod neighbors;
 pub mod number_density;
 pub mod operators;
+pub mod output;
 pub mod params;
 pub mod probe;
 pub mod scene;
@@ -55,9 +56,10 @@ pub mod solver;
 pub mod space;
 
 pub use error::{BuildError, StepError};
+pub use output::OutputConfig;
 pub use params::{Collision, Parameters, TimeStep};
 pub use probe::Probe;
 pub use scene::FluidOverlap;
-pub use simulation::{Obstacle, ParticleKind, Simulation, SimulationBuilder, StepInfo};
+pub use simulation::{Obstacle, ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
 pub use solver::{Preconditioner, PressureSolver};
 pub use space::Vector;

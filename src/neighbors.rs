@@ -73,7 +73,7 @@ impl<V: Vector> CellGrid<V> {
         for (k, ck) in c.iter_mut().enumerate().take(V::DIM) {
             let x = (p.get(k) - self.origin.get(k)) / self.cell;
             // `!(x >= 0)` also rejects NaN.
-            if !(x >= 0.0) || x >= self.dims[k] as f64 {
+            if x.is_nan() || x < 0.0 || x >= self.dims[k] as f64 {
                 return None;
             }
             *ck = x as usize;
@@ -226,11 +226,14 @@ impl NeighborList {
         let rmax = re.max(re_lap);
         self.offsets.resize(rows + 1, 0);
         self.offsets[0] = 0;
-        self.offsets[1..].par_iter_mut().enumerate().for_each(|(i, c)| {
-            let mut n = 0;
-            grid.for_each_near(positions, i, positions[i], rmax, |_, _, _| n += 1);
-            *c = n;
-        });
+        self.offsets[1..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| {
+                let mut n = 0;
+                grid.for_each_near(positions, i, positions[i], rmax, |_, _, _| n += 1);
+                *c = n;
+            });
         for i in 0..rows {
             self.offsets[i + 1] += self.offsets[i];
         }

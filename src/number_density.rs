@@ -12,8 +12,8 @@ pub fn number_density(neighbors: &NeighborList, out: &mut Vec<f64>) {
         .for_each(|(i, n)| *n = neighbors.of(i).iter().map(|nb| nb.w).sum());
 }
 
-/// The number of neighbours of particle `i` inside the support rₑ (w > 0).
+/// The number of neighbours of particle `i` inside the support rₑ (w ≠ 0).
 #[inline]
 pub fn neighbor_count(neighbors: &NeighborList, i: usize) -> usize {
-    neighbors.of(i).iter().filter(|nb| nb.w > 0.0).count()
+    neighbors.of(i).iter().filter(|nb| nb.w != 0.0).count()
 }

@@ -9,14 +9,14 @@ use crate::space::Vector;
 /// How the time step Δt is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TimeStep {
-    /// A constant Δt [s].
+    /// A constant Δt (s).
     Fixed(f64),
     /// Δt = min(Δt_max, C l₀ / |u|max) (Courant condition, SPEC §4), and Δt ≤ 0.2 l₀²/ν
     /// when ν > 0.
     Courant {
         /// Courant number C (0 < C ≤ 1; 0.1–0.2 usual).
         courant: f64,
-        /// Largest allowed Δt_max [s].
+        /// Largest allowed Δt_max (s).
         max: f64,
     },
 }
@@ -45,13 +45,13 @@ impl Default for Collision {
 /// seed paper for water at l₀ = 0.01 m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters<V: Vector> {
-    /// Initial particle spacing l₀ [m].
+    /// Initial particle spacing l₀ (m).
     pub l0: f64,
-    /// Fluid density ρ [kg/m³].
+    /// Fluid density ρ (kg/m³).
     pub density: f64,
-    /// Body force per unit mass g [m/s²]; zero switches the stage off.
+    /// Body force per unit mass g (m/s²); zero switches the stage off.
     pub gravity: V,
-    /// Kinematic viscosity ν [m²/s]; the explicit ν∇²u stage runs only when ν > 0.
+    /// Kinematic viscosity ν (m²/s); the explicit ν∇²u stage runs only when ν > 0.
     pub viscosity: f64,
     /// Support radius of the number density and gradient, rₑ / l₀ (2.1 usual).
     pub radius: f64,
@@ -61,7 +61,7 @@ pub struct Parameters<V: Vector> {
     pub free_surface: FreeSurfaceCriterion,
     /// Relaxation factor γ of the pressure-equation source (0 < γ ≤ 1).
     pub relaxation: f64,
-    /// Artificial compressibility α [1/Pa] of the pressure equation (α ≥ 0). With α > 0
+    /// Artificial compressibility α (1/Pa) of the pressure equation (α ≥ 0). With α > 0
     /// every cluster gives a solvable system, a closed box full of water included.
     pub compressibility: f64,
     /// How Δt is chosen.
@@ -157,14 +157,29 @@ impl<V: Vector> Parameters<V> {
             "finite and >= 1 (in units of l0)",
         )?;
         let beta = self.free_surface.beta;
-        check(beta > 0.0 && beta < 1.0, "free_surface.beta", beta, "in (0, 1)")?;
+        check(
+            beta > 0.0 && beta < 1.0,
+            "free_surface.beta",
+            beta,
+            "in (0, 1)",
+        )?;
         if let Some(r) = self.free_surface.neighbor_ratio {
-            check(r > 0.0 && r < 1.0, "free_surface.neighbor_ratio", r, "in (0, 1)")?;
+            check(
+                r > 0.0 && r < 1.0,
+                "free_surface.neighbor_ratio",
+                r,
+                "in (0, 1)",
+            )?;
         }
         let g = self.relaxation;
         check(g > 0.0 && g <= 1.0, "relaxation", g, "in (0, 1]")?;
         let a = self.compressibility;
-        check(a.is_finite() && a >= 0.0, "compressibility", a, "finite and >= 0")?;
+        check(
+            a.is_finite() && a >= 0.0,
+            "compressibility",
+            a,
+            "finite and >= 0",
+        )?;
         match self.time_step {
             TimeStep::Fixed(dt) => check(pos(dt), "time_step", dt, "finite and > 0")?,
             TimeStep::Courant { courant, max } => {

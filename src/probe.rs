@@ -9,32 +9,32 @@ use crate::space::Vector;
 /// What a probe measures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ProbeKind<V: Vector> {
-    /// Mean velocity of the fluid particles within `radius` of `point` [m/s], one column
+    /// Mean velocity of the fluid particles within `radius` of `point` (m/s), one column
     /// per component; zero when no particle is there.
     Velocity {
         /// Where.
         point: V,
-        /// Averaging radius [m].
+        /// Averaging radius (m).
         radius: f64,
     },
     /// Kernel-weighted mean pressure of the fluid and wall particles within rₑ of `point`
-    /// [Pa]: Σ w Pⱼ / Σ w.
+    /// (Pa): Σ w Pⱼ / Σ w.
     Pressure {
         /// Where.
         point: V,
     },
     /// Height of the highest fluid particle within l₀ (horizontally) of `point`, plus
-    /// l₀/2 [m]; the bottom of the search column is `point`'s height.
+    /// l₀/2 (m); the bottom of the search column is `point`'s height.
     WaterLevel {
         /// The horizontal position (its vertical component is the floor's height).
         point: V,
     },
     /// The largest coordinate along `axis` among fluid particles lower than `max_height`,
-    /// plus l₀/2 [m] (the surge front).
+    /// plus l₀/2 (m) (the surge front).
     SurgeFront {
         /// The axis (0 = x).
         axis: usize,
-        /// Only particles below this height count [m].
+        /// Only particles below this height count (m).
         max_height: f64,
     },
 }
@@ -51,19 +51,31 @@ pub struct Probe<V: Vector> {
 impl<V: Vector> Probe<V> {
     /// A velocity probe.
     pub fn velocity(name: impl Into<String>, point: V, radius: f64) -> Self {
-        Self { name: name.into(), kind: ProbeKind::Velocity { point, radius } }
+        Self {
+            name: name.into(),
+            kind: ProbeKind::Velocity { point, radius },
+        }
     }
     /// A pressure probe.
     pub fn pressure(name: impl Into<String>, point: V) -> Self {
-        Self { name: name.into(), kind: ProbeKind::Pressure { point } }
+        Self {
+            name: name.into(),
+            kind: ProbeKind::Pressure { point },
+        }
     }
     /// A water-level probe.
     pub fn water_level(name: impl Into<String>, point: V) -> Self {
-        Self { name: name.into(), kind: ProbeKind::WaterLevel { point } }
+        Self {
+            name: name.into(),
+            kind: ProbeKind::WaterLevel { point },
+        }
     }
     /// A surge-front probe along `axis` counting particles below `max_height`.
     pub fn surge_front(name: impl Into<String>, axis: usize, max_height: f64) -> Self {
-        Self { name: name.into(), kind: ProbeKind::SurgeFront { axis, max_height } }
+        Self {
+            name: name.into(),
+            kind: ProbeKind::SurgeFront { axis, max_height },
+        }
     }
 
     /// The probe's anchor point, if it has one (checked to lie in the domain).
@@ -76,7 +88,7 @@ impl<V: Vector> Probe<V> {
         }
     }
 
-    /// Column names with units, e.g. `ldv_ux [m/s]`.
+    /// Column names with units, e.g. `ldv_ux (m/s)`.
     pub fn columns(&self) -> Vec<String> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         match self.kind {
@@ -104,7 +116,7 @@ pub struct ProbeInput<'a, V: Vector, K: Kernel> {
     pub pressure_particles: usize,
     /// l₀.
     pub l0: f64,
-    /// rₑ [m].
+    /// rₑ (m).
     pub re: f64,
     /// The kernel.
     pub kernel: &'a K,
@@ -123,7 +135,11 @@ impl<V: Vector> Probe<V> {
                         n += 1;
                     }
                 }
-                let mean = if n > 0 { sum * (1.0 / n as f64) } else { V::ZERO };
+                let mean = if n > 0 {
+                    sum * (1.0 / n as f64)
+                } else {
+                    V::ZERO
+                };
                 out.extend((0..V::DIM).map(|k| mean.get(k)));
             }
             ProbeKind::Pressure { point } => {
@@ -139,7 +155,9 @@ impl<V: Vector> Probe<V> {
                 let up = V::DIM - 1;
                 let mut level = point.vertical();
                 for p in fluid {
-                    let horizontal = (0..up).map(|k| (p.get(k) - point.get(k)).powi(2)).sum::<f64>();
+                    let horizontal = (0..up)
+                        .map(|k| (p.get(k) - point.get(k)).powi(2))
+                        .sum::<f64>();
                     if horizontal < s.l0 * s.l0 && p.vertical() >= point.vertical() {
                         level = level.max(p.vertical() + 0.5 * s.l0);
                     }

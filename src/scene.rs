@@ -154,7 +154,9 @@ pub(crate) fn fill<V: Vector>(
         .collect();
     let face = l0.powi(V::DIM as i32 - 1);
     for (w, &(p, owner)) in walls.iter().enumerate() {
-        let Some(slot) = obstacle_slot[owner] else { continue };
+        let Some(slot) = obstacle_slot[owner] else {
+            continue;
+        };
         let mut area = V::ZERO;
         for a in 0..V::DIM {
             for s in [-1.0, 1.0] {

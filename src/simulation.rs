@@ -10,6 +10,7 @@ use crate::laplacian::laplacian_vector;
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::number_density::number_density;
 use crate::operators::OperatorContext;
+use crate::output::{Frame, Output, OutputConfig};
 use crate::params::{Parameters, TimeStep};
 use crate::probe::{Probe, ProbeInput};
 use crate::scene::{FluidOverlap, ObstacleParticles, Solid, fill};
@@ -28,14 +29,33 @@ pub enum ParticleKind {
     Dummy,
 }
 
+/// Wall-clock seconds spent in each stage of one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// Explicit stage (gravity, viscosity and its neighbour search).
+    pub explicit: f64,
+    /// Neighbour search at r*.
+    pub neighbors: f64,
+    /// Number density and free-surface detection.
+    pub density: f64,
+    /// Pressure-system assembly (and the singularity check when α = 0).
+    pub assembly: f64,
+    /// Pressure solve.
+    pub solve: f64,
+    /// Pressure gradient, correction, collision and health check.
+    pub correction: f64,
+    /// Obstacle forces and probes.
+    pub measurement: f64,
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepInfo {
     /// Step number (1 for the first).
     pub step: u64,
-    /// Simulated time at the end of the step [s].
+    /// Simulated time at the end of the step (s).
     pub time: f64,
-    /// The step size Δt [s].
+    /// The step size Δt (s).
     pub dt: f64,
     /// Pressure-solver iterations (0 for Cholesky).
     pub iterations: usize,
@@ -43,10 +63,14 @@ pub struct StepInfo {
     pub residual: f64,
     /// Unknowns of the pressure system.
     pub unknowns: usize,
+    /// Stored off-diagonal non-zeros of the pressure matrix.
+    pub nonzeros: usize,
     /// Fluid and wall particles detected on the free surface.
     pub free_surface: usize,
-    /// Largest fluid speed |u|max at the end of the step [m/s].
+    /// Largest fluid speed |u|max at the end of the step (m/s).
     pub max_speed: f64,
+    /// Time spent per stage.
+    pub stages: StageTimes,
 }
 
 /// A named solid whose net pressure force is measured every step.
@@ -62,7 +86,7 @@ impl<V: Vector> Obstacle<V> {
     pub fn name(&self) -> &str {
         &self.name
     }
-    /// Net pressure force on the obstacle after the last step [N] (per metre of depth in
+    /// Net pressure force on the obstacle after the last step (N) (per metre of depth in
     /// 2D): F = Σᵢ Pᵢ Aᵢ over its wall particles, Aᵢ the particle's wetted lattice faces.
     pub fn force(&self) -> V {
         self.force
@@ -84,9 +108,15 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     probes: Vec<Probe<V>>,
     overlap: FluidOverlap,
     domain: Option<Aabb<V>>,
+    output: Option<OutputConfig>,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
+    /// Writes a CSV time series and/or ParaView frames (see [`OutputConfig`]).
+    pub fn output(mut self, config: OutputConfig) -> Self {
+        self.output = Some(config);
+        self
+    }
     /// Sets every numeric parameter.
     pub fn parameters(mut self, params: Parameters<V>) -> Self {
         self.params = params;
@@ -102,6 +132,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             probes: self.probes,
             overlap: self.overlap,
             domain: self.domain,
+            output: self.output,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -115,13 +146,24 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     }
     /// Adds a fixed boundary solid (walls, floor, tank).
     pub fn boundary(mut self, shape: impl Shape<V> + 'static) -> Self {
-        let name = format!("boundary {}", self.solids.iter().filter(|s| !s.obstacle).count());
-        self.solids.push(Solid { name, shape: Box::new(shape), obstacle: false });
+        let name = format!(
+            "boundary {}",
+            self.solids.iter().filter(|s| !s.obstacle).count()
+        );
+        self.solids.push(Solid {
+            name,
+            shape: Box::new(shape),
+            obstacle: false,
+        });
         self
     }
     /// Adds a named obstacle: a fixed solid whose pressure force is measured every step.
     pub fn obstacle(mut self, name: impl Into<String>, shape: impl Shape<V> + 'static) -> Self {
-        self.solids.push(Solid { name: name.into(), shape: Box::new(shape), obstacle: true });
+        self.solids.push(Solid {
+            name: name.into(),
+            shape: Box::new(shape),
+            obstacle: true,
+        });
         self
     }
     /// Adds a probe, sampled after every step.
@@ -147,8 +189,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         p.validate()?;
         let l0 = p.l0;
         for (k, (f, _)) in self.fluids.iter().enumerate() {
-            f.validate()
-                .map_err(|reason| BuildError::InvalidShape { name: format!("fluid {k}"), reason })?;
+            f.validate().map_err(|reason| BuildError::InvalidShape {
+                name: format!("fluid {k}"),
+                reason,
+            })?;
         }
         for (k, v) in self.fluids.iter().map(|f| f.1).enumerate() {
             if !v.is_finite() {
@@ -163,9 +207,14 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         for s in &self.solids {
             s.shape
                 .validate()
-                .map_err(|reason| BuildError::InvalidShape { name: s.name.clone(), reason })?;
+                .map_err(|reason| BuildError::InvalidShape {
+                    name: s.name.clone(),
+                    reason,
+                })?;
             if s.obstacle && !names.insert(s.name.clone()) {
-                return Err(BuildError::DuplicateName { name: s.name.clone() });
+                return Err(BuildError::DuplicateName {
+                    name: s.name.clone(),
+                });
             }
             if let Some(t) = s.shape.thickness() {
                 let have = (t / l0 + 1e-6).floor() as usize;
@@ -181,13 +230,18 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         }
         for pr in &self.probes {
             if !names.insert(pr.name.clone()) {
-                return Err(BuildError::DuplicateName { name: pr.name.clone() });
+                return Err(BuildError::DuplicateName {
+                    name: pr.name.clone(),
+                });
             }
         }
         let shapes: Vec<&dyn Shape<V>> = self.fluids.iter().map(|(s, _)| s.as_ref()).collect();
         let filled = fill(&shapes, &self.solids, l0, layers, self.overlap)?;
         if filled.fluid == 0 {
-            return Err(BuildError::EmptyFluid { shapes: self.fluids.len(), l0 });
+            return Err(BuildError::EmptyFluid {
+                shapes: self.fluids.len(),
+                l0,
+            });
         }
         let fluid_pos = &filled.positions[..filled.fluid];
         let boundaries: Vec<&Solid<V>> = self.solids.iter().filter(|s| !s.obstacle).collect();
@@ -215,12 +269,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let re = p.radius * l0;
         let re_lap = p.laplacian_radius * l0;
         let rmax = re.max(re_lap);
-        let bounds = filled
-            .positions
-            .iter()
-            .fold(Aabb::new(filled.positions[0], filled.positions[0]), |b, q| {
-                Aabb::new(b.min.min(*q), b.max.max(*q))
-            });
+        let bounds = filled.positions.iter().fold(
+            Aabb::new(filled.positions[0], filled.positions[0]),
+            |b, q| Aabb::new(b.min.min(*q), b.max.max(*q)),
+        );
         let domain = self.domain.unwrap_or_else(|| {
             let extent = bounds.size().max_element();
             bounds.grown((0.25 * extent).max(4.0 * rmax))
@@ -254,13 +306,52 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             .iter()
             .filter(|s| s.obstacle)
             .zip(filled.obstacles)
-            .map(|(s, particles)| Obstacle { name: s.name.clone(), particles, force: V::ZERO })
+            .map(|(s, particles)| Obstacle {
+                name: s.name.clone(),
+                particles,
+                force: V::ZERO,
+            })
             .collect();
+        let lattice = self.kernel.lattice_constants::<V>(l0, re);
+        let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
+        for (field, value) in [
+            ("kernel n0", lattice.n0),
+            ("kernel lambda", lattice.lambda),
+            ("kernel n0 (Laplacian radius)", lattice_lap.n0),
+            ("kernel lambda (Laplacian radius)", lattice_lap.lambda),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(BuildError::InvalidParameter {
+                    field,
+                    value,
+                    expected: "finite and > 0 on the initial lattice",
+                });
+            }
+        }
         let n = filled.positions.len();
         let max_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
-        Ok(Simulation {
-            lattice: self.kernel.lattice_constants::<V>(l0, re),
-            lattice_lap: self.kernel.lattice_constants::<V>(l0, re_lap),
+        let output = match self.output {
+            None => None,
+            Some(config) => {
+                let mut header = vec!["time [s]".to_string()];
+                const AXES: [&str; 3] = ["x", "y", "z"];
+                for s in self.solids.iter().filter(|s| s.obstacle) {
+                    header.extend((0..V::DIM).map(|k| format!("{}_F{} [N]", s.name, AXES[k])));
+                }
+                for pr in &self.probes {
+                    header.extend(pr.columns());
+                }
+                let out =
+                    Output::open(config, &header).map_err(|(path, e)| BuildError::Output {
+                        path: path.display().to_string(),
+                        reason: e.to_string(),
+                    })?;
+                Some(out)
+            }
+        };
+        let mut sim = Simulation {
+            lattice,
+            lattice_lap,
             kernel: self.kernel,
             params: p,
             re,
@@ -286,7 +377,17 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             time: 0.0,
             steps: 0,
             max_speed,
-        })
+            output,
+            row: Vec::new(),
+        };
+        sim.write_output(0).map_err(|e| match e {
+            StepError::Output { path, reason, .. } => BuildError::Output { path, reason },
+            other => BuildError::Output {
+                path: String::new(),
+                reason: other.to_string(),
+            },
+        })?;
+        Ok(sim)
     }
 }
 
@@ -320,6 +421,8 @@ pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
     time: f64,
     steps: u64,
     max_speed: f64,
+    output: Option<Output>,
+    row: Vec<f64>,
 }
 
 impl<V: Vector> Simulation<V, StandardKernel> {
@@ -333,6 +436,7 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             probes: Vec::new(),
             overlap: FluidOverlap::default(),
             domain: None,
+            output: None,
         }
     }
 }
@@ -358,14 +462,30 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if let Err(i) = self.grid.bin(&self.positions) {
             let position = self.positions[i];
             return Err(if position.is_finite() {
-                StepError::ParticleLeftDomain { step, time: self.time, particle: i, position: position.to_vec() }
+                StepError::ParticleLeftDomain {
+                    step,
+                    time: self.time,
+                    particle: i,
+                    position: position.to_vec(),
+                }
             } else {
-                StepError::NonFinite { step, time: self.time, particle: i, quantity: "position" }
+                StepError::NonFinite {
+                    step,
+                    time: self.time,
+                    particle: i,
+                    quantity: "position",
+                }
             });
         }
         let rows = self.pressure_particles();
-        self.neighbors
-            .rebuild(&self.grid, &self.positions, rows, &self.kernel, self.re, self.re_lap);
+        self.neighbors.rebuild(
+            &self.grid,
+            &self.positions,
+            rows,
+            &self.kernel,
+            self.re,
+            self.re_lap,
+        );
         Ok(())
     }
 
@@ -392,6 +512,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let time = self.time;
         let dt = self.next_dt();
         let nf = self.fluid;
+        let mut stages = StageTimes::default();
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = std::time::Instant::now();
+            *slot = (now - clock).as_secs_f64();
+            clock = now;
+        };
 
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
         //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.
@@ -411,15 +538,19 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 .for_each(|(u, a)| *u += (*a + g) * dt);
             self.scratch = acc;
         } else if g != V::ZERO {
-            self.velocities[..nf].par_iter_mut().for_each(|u| *u += g * dt);
+            self.velocities[..nf]
+                .par_iter_mut()
+                .for_each(|u| *u += g * dt);
         }
         self.positions[..nf]
             .par_iter_mut()
             .zip(self.velocities[..nf].par_iter())
             .for_each(|(r, u)| *r += *u * dt);
+        lap(&mut stages.explicit);
 
         // 2. Number density n* at r* (paper eq. 4), on fresh neighbour lists.
         self.search_neighbors(step)?;
+        lap(&mut stages.neighbors);
         number_density(&self.neighbors, &mut self.density);
 
         // 3. Free-surface detection (paper §2.3): n*ᵢ < β n⁰ ⇒ Pᵢ = 0.
@@ -431,9 +562,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             self.lattice.neighbors,
             &mut self.surface,
         );
+        lap(&mut stages.density);
 
         // 4. Pressure Poisson equation (paper eq. 11), solved with faer.
-        let report = self.solve_pressure(step, dt)?;
+        let (report, assembly) = self.solve_pressure(step, dt)?;
+        lap(&mut stages.solve);
+        stages.assembly = assembly;
+        stages.solve -= assembly;
 
         // 5. Correction (paper eq. 12): u' = −(Δt/ρ)⟨∇P⟩, uⁿ⁺¹ = u* + u', rⁿ⁺¹ = r* + Δt u'.
         let mut du = std::mem::take(&mut self.scratch);
@@ -470,12 +605,22 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             })
             .reduce(|| (usize::MAX, 0.0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
         if bad != usize::MAX {
-            let quantity = if self.positions[bad].is_finite() { "velocity" } else { "position" };
-            return Err(StepError::NonFinite { step, time, particle: bad, quantity });
+            let quantity = if self.positions[bad].is_finite() {
+                "velocity"
+            } else {
+                "position"
+            };
+            return Err(StepError::NonFinite {
+                step,
+                time,
+                particle: bad,
+                quantity,
+            });
         }
         self.max_speed = vmax;
         self.time += dt;
         self.steps = step;
+        lap(&mut stages.correction);
 
         // 8. Measurements (only those the scene asked for).
         if !self.obstacles.is_empty() {
@@ -491,6 +636,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if !self.probes.is_empty() {
             self.sample_probes();
         }
+        if self.output.is_some() {
+            self.write_output(step)?;
+        }
+        lap(&mut stages.measurement);
 
         Ok(StepInfo {
             step,
@@ -499,15 +648,23 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             iterations: report.iterations,
             residual: report.residual,
             unknowns: self.system.unknowns(),
+            nonzeros: self.system.off_diagonals(),
             free_surface: self.surface.iter().filter(|s| **s).count(),
             max_speed: vmax,
+            stages,
         })
     }
 
     /// Stage 4: assembles and solves the pressure system, then sets Pᵢ for every pressure
     /// particle (0 on the free surface, negative values clamped to 0).
-    fn solve_pressure(&mut self, step: u64, dt: f64) -> Result<crate::solver::SolveReport, StepError> {
+    /// Returns the solver's report and the seconds spent assembling.
+    fn solve_pressure(
+        &mut self,
+        step: u64,
+        dt: f64,
+    ) -> Result<(crate::solver::SolveReport, f64), StepError> {
         let time = self.time;
+        let start = std::time::Instant::now();
         let coeffs = PoissonCoefficients {
             density: self.params.density,
             dt,
@@ -520,40 +677,72 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             && let Some(particle) = system.find_floating_cluster()
         {
             self.system = system;
-            return Err(StepError::SingularPressureSystem { step, time, particle });
+            return Err(StepError::SingularPressureSystem {
+                step,
+                time,
+                particle,
+            });
         }
+        let assembly = start.elapsed().as_secs_f64();
         // Warm start from the previous pressure.
         let rows = system.unknowns();
         self.solution.resize(rows, 0.0);
         for (x, &i) in self.solution.iter_mut().zip(&system.particle_of) {
             *x = self.pressure[i as usize];
         }
-        let result = self.params.solver.solve(&system, &mut self.solution, &mut self.workspace);
+        let result = self
+            .params
+            .solver
+            .solve(&system, &mut self.solution, &mut self.workspace);
         let report = match result {
             Ok(r) => r,
-            Err(SolveFailure::NoConvergence { iterations, residual }) => {
+            Err(SolveFailure::NoConvergence {
+                iterations,
+                residual,
+            }) => {
                 self.system = system;
-                return Err(StepError::PressureNotConverged { step, time, iterations, residual });
+                return Err(StepError::PressureNotConverged {
+                    step,
+                    time,
+                    iterations,
+                    residual,
+                });
             }
             Err(e) => {
                 self.system = system;
-                return Err(StepError::PressureSolveFailed { step, time, reason: format!("{e:?}") });
+                return Err(StepError::PressureSolveFailed {
+                    step,
+                    time,
+                    reason: format!("{e:?}"),
+                });
             }
         };
         if let Some(r) = self.solution.iter().position(|x| !x.is_finite()) {
             let particle = system.particle(r);
             self.system = system;
-            return Err(StepError::NonFinite { step, time, particle, quantity: "pressure" });
+            return Err(StepError::NonFinite {
+                step,
+                time,
+                particle,
+                quantity: "pressure",
+            });
         }
         let np = self.pressure_particles();
         let solution = &self.solution;
         let row_of = &system.row_of;
-        self.pressure[..np].par_iter_mut().enumerate().for_each(|(i, p)| {
-            let r = row_of[i];
-            *p = if r == NO_ROW { 0.0 } else { solution[r as usize].max(0.0) };
-        });
+        self.pressure[..np]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, p)| {
+                let r = row_of[i];
+                *p = if r == NO_ROW {
+                    0.0
+                } else {
+                    solution[r as usize].max(0.0)
+                };
+            });
         self.system = system;
-        Ok(report)
+        Ok((report, assembly))
     }
 
     /// Stage 6: fluid pairs closer than `dist` that approach exchange momentum
@@ -589,6 +778,41 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         self.scratch = du;
     }
 
+    /// Writes the CSV row (after a step) and a frame when one is due.
+    fn write_output(&mut self, step: u64) -> Result<(), StepError> {
+        let Some(out) = self.output.as_mut() else {
+            return Ok(());
+        };
+        let fail = |(path, e): (std::path::PathBuf, std::io::Error)| StepError::Output {
+            step,
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        };
+        if step > 0 {
+            self.row.clear();
+            self.row.push(self.time);
+            for o in &self.obstacles {
+                self.row.extend((0..V::DIM).map(|k| o.force.get(k)));
+            }
+            self.row.extend_from_slice(&self.probe_values);
+            out.row(&self.row).map_err(fail)?;
+        }
+        if out.frame_due(self.time) {
+            out.frame(&Frame {
+                time: self.time,
+                positions: &self.positions,
+                velocities: &self.velocities,
+                pressure: &self.pressure,
+                density: &self.density,
+                surface: &self.surface,
+                fluid: self.fluid,
+                wall: self.wall,
+            })
+            .map_err(fail)?;
+        }
+        Ok(())
+    }
+
     fn sample_probes(&mut self) {
         let input = ProbeInput {
             positions: &self.positions,
@@ -609,7 +833,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// Steps until the simulated time reaches `t_end`; returns the last step's info (the
     /// default info if no step was needed).
     pub fn run_until(&mut self, t_end: f64) -> Result<StepInfo, StepError> {
-        let mut last = StepInfo { time: self.time, ..StepInfo::default() };
+        let mut last = StepInfo {
+            time: self.time,
+            ..StepInfo::default()
+        };
         while self.time < t_end {
             last = self.step()?;
         }
@@ -628,7 +855,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     pub fn lattice_laplacian(&self) -> LatticeConstants {
         self.lattice_lap
     }
-    /// Simulated time [s].
+    /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -644,7 +871,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     pub fn velocities(&self) -> &[V] {
         &self.velocities
     }
-    /// All particle pressures [Pa] (zero for dummy particles).
+    /// All particle pressures (Pa) (zero for dummy particles).
     pub fn pressures(&self) -> &[f64] {
         &self.pressure
     }
@@ -703,8 +930,21 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     pub fn probe_values(&self) -> &[f64] {
         &self.probe_values
     }
-    /// The support radii rₑ and rₑ,ₗₐₚ [m].
+    /// The support radii rₑ and rₑ,ₗₐₚ (m).
     pub fn radii(&self) -> (f64, f64) {
         (self.re, self.re_lap)
+    }
+}
+
+impl<V: Vector, K: Kernel> std::fmt::Debug for Simulation<V, K> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("dimension", &V::DIM)
+            .field("fluid", &self.fluid)
+            .field("wall", &self.wall)
+            .field("dummy", &(self.positions.len() - self.fluid - self.wall))
+            .field("time", &self.time)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
     }
 }

@@ -1,7 +1,7 @@
 //! Solving the pressure system with faer (SPEC §6): preconditioned conjugate gradient, or
 //! supernodal sparse Cholesky as an exact reference for small systems.
 
-use crate::incompressibility::PressureSystem;
+use crate::incompressibility::{PARALLEL_ROWS, PressureSystem};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::matrix_free::conjugate_gradient::{
     CgError, CgParams, conjugate_gradient, conjugate_gradient_scratch,
@@ -93,7 +93,10 @@ struct MatrixOperator<'a>(&'a PressureSystem);
 struct DiagonalPreconditioner<'a>(&'a [f64]);
 
 fn column(m: MatRef<'_, f64>) -> &[f64] {
-    m.col(0).try_as_col_major().expect("contiguous column").as_slice()
+    m.col(0)
+        .try_as_col_major()
+        .expect("contiguous column")
+        .as_slice()
 }
 
 fn column_mut(m: MatMut<'_, f64>) -> &mut [f64] {
@@ -133,9 +136,15 @@ impl LinOp<f64> for DiagonalPreconditioner<'_> {
     }
     fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _: Par, _: &mut MemStack) {
         let (out, rhs) = (column_mut(out), column(rhs));
-        out.par_iter_mut()
-            .zip(rhs.par_iter().zip(self.0.par_iter()))
-            .for_each(|(o, (r, d))| *o = r * d);
+        if out.len() < PARALLEL_ROWS {
+            for ((o, r), d) in out.iter_mut().zip(rhs).zip(self.0) {
+                *o = r * d;
+            }
+        } else {
+            out.par_iter_mut()
+                .zip(rhs.par_iter().zip(self.0.par_iter()))
+                .for_each(|(o, (r, d))| *o = r * d);
+        }
     }
     fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
         self.apply(out, rhs, par, s);
@@ -183,13 +192,15 @@ impl PressureSolver {
                     ws.capacity = n;
                 }
                 let stack = MemStack::new(ws.buffer.as_mut().expect("allocated above"));
-                let mut params = CgParams::<f64>::default();
                 // `InitialGuessStatus::Zero` is unreliable in faer 0.24: always pass the
                 // guess as possibly non-zero.
-                params.initial_guess = InitialGuessStatus::MaybeNonZero;
-                params.rel_tolerance = tolerance;
-                params.abs_tolerance = 0.0;
-                params.max_iters = max_iterations;
+                let params = CgParams::<f64> {
+                    initial_guess: InitialGuessStatus::MaybeNonZero,
+                    rel_tolerance: tolerance,
+                    abs_tolerance: 0.0,
+                    max_iters: max_iterations,
+                    ..Default::default()
+                };
                 let mut iterations = 0usize;
                 let result = conjugate_gradient(
                     MatMut::from_column_major_slice_mut(x, n, 1),

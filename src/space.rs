@@ -74,7 +74,9 @@ pub trait Vector:
     /// The largest component.
     #[inline]
     fn max_element(self) -> f64 {
-        (0..Self::DIM).map(|k| self.get(k)).fold(f64::NEG_INFINITY, f64::max)
+        (0..Self::DIM)
+            .map(|k| self.get(k))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
     /// The vertical component (the last axis: y in 2D, z in 3D).
     #[inline]

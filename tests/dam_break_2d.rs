@@ -12,7 +12,9 @@ fn table(text: &str) -> Vec<(f64, f64)> {
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| {
-            let mut it = l.split_whitespace().map(|v| v.parse::<f64>().expect("number"));
+            let mut it = l
+                .split_whitespace()
+                .map(|v| v.parse::<f64>().expect("number"));
             (it.next().expect("T"), it.next().expect("Z"))
         })
         .collect()
@@ -27,7 +29,10 @@ fn interpolate(table: &[(f64, f64)], t: f64) -> f64 {
 
 /// Relative RMS error of `model` against the experiment's points with T in [0.4, 2.75].
 fn rms_error(model: &[(f64, f64)], experiment: &[(f64, f64)]) -> f64 {
-    let points: Vec<_> = experiment.iter().filter(|(t, _)| (0.4..=2.75).contains(t)).collect();
+    let points: Vec<_> = experiment
+        .iter()
+        .filter(|(t, _)| (0.4..=2.75).contains(t))
+        .collect();
     let sum: f64 = points
         .iter()
         .map(|(t, z)| ((interpolate(model, *t) - z) / z).powi(2))
@@ -44,9 +49,16 @@ fn rms_error(model: &[(f64, f64)], experiment: &[(f64, f64)]) -> f64 {
 fn surge_front_matches_koshizuka_oka() {
     let l0 = L / 40.0;
     let mut sim = Simulation::<DVec2>::builder()
-        .parameters(Parameters { l0, ..Parameters::default() })
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(L, 2.0 * L)))
-        .boundary(Tank::new(DVec2::ZERO, DVec2::new(4.0 * L, 3.0 * L), 3.0 * l0))
+        .boundary(Tank::new(
+            DVec2::ZERO,
+            DVec2::new(4.0 * L, 3.0 * L),
+            3.0 * l0,
+        ))
         .probe(Probe::surge_front("front", 0, 3.0 * L))
         .build()
         .expect("valid scene");
@@ -65,7 +77,10 @@ fn surge_front_matches_koshizuka_oka() {
         "relative RMS front error: vs K&O MPS {ours_vs_mps:.4}, vs experiment {ours_vs_exp:.4} \
          (K&O MPS vs experiment {theirs_vs_exp:.4})"
     );
-    assert!(ours_vs_mps < 0.05, "front differs from K&O's MPS by {ours_vs_mps} RMS");
+    assert!(
+        ours_vs_mps < 0.05,
+        "front differs from K&O's MPS by {ours_vs_mps} RMS"
+    );
     assert!(
         ours_vs_exp < theirs_vs_exp + 0.02,
         "front error vs experiment {ours_vs_exp} exceeds K&O MPS's {theirs_vs_exp} + 0.02"

@@ -14,7 +14,10 @@ fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f
     let tank_top = V::from_fn(|k| if k == up { 2.0 * h } else { width.get(k) });
     let z_probe = 2.5 * l0;
     let probe_at = V::from_fn(|k| if k == up { z_probe } else { 0.5 * width.get(k) });
-    let params = Parameters::<V> { l0, ..Parameters::default() };
+    let params = Parameters::<V> {
+        l0,
+        ..Parameters::default()
+    };
     let mut sim = Simulation::<V>::builder()
         .parameters(params)
         .fluid(BoxShape::new(V::ZERO, top))
@@ -38,7 +41,10 @@ fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f
     for p in &sim.positions()[..n_fluid] {
         for k in 0..V::DIM {
             let (lo, hi) = (-0.5 * l0, tank_top.get(k) + 0.5 * l0);
-            assert!(p.get(k) > lo && p.get(k) < hi, "particle outside the tank: {p:?}");
+            assert!(
+                p.get(k) > lo && p.get(k) < hi,
+                "particle outside the tank: {p:?}"
+            );
         }
     }
     let expected = 1000.0 * 9.81 * (h - z_probe);

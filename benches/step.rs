@@ -1,0 +1,87 @@
+//! Criterion benches of one 3D step and its hot parts: a water block collapsing in a tank
+//! at about 10k and 100k fluid particles, rₑ = 2.1 l₀, CG to 1e-8 (Jacobi).
+//!
+//! `cargo bench --bench step` (all), or `cargo bench --bench step -- 10k` for the small
+//! size only. Each case first runs 20 steps so that the flow, the warm start and the
+//! free surface are realistic.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use glam::DVec3;
+use mps::geometry::{BoxShape, Tank};
+use mps::{Parameters, Simulation};
+use std::time::Duration;
+
+/// A cube of water of `n`³ particles against the end wall of a tank twice as long.
+fn block(n: usize) -> Simulation<DVec3> {
+    let l0 = 0.01;
+    let side = n as f64 * l0;
+    let mut sim = Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec3::ZERO, DVec3::splat(side)))
+        .boundary(Tank::new(
+            DVec3::ZERO,
+            DVec3::new(2.0 * side, side, 1.5 * side),
+            3.0 * l0,
+        ))
+        .build()
+        .expect("valid scene");
+    for _ in 0..20 {
+        sim.step().expect("warm-up step");
+    }
+    sim
+}
+
+fn benches(c: &mut Criterion) {
+    for (label, n) in [("10k", 22usize), ("100k", 47)] {
+        let mut sim = block(n);
+        let mut group = c.benchmark_group(format!("step_3d_{label}"));
+        group.sample_size(10).warm_up_time(Duration::from_secs(1));
+        group.measurement_time(Duration::from_secs(if n > 30 { 20 } else { 5 }));
+        group.bench_function(BenchmarkId::new("whole_step", sim.fluid_count()), |b| {
+            b.iter(|| sim.step().expect("step"))
+        });
+        // Per-stage figures from the step's own clock, averaged over 10 steps.
+        let mut totals = [0.0f64; 7];
+        let (mut iterations, mut unknowns, mut nonzeros) = (0, 0, 0);
+        for _ in 0..10 {
+            let info = sim.step().expect("step");
+            let s = info.stages;
+            for (t, v) in totals.iter_mut().zip([
+                s.explicit,
+                s.neighbors,
+                s.density,
+                s.assembly,
+                s.solve,
+                s.correction,
+                s.measurement,
+            ]) {
+                *t += v / 10.0;
+            }
+            iterations += info.iterations;
+            unknowns = info.unknowns;
+            nonzeros = info.nonzeros;
+        }
+        println!(
+            "{label}: fluid {}, total particles {}, stages [ms] explicit {:.2} neighbours {:.2} \
+             density+surface {:.2} assembly {:.2} solve {:.2} correction {:.2} measurement {:.3}; \
+             mean CG iterations {:.1}; pressure unknowns {unknowns}, off-diagonal non-zeros {nonzeros}",
+            sim.fluid_count(),
+            sim.particle_count(),
+            totals[0] * 1e3,
+            totals[1] * 1e3,
+            totals[2] * 1e3,
+            totals[3] * 1e3,
+            totals[4] * 1e3,
+            totals[5] * 1e3,
+            totals[6] * 1e3,
+            iterations as f64 / 10.0
+        );
+        group.finish();
+    }
+}
+
+criterion_group!(step, benches);
+criterion_main!(step);

@@ -1,0 +1,529 @@
+//! Every `BuildError` and `StepError` variant, provoked.
+
+use glam::DVec2;
+use mps::geometry::{Aabb, BoxShape, Tank};
+use mps::kernel::Kernel;
+use mps::{
+    BuildError, FluidOverlap, Parameters, Preconditioner, PressureSolver, Probe, Simulation,
+    StepError, TimeStep,
+};
+
+const L0: f64 = 0.02;
+
+fn params() -> Parameters<DVec2> {
+    Parameters {
+        l0: L0,
+        ..Parameters::default()
+    }
+}
+
+fn water() -> BoxShape<DVec2> {
+    BoxShape::new(DVec2::ZERO, DVec2::new(0.2, 0.1))
+}
+
+fn tank() -> Tank<DVec2> {
+    Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 3.0 * L0)
+}
+
+fn build_with(p: Parameters<DVec2>) -> Result<Simulation<DVec2>, BuildError> {
+    Simulation::<DVec2>::builder()
+        .parameters(p)
+        .fluid(water())
+        .boundary(tank())
+        .build()
+}
+
+fn invalid_field(p: Parameters<DVec2>) -> (&'static str, f64) {
+    match build_with(p) {
+        Err(BuildError::InvalidParameter { field, value, .. }) => (field, value),
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(_) => panic!("accepted invalid parameters {p:?}"),
+    }
+}
+
+#[test]
+fn invalid_parameters_name_field_and_value() {
+    let p = params();
+    assert_eq!(invalid_field(Parameters { l0: 0.0, ..p }), ("l0", 0.0));
+    assert_eq!(invalid_field(Parameters { l0: -0.01, ..p }), ("l0", -0.01));
+    assert_eq!(invalid_field(Parameters { l0: f64::NAN, ..p }).0, "l0");
+    assert_eq!(
+        invalid_field(Parameters {
+            l0: f64::INFINITY,
+            ..p
+        })
+        .0,
+        "l0"
+    );
+    assert_eq!(
+        invalid_field(Parameters { density: -1.0, ..p }),
+        ("density", -1.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            density: f64::NAN,
+            ..p
+        })
+        .0,
+        "density"
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            gravity: DVec2::new(0.0, f64::NAN),
+            ..p
+        })
+        .0,
+        "gravity"
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            viscosity: -1e-6,
+            ..p
+        }),
+        ("viscosity", -1e-6)
+    );
+    assert_eq!(
+        invalid_field(Parameters { radius: 0.5, ..p }),
+        ("radius", 0.5)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            laplacian_radius: 0.9,
+            ..p
+        }),
+        ("laplacian_radius", 0.9)
+    );
+    let mut fs = p.free_surface;
+    fs.beta = 1.0;
+    assert_eq!(
+        invalid_field(Parameters {
+            free_surface: fs,
+            ..p
+        }),
+        ("free_surface.beta", 1.0)
+    );
+    fs.beta = 0.0;
+    assert_eq!(
+        invalid_field(Parameters {
+            free_surface: fs,
+            ..p
+        }),
+        ("free_surface.beta", 0.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            relaxation: 0.0,
+            ..p
+        }),
+        ("relaxation", 0.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            relaxation: 1.5,
+            ..p
+        }),
+        ("relaxation", 1.5)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            compressibility: -1.0,
+            ..p
+        }),
+        ("compressibility", -1.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Fixed(0.0),
+            ..p
+        }),
+        ("time_step", 0.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Fixed(f64::INFINITY),
+            ..p
+        })
+        .0,
+        "time_step"
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Courant {
+                courant: 0.0,
+                max: 1e-3
+            },
+            ..p
+        }),
+        ("time_step.courant", 0.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Courant {
+                courant: -0.2,
+                max: 1e-3
+            },
+            ..p
+        }),
+        ("time_step.courant", -0.2)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Courant {
+                courant: 0.2,
+                max: 0.0
+            },
+            ..p
+        }),
+        ("time_step.max", 0.0)
+    );
+    let cg = |tolerance, max_iterations| PressureSolver::ConjugateGradient {
+        tolerance,
+        max_iterations,
+        preconditioner: Preconditioner::Jacobi,
+    };
+    assert_eq!(
+        invalid_field(Parameters {
+            solver: cg(0.0, 10),
+            ..p
+        }),
+        ("solver.tolerance", 0.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            solver: cg(1e-8, 0),
+            ..p
+        }),
+        ("solver.max_iterations", 0.0)
+    );
+}
+
+#[test]
+fn too_few_boundary_layers() {
+    let p = Parameters {
+        boundary_layers: Some(2),
+        ..params()
+    };
+    assert!(matches!(
+        build_with(p),
+        Err(BuildError::TooFewBoundaryLayers {
+            layers: 2,
+            required: 3,
+            ..
+        })
+    ));
+    // A tank two particles thick is too thin for rₑ = 2.1 l₀.
+    let thin = Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 2.0 * L0);
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .boundary(thin)
+        .build();
+    assert!(
+        matches!(
+            r,
+            Err(BuildError::TooFewBoundaryLayers {
+                layers: 2,
+                required: 3,
+                ..
+            })
+        ),
+        "{r:?}"
+    );
+    // rₑ,lap = 3.1 l₀ needs four.
+    let p = Parameters {
+        laplacian_radius: 3.1,
+        ..params()
+    };
+    assert!(matches!(
+        build_with(p),
+        Err(BuildError::TooFewBoundaryLayers {
+            layers: 3,
+            required: 4,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn empty_fluid() {
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .boundary(tank())
+        .build();
+    assert!(matches!(r, Err(BuildError::EmptyFluid { shapes: 0, .. })));
+    // A box thinner than l0 between lattice points holds no particle.
+    let sliver = BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.1 + 0.1 * L0, 0.2));
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(sliver)
+        .boundary(tank())
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::EmptyFluid { shapes: 1, .. })),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn degenerate_shapes() {
+    let inverted = BoxShape::new(DVec2::new(0.2, 0.2), DVec2::new(0.1, 0.3));
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(inverted)
+        .boundary(tank())
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::InvalidShape { ref name, .. }) if name == "fluid 0"),
+        "{r:?}"
+    );
+    let nan = Tank::new(DVec2::ZERO, DVec2::new(f64::NAN, 0.3), 3.0 * L0);
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .boundary(nan)
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::InvalidShape { ref name, .. }) if name == "boundary 0"),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn fluid_overlapping_walls_is_rejected_or_removed() {
+    let through_wall = BoxShape::new(DVec2::new(-0.06, 0.0), DVec2::new(0.2, 0.1));
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(through_wall)
+        .boundary(tank())
+        .build();
+    match r {
+        Err(BuildError::FluidOverlapsSolid { count, solid, .. }) => {
+            assert_eq!(solid, "boundary 0");
+            // x in (−0.06, 0): 3 columns × 5 rows inside the wall layers, and the column
+            // at x = 0.01, half a spacing from the wall face, is the first allowed.
+            assert_eq!(count, 15);
+        }
+        other => panic!("{:?}", other.err()),
+    }
+    let sim = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(through_wall)
+        .boundary(tank())
+        .fluid_overlap(FluidOverlap::Remove)
+        .build()
+        .expect("overlap removed");
+    assert_eq!(sim.fluid_count(), 10 * 5);
+    assert_eq!(sim.removed_fluid(), 15);
+}
+
+#[test]
+fn fluid_outside_walls() {
+    let outside = BoxShape::new(DVec2::new(1.0, 0.0), DVec2::new(1.2, 0.1));
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(outside)
+        .boundary(tank())
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::FluidOutsideWalls { .. })),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn duplicate_names_probes_outside_and_obstacle_with_fluid() {
+    let post = BoxShape::new(DVec2::new(0.3, 0.0), DVec2::new(0.34, 0.3));
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .boundary(tank())
+        .obstacle("post", post)
+        .obstacle(
+            "post",
+            BoxShape::new(DVec2::new(0.36, 0.0), DVec2::new(0.38, 0.3)),
+        )
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::DuplicateName { ref name }) if name == "post"),
+        "{r:?}"
+    );
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .boundary(tank())
+        .probe(Probe::pressure("p", DVec2::new(0.1, 0.01)))
+        .probe(Probe::velocity("p", DVec2::new(0.1, 0.01), 0.02))
+        .build();
+    assert!(matches!(r, Err(BuildError::DuplicateName { .. })), "{r:?}");
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .boundary(tank())
+        .probe(Probe::pressure("far", DVec2::new(50.0, 0.0)))
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::ProbeOutsideDomain { ref name, .. }) if name == "far"),
+        "{r:?}"
+    );
+    let r = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .boundary(tank())
+        .obstacle(
+            "block",
+            BoxShape::new(DVec2::new(0.1, 0.0), DVec2::new(0.14, 0.3)),
+        )
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::ObstacleContainsFluid { ref name, count: 10 }) if name == "block"),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn non_finite_state_is_reported() {
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            time_step: TimeStep::Fixed(10.0),
+            ..params()
+        })
+        .fluid_moving(water(), DVec2::new(1e308, 0.0))
+        .boundary(tank())
+        .build()
+        .expect("valid scene");
+    match sim.step() {
+        Err(StepError::NonFinite {
+            step: 1, particle, ..
+        }) => assert!(particle < sim.fluid_count()),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn particle_leaving_the_domain_is_reported() {
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            time_step: TimeStep::Fixed(1e-3),
+            ..params()
+        })
+        .fluid_moving(
+            BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.14, 0.14)),
+            DVec2::new(50.0, 0.0),
+        )
+        .domain(Aabb::new(DVec2::splat(-0.1), DVec2::splat(0.5)))
+        .build()
+        .expect("valid scene");
+    let err = sim.run_until(1.0).expect_err("must leave");
+    match err {
+        StepError::ParticleLeftDomain {
+            step,
+            time,
+            particle,
+            position,
+        } => {
+            assert!(step >= 2 && time > 0.0 && particle < sim.fluid_count());
+            assert!(position[0] > 0.5);
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn pressure_solve_not_converging_is_reported() {
+    let cg = PressureSolver::ConjugateGradient {
+        tolerance: 1e-12,
+        max_iterations: 1,
+        preconditioner: Preconditioner::Identity,
+    };
+    let mut sim = build_with(Parameters {
+        solver: cg,
+        ..params()
+    })
+    .expect("valid");
+    let err = sim
+        .run_until(0.1)
+        .expect_err("cannot converge in one iteration");
+    match err {
+        StepError::PressureNotConverged {
+            iterations,
+            residual,
+            ..
+        } => {
+            assert_eq!(iterations, 1);
+            assert!(residual > 1e-12 && residual.is_finite());
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn cluster_without_free_surface_is_singular_without_compressibility() {
+    // β so low that no particle counts as surface: the free blob has no Dirichlet particle.
+    let mut fs = params().free_surface;
+    fs.beta = 0.01;
+    let p = Parameters {
+        free_surface: fs,
+        gravity: DVec2::ZERO,
+        ..params()
+    };
+    let blob = BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.2, 0.2));
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(p)
+        .fluid(blob)
+        .build()
+        .expect("valid");
+    match sim.step() {
+        Err(StepError::SingularPressureSystem {
+            step: 1, particle, ..
+        }) => assert!(particle < sim.fluid_count()),
+        other => panic!("{other:?}"),
+    }
+    // With compressibility the same scene solves.
+    let p = Parameters {
+        compressibility: 1e-8,
+        ..p
+    };
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(p)
+        .fluid(blob)
+        .build()
+        .expect("valid");
+    sim.step().expect("solvable with α > 0");
+}
+
+/// A kernel that is negative for the nearest lattice neighbours keeps n⁰ > 0 and λ > 0
+/// but makes the pressure matrix indefinite (its checkerboard mode has a negative
+/// eigenvalue); faer's factorisation reports it and the step returns an error.
+struct Indefinite;
+impl Kernel for Indefinite {
+    fn weight(&self, r: f64, re: f64) -> f64 {
+        if r > 0.0 && r < re {
+            if r < 0.57 * re { -0.3 } else { re / r - 1.0 }
+        } else {
+            0.0
+        }
+    }
+}
+
+#[test]
+fn indefinite_pressure_matrix_is_reported() {
+    let mut fs = params().free_surface;
+    fs.beta = 0.01;
+    let p = Parameters {
+        free_surface: fs,
+        compressibility: 1e-8,
+        solver: PressureSolver::Cholesky,
+        ..params()
+    };
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(p)
+        .kernel(Indefinite)
+        .fluid(BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.5, 0.5)))
+        .build()
+        .expect("valid");
+    let r = sim.step();
+    assert!(
+        matches!(r, Err(StepError::PressureSolveFailed { step: 1, .. })),
+        "{r:?}"
+    );
+}

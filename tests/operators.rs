@@ -1,0 +1,206 @@
+//! Validation rung 1 (SPEC §8): the kernel's lattice constants and the operators on a
+//! perfect lattice, and the two pressure solvers against each other.
+
+use approx::assert_abs_diff_eq;
+use glam::{DVec2, DVec3};
+use mps::Vector;
+use mps::free_surface::{self, FreeSurfaceCriterion};
+use mps::gradient::{GradientForm, pressure_gradient};
+use mps::incompressibility::{PoissonCoefficients, PressureSystem};
+use mps::kernel::{Kernel, StandardKernel};
+use mps::laplacian::laplacian_scalar;
+use mps::neighbors::{CellGrid, NeighborList};
+use mps::number_density::number_density;
+use mps::operators::OperatorContext;
+use mps::solver::{Preconditioner, PressureSolver, SolverWorkspace};
+
+#[test]
+fn lattice_constants_match_spec_table() {
+    // SPEC §3: (dimension, rₑ/l₀, neighbours, n⁰, λ/l₀²).
+    let cases: [(usize, f64, usize, f64, f64); 4] = [
+        (2, 2.1, 12, 6.5397, 1.3884),
+        (2, 3.1, 28, 18.9764, 2.4485),
+        (3, 2.1, 32, 14.4186, 1.7017),
+        (3, 3.1, 122, 54.3212, 3.2434),
+    ];
+    for (dim, re, count, n0, lambda) in cases {
+        for l0 in [1.0, 0.01] {
+            let c = if dim == 2 {
+                StandardKernel.lattice_constants::<DVec2>(l0, re * l0)
+            } else {
+                StandardKernel.lattice_constants::<DVec3>(l0, re * l0)
+            };
+            assert_eq!(c.neighbors, count, "{dim}D re = {re}");
+            assert_abs_diff_eq!(c.n0, n0, epsilon = 1e-4);
+            assert_abs_diff_eq!(c.lambda / (l0 * l0), lambda, epsilon = 1e-4);
+        }
+    }
+}
+
+/// A perfect lattice of (2m+1)ᵈ points of spacing l₀ centred on the origin, with its
+/// neighbour lists for radius `re` (both radii), rows for every particle.
+fn lattice<V: Vector>(m: i64, l0: f64, re: f64) -> (Vec<V>, NeighborList, CellGrid<V>) {
+    let mut pts = Vec::new();
+    let r = |k: usize| if k < V::DIM { -m..=m } else { 0..=0 };
+    for a in r(0) {
+        for b in r(1) {
+            for c in r(2) {
+                let idx = [a, b, c];
+                pts.push(V::from_fn(|k| idx[k] as f64 * l0));
+            }
+        }
+    }
+    let half = (m as f64 + 1.0) * l0;
+    let mut grid = CellGrid::new(V::splat(-half), V::splat(half), re);
+    grid.bin(&pts).expect("inside");
+    let mut list = NeighborList::default();
+    list.rebuild(&grid, &pts, pts.len(), &StandardKernel, re, re);
+    (pts, list, grid)
+}
+
+/// Interior points: at least `re` away from the lattice's edge.
+fn interior<V: Vector>(p: V, m: i64, l0: f64, re: f64) -> bool {
+    (0..V::DIM).all(|k| p.get(k).abs() <= m as f64 * l0 - re)
+}
+
+/// On a perfect lattice the MPS Laplacian of φ = x² + 2y² (+ 3z²) is exact: the odd
+/// moments of the stencil vanish by symmetry and λ is defined so that the even ones give
+/// ∇²φ. Only round-off remains: tolerance 1e-9 relative.
+fn check_laplacian_and_gradient<V: Vector>(re_ratio: f64) {
+    let (l0, m) = (0.01, 6);
+    let re = re_ratio * l0;
+    let (pts, list, _) = lattice::<V>(m, l0, re);
+    let k = StandardKernel;
+    let ctx = OperatorContext {
+        positions: &pts,
+        neighbors: &list,
+        lattice: k.lattice_constants::<V>(l0, re),
+        lattice_lap: k.lattice_constants::<V>(l0, re),
+        pressure_particles: pts.len(),
+    };
+    let quad: Vec<f64> = pts
+        .iter()
+        .map(|p| (0..V::DIM).map(|a| (a + 1) as f64 * p.get(a).powi(2)).sum())
+        .collect();
+    let exact_lap: f64 = (0..V::DIM).map(|a| 2.0 * (a + 1) as f64).sum();
+    let slope = V::from_fn(|a| 1.0 + a as f64);
+    let linear: Vec<f64> = pts.iter().map(|p| 100.0 + p.dot(slope)).collect();
+    let mut checked = 0;
+    for (i, p) in pts.iter().enumerate() {
+        if !interior(*p, m, l0, re) {
+            continue;
+        }
+        checked += 1;
+        assert_abs_diff_eq!(
+            laplacian_scalar(&ctx, &quad, i),
+            exact_lap,
+            epsilon = 1e-9 * exact_lap
+        );
+        // The gradient of a linear field is exact with P̂ᵢ = Pᵢ (eq. 5 as written); the
+        // minimum-pressure form shifts it by design and is not expected to be exact.
+        let g = pressure_gradient(&ctx, &linear, GradientForm::Plain, i);
+        for a in 0..V::DIM {
+            assert_abs_diff_eq!(g.get(a), slope.get(a), epsilon = 1e-9 * slope.get(a));
+        }
+    }
+    assert!(checked > 0);
+}
+
+#[test]
+fn laplacian_of_quadratic_and_gradient_of_linear_are_exact_2d() {
+    check_laplacian_and_gradient::<DVec2>(2.1);
+    check_laplacian_and_gradient::<DVec2>(3.1);
+}
+
+#[test]
+fn laplacian_of_quadratic_and_gradient_of_linear_are_exact_3d() {
+    check_laplacian_and_gradient::<DVec3>(2.1);
+    check_laplacian_and_gradient::<DVec3>(3.1);
+}
+
+#[test]
+fn number_density_of_interior_particle_is_n0() {
+    let (l0, m, re) = (0.01, 5, 0.021);
+    let (pts, list, _) = lattice::<DVec3>(m, l0, re);
+    let mut n = Vec::new();
+    number_density(&list, &mut n);
+    let n0 = StandardKernel.lattice_constants::<DVec3>(l0, re).n0;
+    for (i, p) in pts.iter().enumerate() {
+        if interior(*p, m, l0, re) {
+            assert_abs_diff_eq!(n[i], n0, epsilon = 1e-12 * n0);
+        }
+    }
+}
+
+/// A compressed patch of the lattice: CG (both preconditioners) and sparse Cholesky must
+/// give the same pressure.
+#[test]
+fn conjugate_gradient_and_cholesky_agree() {
+    let (l0, m, re) = (0.01, 8, 0.031);
+    let (mut pts, _, _) = lattice::<DVec2>(m, l0, re);
+    // Squeeze the lattice towards the centre so that n* > n0 inside.
+    for p in &mut pts {
+        *p *= 1.0 - 0.01 * (-p.length_squared() / (0.05f64).powi(2)).exp();
+    }
+    let half = (m as f64 + 1.0) * l0;
+    let mut grid = CellGrid::new(DVec2::splat(-half), DVec2::splat(half), re);
+    grid.bin(&pts).expect("inside");
+    let mut list = NeighborList::default();
+    list.rebuild(&grid, &pts, pts.len(), &StandardKernel, re, re);
+    let k = StandardKernel;
+    let ctx = OperatorContext {
+        positions: &pts,
+        neighbors: &list,
+        lattice: k.lattice_constants::<DVec2>(l0, re),
+        lattice_lap: k.lattice_constants::<DVec2>(l0, re),
+        pressure_particles: pts.len(),
+    };
+    let mut n = Vec::new();
+    number_density(&list, &mut n);
+    let mut surface = Vec::new();
+    let crit = FreeSurfaceCriterion::default();
+    free_surface::detect(
+        &crit,
+        &n,
+        &list,
+        ctx.lattice.n0,
+        ctx.lattice.neighbors,
+        &mut surface,
+    );
+    let coeffs = PoissonCoefficients {
+        density: 1000.0,
+        dt: 1e-3,
+        relaxation: 1.0,
+        compressibility: 0.0,
+    };
+    let mut system = PressureSystem::default();
+    system.assemble(&ctx, &n, &surface, &coeffs);
+    assert!(system.unknowns() > 100);
+    assert!(system.find_floating_cluster().is_none());
+
+    let mut ws = SolverWorkspace::default();
+    let mut exact = vec![0.0; system.unknowns()];
+    let chol = PressureSolver::Cholesky
+        .solve(&system, &mut exact, &mut ws)
+        .expect("cholesky");
+    assert!(chol.residual < 1e-12, "Cholesky residual {}", chol.residual);
+    let scale = exact.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    assert!(scale > 0.0);
+    for pre in [Preconditioner::Jacobi, Preconditioner::Identity] {
+        let solver = PressureSolver::ConjugateGradient {
+            tolerance: 1e-10,
+            max_iterations: 5000,
+            preconditioner: pre,
+        };
+        let mut x = vec![0.0; system.unknowns()];
+        let report = solver.solve(&system, &mut x, &mut ws).expect("cg");
+        assert!(
+            report.residual <= 1e-10 * 1.01,
+            "{pre:?} residual {}",
+            report.residual
+        );
+        for (a, b) in x.iter().zip(&exact) {
+            assert_abs_diff_eq!(*a, *b, epsilon = 1e-7 * scale);
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! Output: the CSV time series, ParaView frames, and output errors.
+
+use glam::DVec2;
+use mps::geometry::{BoxShape, Tank};
+use mps::{BuildError, OutputConfig, Parameters, Probe, Simulation, StepError};
+use std::path::PathBuf;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mps-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn builder(l0: f64) -> mps::SimulationBuilder<DVec2> {
+    Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.2, 0.1)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 3.0 * l0))
+        .obstacle(
+            "end",
+            BoxShape::new(DVec2::new(0.34, 0.0), DVec2::new(0.4, 0.3)),
+        )
+        .probe(Probe::velocity("u", DVec2::new(0.1, 0.05), 0.03))
+}
+
+#[test]
+fn csv_and_frames_are_written_and_complete() {
+    let dir = scratch("series");
+    let config = OutputConfig {
+        dir: dir.clone(),
+        time_series: true,
+        frame_interval: Some(0.01),
+    };
+    let mut sim = builder(0.02).output(config).build().expect("valid");
+    sim.run_until(0.05).expect("runs");
+    let csv = std::fs::read_to_string(dir.join("series.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time [s],end_Fx [N],end_Fy [N],u_ux [m/s],u_uy [m/s]")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len() as u64, sim.steps());
+    assert!(rows.iter().all(|r| r.len() == 5));
+    assert!((rows.last().expect("rows")[0] - sim.time()).abs() < 1e-12);
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).expect("pvd");
+    let frames = pvd.matches("<DataSet").count();
+    // t = 0 and every 0.01 s up to 0.05 s.
+    assert!((5..=7).contains(&frames), "{frames} frames");
+    for k in 0..frames {
+        let vtu = std::fs::read_to_string(dir.join(format!("frame_{k:06}.vtu"))).expect("frame");
+        assert!(vtu.trim_end().ends_with("</VTKFile>"));
+        assert!(vtu.contains(&format!("NumberOfPoints=\"{}\"", sim.particle_count())));
+        for field in [
+            "velocity",
+            "pressure",
+            "number_density",
+            "kind",
+            "free_surface",
+        ] {
+            assert!(vtu.contains(&format!("Name=\"{field}\"")), "{field}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unwritable_output_is_a_build_error() {
+    let dir = scratch("blocked");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("not-a-folder");
+    std::fs::write(&file, "x").expect("file");
+    let r = builder(0.02)
+        .output(OutputConfig::time_series(file.join("out")))
+        .build();
+    assert!(matches!(r, Err(BuildError::Output { .. })), "{r:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn failing_frame_write_is_a_step_error_and_keeps_earlier_files() {
+    let dir = scratch("vanish");
+    let config = OutputConfig {
+        dir: dir.clone(),
+        time_series: false,
+        frame_interval: Some(1e-9),
+    };
+    let mut sim = builder(0.02).output(config).build().expect("valid");
+    sim.step().expect("first frame written");
+    let first = std::fs::read_to_string(dir.join("frame_000001.vtu")).expect("frame");
+    // Make the folder unusable: replace it with a file.
+    std::fs::remove_dir_all(&dir).expect("remove");
+    std::fs::write(&dir, "x").expect("block");
+    match sim.step() {
+        Err(StepError::Output { step: 2, .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    assert!(first.trim_end().ends_with("</VTKFile>"));
+    let _ = std::fs::remove_file(&dir);
+}
