@@ -15,6 +15,7 @@
 //! * [`geometry`] and [`scene`]: shapes, and filling them with fluid, wall and dummy particles.
 //! * [`probe`] and [`output`]: opt-in measurements, CSV time series and ParaView frames.
 //! * [`Simulation`]: the builder and the semi-implicit step.
+//! * [`cases`]: the validation scenes (Koshizuka & Oka dam break, the tsunami column).
 //!
 //! ## Example: water settling in a 2D tank
 //!
@@ -37,6 +38,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod cases;
 pub mod error;
 pub mod free_surface;
 pub mod geometry;

@@ -61,8 +61,12 @@ pub struct Parameters<V: Vector> {
     pub free_surface: FreeSurfaceCriterion,
     /// Relaxation factor γ of the pressure-equation source (0 < γ ≤ 1).
     pub relaxation: f64,
-    /// Artificial compressibility α (1/Pa) of the pressure equation (α ≥ 0). With α > 0
-    /// every cluster gives a solvable system, a closed box full of water included.
+    /// Compressibility α (1/Pa) of the pressure equation (α ≥ 0). With α > 0 every
+    /// cluster of particles gives a solvable system, even one that has no free-surface
+    /// particle (a trapped pocket, a closed box full of water). The default is water's
+    /// isothermal compressibility, 4.5e-10 1/Pa, whose effect on the pressure is of the
+    /// order α P ≈ 1e-6 of the source; α = 0 is the seed paper's incompressible equation,
+    /// and a cluster without a free-surface particle is then an error.
     pub compressibility: f64,
     /// How Δt is chosen.
     pub time_step: TimeStep,
@@ -88,7 +92,7 @@ impl<V: Vector> Default for Parameters<V> {
             laplacian_radius: 2.1,
             free_surface: FreeSurfaceCriterion::default(),
             relaxation: 0.2,
-            compressibility: 0.0,
+            compressibility: 4.5e-10,
             time_step: TimeStep::Courant {
                 courant: 0.2,
                 max: 1e-3,

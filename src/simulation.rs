@@ -122,6 +122,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         self.params = params;
         self
     }
+    /// The parameters set so far (to change a few of a ready-made case's).
+    pub fn parameters_ref(&self) -> &Parameters<V> {
+        &self.params
+    }
     /// Uses another weight function.
     pub fn kernel<K2: Kernel>(self, kernel: K2) -> SimulationBuilder<V, K2> {
         SimulationBuilder {
@@ -745,8 +749,9 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         Ok((report, assembly))
     }
 
-    /// Stage 6: fluid pairs closer than `dist` that approach exchange momentum
-    /// (equal masses, restitution `e`).
+    /// Stage 6: pairs closer than `dist` that approach each other exchange momentum as
+    /// in an inelastic collision with restitution `e`: fluid–fluid pairs with equal
+    /// masses, fluid–boundary pairs against a fixed particle of infinite mass.
     fn collide(&mut self, dist: f64, e: f64) {
         let nf = self.fluid;
         let d2 = dist * dist;
@@ -757,15 +762,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             let mut acc = V::ZERO;
             for nb in nbs.of(i) {
                 let j = nb.j as usize;
-                if j >= nf {
-                    continue;
-                }
                 let r = pos[j] - pos[i];
                 let r2 = r.length_squared();
                 if r2 < d2 && r2 > 0.0 {
                     let approach = (vel[j] - vel[i]).dot(r);
                     if approach < 0.0 {
-                        acc += r * (0.5 * (1.0 + e) * approach / r2);
+                        let share = if j < nf { 0.5 } else { 1.0 };
+                        acc += r * (share * (1.0 + e) * approach / r2);
                     }
                 }
             }

@@ -1,0 +1,250 @@
+//! The flagship case (SPEC §7): a dam-break bore strikes a tall square column; the force
+//! on the column and the velocity in front of it are compared with the Yeh & Petroff /
+//! Arnason experiment. Uses only the public API.
+//!
+//! `cargo run --release --example tsunami_column -- --help` lists the options.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use mps::cases::series::{first_crossing, interpolate, moving_average, peak, read_table};
+use mps::cases::{TSUNAMI_PROBE, tsunami_column};
+use mps::{OutputConfig, Parameters, Preconditioner, PressureSolver};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+const HELP: &str = "tsunami_column: dam-break bore on a square column vs Yeh & Petroff
+
+Options:
+  --l0 <m>          particle spacing (default 0.02; the paper's resolution is 0.01)
+  --end <s>         simulated end time (default 2.5, includes the reflected-wave force)
+  --out <dir>       output folder (default out/tsunami_column)
+  --frames <s>      write ParaView frames every <s> seconds (default: none)
+  --solver <name>   cg or cholesky (default cg)
+  --tol <x>         CG relative tolerance (default 1e-8)
+  --threads <n>     worker threads (default: all cores)
+  --smooth <s>      moving-average window for the force (default 0.02)
+  -h, --help        this text
+
+Writes series.csv (t, column force Fx Fy Fz, probe velocity) and summary.txt in the
+output folder; prints the errors against the experiment.";
+
+struct Options {
+    l0: f64,
+    end: f64,
+    out: PathBuf,
+    frames: Option<f64>,
+    solver: PressureSolver,
+    threads: Option<usize>,
+    smooth: f64,
+}
+
+fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
+    let mut o = Options {
+        l0: 0.02,
+        end: 2.5,
+        out: PathBuf::from("out/tsunami_column"),
+        frames: None,
+        solver: PressureSolver::default(),
+        threads: None,
+        smooth: 0.02,
+    };
+    let (mut cholesky, mut tol) = (false, 1e-8);
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = || args.next().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--l0" => o.l0 = value()?.parse()?,
+            "--end" => o.end = value()?.parse()?,
+            "--out" => o.out = PathBuf::from(value()?),
+            "--frames" => o.frames = Some(value()?.parse()?),
+            "--solver" => match value()?.as_str() {
+                "cg" => cholesky = false,
+                "cholesky" => cholesky = true,
+                other => return Err(format!("unknown solver {other} (cg or cholesky)").into()),
+            },
+            "--tol" => tol = value()?.parse()?,
+            "--threads" => o.threads = Some(value()?.parse()?),
+            "--smooth" => o.smooth = value()?.parse()?,
+            "-h" | "--help" => {
+                println!("{HELP}");
+                return Ok(None);
+            }
+            other => return Err(format!("unknown option {other}; see --help").into()),
+        }
+    }
+    o.solver = if cholesky {
+        PressureSolver::Cholesky
+    } else {
+        PressureSolver::ConjugateGradient {
+            tolerance: tol,
+            max_iterations: 5000,
+            preconditioner: Preconditioner::Jacobi,
+        }
+    };
+    Ok(Some(o))
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let Some(o) = parse()? else { return Ok(()) };
+    if let Some(n) = o.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()?;
+    }
+    let probe_radius = 1.5 * o.l0;
+    let case = tsunami_column(o.l0, probe_radius);
+    let params = Parameters {
+        solver: o.solver,
+        ..*case.parameters_ref()
+    };
+    let mut sim = case
+        .parameters(params)
+        .output(OutputConfig {
+            dir: o.out.clone(),
+            time_series: true,
+            frame_interval: o.frames,
+        })
+        .build()?;
+    println!(
+        "l0 = {} m: {} fluid, {} wall, {} total particles ({} bed particles removed under the column); {} threads",
+        o.l0,
+        sim.fluid_count(),
+        sim.wall_count(),
+        sim.particle_count(),
+        sim.removed_fluid(),
+        rayon::current_num_threads()
+    );
+    let bar = ProgressBar::new(1000);
+    bar.set_style(ProgressStyle::with_template(
+        "{bar:40} t = {msg} [{elapsed_precise} elapsed, ETA {eta}]",
+    )?);
+    let start = Instant::now();
+    let (mut t, mut fx, mut u) = (Vec::new(), Vec::new(), Vec::new());
+    let mut iterations = 0usize;
+    while sim.time() < o.end {
+        let info = sim.step()?;
+        iterations += info.iterations;
+        t.push(sim.time());
+        fx.push(sim.obstacle("column").ok_or("no column")?.force().x);
+        u.push(sim.probe_values()[0]);
+        if sim.steps() % 10 == 0 {
+            let rate = sim.steps() as f64 / start.elapsed().as_secs_f64();
+            bar.set_position((1000.0 * sim.time() / o.end) as u64);
+            bar.set_message(format!("{:.3} s, {rate:.1} steps/s", sim.time()));
+        }
+    }
+    bar.finish();
+    let wall = start.elapsed().as_secs_f64();
+
+    // Comparison with the experiment (SPEC §7): the force is aligned on its onset, the
+    // velocity on the bore's arrival at the probe.
+    let (te, fe) = read_table(include_str!("../tests/data/yeh_petroff_force.txt"));
+    let (tv, ue) = read_table(include_str!("../tests/data/yeh_petroff_velocity.txt"));
+    let fe_s = moving_average(&te, &fe, o.smooth);
+    let fs = moving_average(&t, &fx, o.smooth);
+    let onset_threshold = 3.0;
+    let onset_exp = first_crossing(&te, &fe_s, onset_threshold).ok_or("no onset in data")?;
+    let onset = first_crossing(&t, &fs, onset_threshold);
+    let (peak_exp, t_peak_exp) = peak(&te, &fe_s);
+    let (peak_sim, t_peak_sim) = peak(&t, &fs);
+    let mut summary = String::new();
+    let _ = writeln!(
+        summary,
+        "tsunami_column, l0 = {} m, end time {} s",
+        o.l0, o.end
+    );
+    let _ = writeln!(
+        summary,
+        "particles: {} fluid, {} wall, {} total; {} steps; wall time {wall:.1} s on {} threads; mean solver iterations {:.1}",
+        sim.fluid_count(),
+        sim.wall_count(),
+        sim.particle_count(),
+        sim.steps(),
+        rayon::current_num_threads(),
+        iterations as f64 / sim.steps().max(1) as f64
+    );
+    let _ = writeln!(
+        summary,
+        "force smoothed by a {} s centred moving average (experiment alike)",
+        o.smooth
+    );
+    let _ = writeln!(
+        summary,
+        "peak force: {peak_sim:.2} N at {t_peak_sim:.3} s (experiment {peak_exp:.2} N at {t_peak_exp:.3} s): error {:+.1}%",
+        100.0 * (peak_sim - peak_exp) / peak_exp
+    );
+    match onset {
+        Some(onset) => {
+            let shift = onset_exp - onset;
+            let _ = writeln!(
+                summary,
+                "force onset (F >= {onset_threshold} N): {onset:.3} s (experiment {onset_exp:.3} s): difference {:+.3} s; simulation shifted by {shift:+.3} s for the RMS",
+                onset - onset_exp
+            );
+            let window: Vec<usize> = (0..te.len())
+                .filter(|&k| {
+                    te[k] >= onset_exp && te[k] <= onset_exp + 1.6 && te[k] - shift <= sim.time()
+                })
+                .collect();
+            let rms = (window
+                .iter()
+                .map(|&k| (interpolate(&t, &fs, te[k] - shift) - fe[k]).powi(2))
+                .sum::<f64>()
+                / window.len().max(1) as f64)
+                .sqrt();
+            let _ = writeln!(
+                summary,
+                "RMS force error over [onset, onset + 1.6 s]: {rms:.2} N ({} experimental points)",
+                window.len()
+            );
+            let neg = (0..t.len())
+                .filter(|&k| t[k] > t_peak_sim + 0.5)
+                .min_by(|&a, &b| fs[a].total_cmp(&fs[b]));
+            let neg_exp = (0..te.len())
+                .filter(|&k| te[k] > 1.0)
+                .min_by(|&a, &b| fe_s[a].total_cmp(&fe_s[b]));
+            if let (Some(a), Some(b)) = (neg, neg_exp) {
+                let _ = writeln!(
+                    summary,
+                    "negative peak: {:.2} N at {:.3} s (aligned {:.3} s); experiment {:.2} N at {:.3} s",
+                    fs[a],
+                    t[a],
+                    t[a] + shift,
+                    fe_s[b],
+                    te[b]
+                );
+            }
+        }
+        None => {
+            let _ = writeln!(
+                summary,
+                "force onset: the bore did not reach the column by t = {:.3} s",
+                sim.time()
+            );
+        }
+    }
+    // The velocity record's t = 0 is the bore's arrival at the probe.
+    match first_crossing(&t, &u, 0.5) {
+        Some(arrival) => {
+            let rms = (tv
+                .iter()
+                .zip(&ue)
+                .filter(|(tk, _)| arrival + **tk <= sim.time())
+                .map(|(tk, uk)| (interpolate(&t, &u, arrival + tk) - uk).powi(2))
+                .sum::<f64>()
+                / tv.len() as f64)
+                .sqrt();
+            let _ = writeln!(
+                summary,
+                "velocity at the probe {TSUNAMI_PROBE} (radius {probe_radius} m): bore arrives at {arrival:.3} s (u >= 0.5 m/s); aligned RMS velocity error {rms:.3} m/s over the record"
+            );
+        }
+        None => {
+            let _ = writeln!(summary, "velocity: the bore did not reach the probe");
+        }
+    }
+    print!("{summary}");
+    std::fs::write(o.out.join("summary.txt"), &summary)?;
+    println!("wrote {}", o.out.display());
+    Ok(())
+}

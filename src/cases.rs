@@ -1,0 +1,140 @@
+//! Ready-made validation scenes (SPEC §7–§8), as builders the caller can extend.
+
+use crate::geometry::{BoxShape, Tank};
+use crate::params::{Collision, Parameters};
+use crate::probe::Probe;
+use crate::scene::FluidOverlap;
+use crate::simulation::{Simulation, SimulationBuilder};
+use glam::{DVec2, DVec3};
+
+/// Column width L of the Koshizuka & Oka (1996) dam break (m).
+pub const KO_COLUMN: f64 = 0.146;
+
+/// The 2D dam break of Koshizuka & Oka (1996): water L × 2L against the left wall of a
+/// tank 4L long and 3L high, with a surge-front probe named `front`.
+pub fn dam_break_2d(l0: f64) -> SimulationBuilder<DVec2> {
+    let l = KO_COLUMN;
+    Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(l, 2.0 * l)))
+        .boundary(Tank::new(
+            DVec2::ZERO,
+            DVec2::new(4.0 * l, 3.0 * l),
+            4.0 * l0,
+        ))
+        .probe(Probe::surge_front("front", 0, 3.0 * l))
+}
+
+/// The velocity probe of the tsunami case: 0.146 m upstream of the column centre, on its
+/// centreline, 0.026 m above the floor (m).
+pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
+
+/// The dam-break bore on a tall square column (SPEC §7; Yeh & Petroff, Arnason 2005):
+/// tank 1.6 × 0.61 × 0.75 m; water 0.4 × 0.61 × 0.3 m at the upstream end (the gate at
+/// x = 0.4 m is gone at t = 0); a 0.01 m wet bed downstream (where the lattice has a point
+/// below 0.01 m, i.e. for l₀ < 0.02 m); the column 0.12 × 0.12 m at x = 0.90–1.02 m,
+/// y = 0.24–0.36 m, full height, as the obstacle `column`; inviscid. The velocity probe
+/// `ldv` averages the fluid within `probe_radius` of [`TSUNAMI_PROBE`]. Bed water that
+/// the column displaces is removed. The collision correction is on (δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
+/// impact on the column throws particles at the walls faster than the pressure alone
+/// stops them at coarse resolutions.
+pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
+    let (length, width, height) = (1.6, 0.61, 0.75);
+    Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            collision: Some(Collision {
+                distance: 0.8,
+                restitution: 0.2,
+            }),
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.4, width, 0.3)))
+        .fluid(BoxShape::new(
+            DVec3::new(0.4, 0.0, 0.0),
+            DVec3::new(length, width, 0.01),
+        ))
+        .boundary(Tank::new(
+            DVec3::ZERO,
+            DVec3::new(length, width, height),
+            4.0 * l0,
+        ))
+        .obstacle(
+            "column",
+            BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, height)),
+        )
+        .fluid_overlap(FluidOverlap::Remove)
+        .probe(Probe::velocity("ldv", TSUNAMI_PROBE, probe_radius))
+}
+
+/// Helpers for comparing time series with experiment.
+pub mod series {
+    /// Centred moving average of `values` sampled at `times` over a window of `width`
+    /// seconds (the MPS pressure force is noisy from step to step; a short window removes
+    /// the noise without moving the peak much).
+    pub fn moving_average(times: &[f64], values: &[f64], width: f64) -> Vec<f64> {
+        let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
+        let mut out = Vec::with_capacity(values.len());
+        for &t in times {
+            while hi < times.len() && times[hi] <= t + 0.5 * width {
+                sum += values[hi];
+                hi += 1;
+            }
+            while times[lo] < t - 0.5 * width {
+                sum -= values[lo];
+                lo += 1;
+            }
+            out.push(sum / (hi - lo) as f64);
+        }
+        out
+    }
+
+    /// The first time at which `values` reaches `threshold`, linearly interpolated.
+    pub fn first_crossing(times: &[f64], values: &[f64], threshold: f64) -> Option<f64> {
+        (1..values.len()).find_map(|k| {
+            (values[k - 1] < threshold && values[k] >= threshold).then(|| {
+                let f = (threshold - values[k - 1]) / (values[k] - values[k - 1]);
+                times[k - 1] + f * (times[k] - times[k - 1])
+            })
+        })
+    }
+
+    /// Linear interpolation of the series (`times` ascending) at `t`, clamped at the ends.
+    pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
+        let k = times.partition_point(|&x| x < t);
+        if k == 0 {
+            return values[0];
+        }
+        if k >= times.len() {
+            return values[values.len() - 1];
+        }
+        let f = (t - times[k - 1]) / (times[k] - times[k - 1]);
+        values[k - 1] + f * (values[k] - values[k - 1])
+    }
+
+    /// The largest value and its time.
+    pub fn peak(times: &[f64], values: &[f64]) -> (f64, f64) {
+        values.iter().zip(times).fold(
+            (f64::NEG_INFINITY, 0.0),
+            |a, (&v, &t)| if v > a.0 { (v, t) } else { a },
+        )
+    }
+
+    /// Reads a two-column numeric table, skipping `#` comments; rows sorted by the first
+    /// column.
+    pub fn read_table(text: &str) -> (Vec<f64>, Vec<f64>) {
+        let mut rows: Vec<(f64, f64)> = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with('#'))
+            .filter_map(|l| {
+                let mut it = l.split_whitespace().map(|v| v.parse::<f64>().ok());
+                Some((it.next()??, it.next()??))
+            })
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        rows.into_iter().unzip()
+    }
+}
