@@ -16,7 +16,9 @@ const HELP: &str = "tsunami_column: dam-break bore on a square column vs Yeh & P
 
 Options:
   --l0 <m>          particle spacing (default 0.02; the paper's resolution is 0.01)
-  --end <s>         simulated end time (default 2.5, includes the reflected-wave force)
+  --end <s>         simulated end time (default 1.0: the impact and the quasi-steady
+                    load; at l0 = 0.02 runs past about 1.07 s stop with a wall-penetration
+                    error in the draining reservoir, see docs/validation.md)
   --out <dir>       output folder (default out/tsunami_column)
   --frames <s>      write ParaView frames every <s> seconds (default: none)
   --solver <name>   cg or cholesky (default cg)
@@ -41,7 +43,7 @@ struct Options {
 fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
     let mut o = Options {
         l0: 0.02,
-        end: 2.5,
+        end: 1.0,
         out: PathBuf::from("out/tsunami_column"),
         frames: None,
         solver: PressureSolver::default(),
@@ -106,7 +108,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .build()?;
     println!(
-        "l0 = {} m: {} fluid, {} wall, {} total particles ({} bed particles removed under the column); {} threads",
+        "l0 = {} m: {} fluid, {} wall, {} total particles ({} fluid lattice points removed where they would overlap a solid); {} threads",
         o.l0,
         sim.fluid_count(),
         sim.wall_count(),
@@ -121,8 +123,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = Instant::now();
     let (mut t, mut fx, mut u) = (Vec::new(), Vec::new(), Vec::new());
     let mut iterations = 0usize;
+    let mut failure = None;
     while sim.time() < o.end {
-        let info = sim.step()?;
+        // On a failed step the series written so far stays valid and the comparison below
+        // covers the time reached; the error is reported in the summary.
+        let info = match sim.step() {
+            Ok(info) => info,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
         iterations += info.iterations;
         t.push(sim.time());
         fx.push(sim.obstacle("column").ok_or("no column")?.force().x);
@@ -246,5 +257,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), &summary)?;
     println!("wrote {}", o.out.display());
-    Ok(())
+    match failure {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
 }

@@ -103,6 +103,9 @@ pub enum BuildError {
         /// The operating system's reason.
         reason: String,
     },
+    /// The checkpoint to resume from cannot be used.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
 }
 
 /// A step that failed. The simulation state is left as it was after the last good step

@@ -39,6 +39,7 @@
 #![warn(missing_docs)]
 
 pub mod cases;
+pub mod checkpoint;
 pub mod error;
 pub mod free_surface;
 pub mod geometry;
@@ -57,6 +58,7 @@ pub mod simulation;
 pub mod solver;
 pub mod space;
 
+pub use checkpoint::CheckpointError;
 pub use error::{BuildError, StepError};
 pub use output::OutputConfig;
 pub use params::{Collision, Parameters, TimeStep};

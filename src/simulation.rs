@@ -1,5 +1,6 @@
 //! The simulation: its builder, its state and the semi-implicit time step (SPEC §4).
 
+use crate::checkpoint::{self, CheckpointError};
 use crate::error::{BuildError, StepError};
 use crate::free_surface;
 use crate::geometry::{Aabb, Shape};
@@ -109,9 +110,16 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     overlap: FluidOverlap,
     domain: Option<Aabb<V>>,
     output: Option<OutputConfig>,
+    resume: Option<std::path::PathBuf>,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
+    /// Resumes the state saved by [`Simulation::save_checkpoint`] after building the same
+    /// scene; the run then continues bit for bit as if never interrupted.
+    pub fn resume_from(mut self, path: impl Into<std::path::PathBuf>) -> Self {
+        self.resume = Some(path.into());
+        self
+    }
     /// Writes a CSV time series and/or ParaView frames (see [`OutputConfig`]).
     pub fn output(mut self, config: OutputConfig) -> Self {
         self.output = Some(config);
@@ -137,6 +145,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             overlap: self.overlap,
             domain: self.domain,
             output: self.output,
+            resume: self.resume,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -333,7 +342,18 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             }
         }
         let n = filled.positions.len();
-        let max_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let mut max_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let (mut positions, mut pressure, mut time, mut steps) =
+            (filled.positions, vec![0.0; n], 0.0, 0);
+        if let Some(path) = &self.resume {
+            let s = checkpoint::load::<V>(path, filled.fluid, filled.wall, n)?;
+            (positions, velocities, pressure) = (
+                s.positions.into_owned(),
+                s.velocities.into_owned(),
+                s.pressure.into_owned(),
+            );
+            (time, steps, max_speed) = (s.time, s.steps, s.max_speed);
+        }
         let output = match self.output {
             None => None,
             Some(config) => {
@@ -360,9 +380,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             params: p,
             re,
             re_lap,
-            positions: filled.positions,
+            positions,
             velocities,
-            pressure: vec![0.0; n],
+            pressure,
             density: Vec::new(),
             surface: Vec::new(),
             fluid: filled.fluid,
@@ -378,8 +398,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             obstacles,
             probes: self.probes,
             probe_values: Vec::new(),
-            time: 0.0,
-            steps: 0,
+            time,
+            steps,
             max_speed,
             output,
             row: Vec::new(),
@@ -441,6 +461,7 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             overlap: FluidOverlap::default(),
             domain: None,
             output: None,
+            resume: None,
         }
     }
 }
@@ -844,6 +865,27 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             last = self.step()?;
         }
         Ok(last)
+    }
+
+    /// Saves the state of the run (written to a temporary name, then renamed). Resume
+    /// with [`SimulationBuilder::resume_from`] on the same scene.
+    pub fn save_checkpoint(
+        &self,
+        path: impl AsRef<std::path::Path>,
+    ) -> Result<(), CheckpointError> {
+        checkpoint::save(
+            path.as_ref(),
+            &checkpoint::State {
+                fluid: self.fluid,
+                wall: self.wall,
+                time: self.time,
+                steps: self.steps,
+                max_speed: self.max_speed,
+                positions: std::borrow::Cow::Borrowed(&self.positions),
+                velocities: std::borrow::Cow::Borrowed(&self.velocities),
+                pressure: std::borrow::Cow::Borrowed(&self.pressure),
+            },
+        )
     }
 
     /// The parameters of the run.

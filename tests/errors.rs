@@ -464,6 +464,7 @@ fn cluster_without_free_surface_is_singular_without_compressibility() {
     let p = Parameters {
         free_surface: fs,
         gravity: DVec2::ZERO,
+        compressibility: 0.0,
         ..params()
     };
     let blob = BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.2, 0.2));
