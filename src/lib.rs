@@ -17,23 +17,31 @@
 //! * [`Simulation`]: the builder and the semi-implicit step.
 //! * [`cases`]: the validation scenes (Koshizuka & Oka dam break, the tsunami column).
 //!
-//! ## Example: water settling in a 2D tank
+//! ## Example: a 2D dam break on an obstacle, with probes
 //!
 //! ```
 //! use glam::DVec2;
-//! use mps::geometry::{BoxShape, Tank};
+//! use mps::geometry::{BoxShape, Cylinder, Tank};
 //! use mps::{Parameters, Probe, Simulation};
 //!
 //! let l0 = 0.02;
 //! let mut sim = Simulation::<DVec2>::builder()
 //!     .parameters(Parameters { l0, ..Parameters::default() })
-//!     .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.4, 0.2)))
-//!     .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.4), 3.0 * l0))
-//!     .probe(Probe::pressure("bottom", DVec2::new(0.2, 0.5 * l0)))
+//!     // Water 0.2 m wide and 0.3 m deep against the left wall of an open tank.
+//!     .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.2, 0.3)))
+//!     .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.8, 0.5), 3.0 * l0))
+//!     // A post (a vertical strip in 2D) whose pressure force is measured each step.
+//!     .obstacle("post", Cylinder { center: DVec2::new(0.5, 0.0), radius: 0.03, bottom: 0.0, top: 0.5 })
+//!     .probe(Probe::pressure("bottom", DVec2::new(0.1, 0.5 * l0)))
+//!     .probe(Probe::velocity("gauge", DVec2::new(0.3, 0.02), 1.5 * l0))
+//!     .probe(Probe::surge_front("front", 0, 0.5))
 //!     .build()?;
 //! let info = sim.run_until(0.05)?;
-//! assert!(info.max_speed < 1.0);
-//! assert!(sim.probe_values()[0] > 0.0);
+//! assert!(info.max_speed < 2.0);
+//! let values = sim.probe_values(); // [p, ux, uy, front]
+//! assert!(values[0] > 0.0 && values[3] > 0.2);
+//! let force = sim.obstacle("post").unwrap().force(); // N per metre in 2D
+//! assert!(force.x.is_finite());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]
