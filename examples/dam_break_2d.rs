@@ -4,28 +4,9 @@
 //!
 //! `cargo run --release --example dam_break_2d [-- --l0 <m>]` (default l0 = L/40).
 
-use glam::DVec2;
-use mps::geometry::{BoxShape, Tank};
-use mps::{Parameters, Probe, Simulation};
+use mps::cases::series::{interpolate, read_table};
+use mps::cases::{KO_COLUMN as L, dam_break_2d};
 use std::time::Instant;
-
-const L: f64 = 0.146;
-
-fn table(text: &str) -> Vec<(f64, f64)> {
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .filter_map(|l| {
-            let mut it = l.split_whitespace().map(|v| v.parse::<f64>().ok());
-            Some((it.next()??, it.next()??))
-        })
-        .collect()
-}
-
-fn interpolate(table: &[(f64, f64)], t: f64) -> f64 {
-    let k = table.partition_point(|h| h.0 < t).clamp(1, table.len() - 1);
-    let ((t0, z0), (t1, z1)) = (table[k - 1], table[k]);
-    z0 + (z1 - z0) * (t - t0) / (t1 - t0)
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut l0 = L / 40.0;
@@ -40,19 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             other => return Err(format!("unknown option {other}").into()),
         }
     }
-    let mut sim = Simulation::<DVec2>::builder()
-        .parameters(Parameters {
-            l0,
-            ..Parameters::default()
-        })
-        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(L, 2.0 * L)))
-        .boundary(Tank::new(
-            DVec2::ZERO,
-            DVec2::new(4.0 * L, 3.0 * L),
-            3.0 * l0,
-        ))
-        .probe(Probe::surge_front("front", 0, 3.0 * L))
-        .build()?;
+    let mut sim = dam_break_2d(l0).build()?;
     println!(
         "fluid particles {}, total {}",
         sim.fluid_count(),
@@ -60,30 +29,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let t_scale = (2.0 * 9.81 / L).sqrt();
     let start = Instant::now();
-    let mut history = vec![(0.0, 1.0)];
+    let (mut ts, mut zs) = (vec![0.0], vec![1.0]);
     let mut iterations = 0;
     while sim.time() * t_scale < 2.8 {
         let info = sim.step()?;
         iterations += info.iterations;
-        history.push((sim.time() * t_scale, sim.probe_values()[0] / L));
+        ts.push(sim.time() * t_scale);
+        zs.push(sim.probe_values()[0] / L);
     }
     let wall = start.elapsed().as_secs_f64();
-    let experiment = table(include_str!(
+    let (te, ze) = read_table(include_str!(
         "../tests/data/koshizuka_oka_1996_exp_front.txt"
     ));
-    let their_mps = table(include_str!(
+    let (tk, zk) = read_table(include_str!(
         "../tests/data/koshizuka_oka_1996_mps_front.txt"
     ));
     println!("{:>6} {:>8} {:>8} {:>8}", "T", "Z mps", "Z exp", "Z K&O");
     let mut sum = 0.0;
     let mut n = 0;
-    for &(t, z) in experiment.iter().filter(|(t, _)| (0.4..=2.75).contains(t)) {
-        let zs = interpolate(&history, t);
+    for (&t, &z) in te
+        .iter()
+        .zip(&ze)
+        .filter(|(t, _)| (0.4..=2.75).contains(*t))
+    {
+        let z_sim = interpolate(&ts, &zs, t);
         println!(
-            "{t:6.3} {zs:8.3} {z:8.3} {:8.3}",
-            interpolate(&their_mps, t)
+            "{t:6.3} {z_sim:8.3} {z:8.3} {:8.3}",
+            interpolate(&tk, &zk, t)
         );
-        sum += ((zs - z) / z).powi(2);
+        sum += ((z_sim - z) / z).powi(2);
         n += 1;
     }
     println!(
