@@ -108,8 +108,8 @@ pub enum BuildError {
     Checkpoint(#[from] crate::checkpoint::CheckpointError),
 }
 
-/// A step that failed. The simulation state is left as it was after the last good step
-/// only where noted; otherwise stop the run.
+/// A step that failed. The state is then partly advanced: stop the run (output already
+/// written stays valid), or resume from a checkpoint.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum StepError {
     /// A particle's position, velocity or pressure became NaN or infinite.

@@ -29,8 +29,7 @@ impl Default for FreeSurfaceCriterion {
 }
 
 /// Marks surface particles in `out` (resized to the rows of the list). `n0` and
-/// `neighbors0` are the lattice n⁰ and N⁰ of the number-density radius. Returns the number
-/// of surface particles among the first `count_below` rows.
+/// `neighbors0` are the lattice n⁰ and N⁰ of the number-density radius.
 pub fn detect(
     criterion: &FreeSurfaceCriterion,
     density: &[f64],

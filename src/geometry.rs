@@ -225,6 +225,13 @@ impl<V: Vector> Tank<V> {
             thickness,
         }
     }
+    /// Signed distance to the cavity, open upwards (extended well above the walls).
+    fn cavity_distance(&self, p: V) -> f64 {
+        let up = V::DIM - 1;
+        let extra = 2.0 * self.thickness + 1.0;
+        let top = V::from_fn(|k| self.inner_max.get(k) + if k == up { extra } else { 0.0 });
+        box_sd(self.inner_min, top, p)
+    }
     fn outer_max(&self) -> V {
         let up = V::DIM - 1;
         V::from_fn(|k| self.inner_max.get(k) + if k == up { 0.0 } else { self.thickness })
@@ -233,28 +240,18 @@ impl<V: Vector> Tank<V> {
 
 impl<V: Vector> Shape<V> for Tank<V> {
     fn signed_distance(&self, p: V) -> f64 {
-        let t = self.thickness;
-        let up = V::DIM - 1;
-        let outer = box_sd(self.inner_min - V::splat(t), self.outer_max(), p);
-        let cavity_top =
-            V::from_fn(|k| self.inner_max.get(k) + if k == up { 2.0 * t + 1.0 } else { 0.0 });
-        let cavity = box_sd(self.inner_min, cavity_top, p);
-        outer.max(-cavity)
+        let outer = box_sd(
+            self.inner_min - V::splat(self.thickness),
+            self.outer_max(),
+            p,
+        );
+        outer.max(-self.cavity_distance(p))
     }
     fn bounds(&self) -> Aabb<V> {
         Aabb::new(self.inner_min - V::splat(self.thickness), self.outer_max())
     }
     fn wet_distance(&self, p: V) -> f64 {
-        let up = V::DIM - 1;
-        let cavity_top = V::from_fn(|k| {
-            self.inner_max.get(k)
-                + if k == up {
-                    2.0 * self.thickness + 1.0
-                } else {
-                    0.0
-                }
-        });
-        -box_sd(self.inner_min, cavity_top, p)
+        -self.cavity_distance(p)
     }
     fn thickness(&self) -> Option<f64> {
         Some(self.thickness)

@@ -37,6 +37,8 @@ pub struct CellGrid<V: Vector> {
     sorted: Vec<u32>,
     /// The cell of each particle.
     cell_of: Vec<u32>,
+    /// Insertion cursor per cell for the counting sort (kept to reuse its allocation).
+    cursor: Vec<u32>,
 }
 
 impl<V: Vector> CellGrid<V> {
@@ -54,6 +56,7 @@ impl<V: Vector> CellGrid<V> {
             start: vec![0; cells + 1],
             sorted: Vec::new(),
             cell_of: Vec::new(),
+            cursor: Vec::new(),
         }
     }
 
@@ -96,7 +99,7 @@ impl<V: Vector> CellGrid<V> {
             .par_iter_mut()
             .zip(positions.par_iter())
             .enumerate()
-            .filter_map(|(i, (c, &p))| match self.coords_const(p) {
+            .filter_map(|(i, (c, &p))| match self.cell_index(p) {
                 Some(lin) => {
                     *c = lin as u32;
                     None
@@ -117,16 +120,17 @@ impl<V: Vector> CellGrid<V> {
             self.start[c] += self.start[c - 1];
         }
         self.sorted.resize(n, 0);
-        let mut fill = self.start.clone();
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.start);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            self.sorted[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
+            self.sorted[self.cursor[c as usize] as usize] = i as u32;
+            self.cursor[c as usize] += 1;
         }
         Ok(())
     }
 
     #[inline]
-    fn coords_const(&self, p: V) -> Option<usize> {
+    fn cell_index(&self, p: V) -> Option<usize> {
         self.coords(p).map(|c| self.linear(c))
     }
 

@@ -548,29 +548,28 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
         //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.
         let g = self.params.gravity;
-        if self.params.viscosity > 0.0 {
+        let viscous = self.params.viscosity > 0.0;
+        let mut acc = std::mem::take(&mut self.scratch);
+        if viscous {
             self.search_neighbors(step)?;
             let nu = self.params.viscosity;
-            let mut acc = std::mem::take(&mut self.scratch);
             acc.resize(nf, V::ZERO);
             let ctx = self.context();
             acc.par_iter_mut()
                 .enumerate()
                 .for_each(|(i, a)| *a = laplacian_vector(&ctx, &self.velocities, i) * nu);
-            self.velocities[..nf]
-                .par_iter_mut()
-                .zip(acc.par_iter())
-                .for_each(|(u, a)| *u += (*a + g) * dt);
-            self.scratch = acc;
-        } else if g != V::ZERO {
-            self.velocities[..nf]
-                .par_iter_mut()
-                .for_each(|u| *u += g * dt);
         }
-        self.positions[..nf]
+        let viscous_acc = &acc;
+        self.velocities[..nf]
             .par_iter_mut()
-            .zip(self.velocities[..nf].par_iter())
-            .for_each(|(r, u)| *r += *u * dt);
+            .zip(self.positions[..nf].par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (u, r))| {
+                let a = if viscous { viscous_acc[i] + g } else { g };
+                *u += a * dt;
+                *r += *u * dt;
+            });
+        self.scratch = acc;
         lap(&mut stages.explicit);
 
         // 2. Number density n* at r* (paper eq. 4), on fresh neighbour lists.

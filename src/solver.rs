@@ -212,16 +212,15 @@ impl PressureSolver {
                     par,
                     stack,
                 );
-                let residual = system.relative_residual(x, &mut ws.residual);
                 match result {
                     Ok(info) => Ok(SolveReport {
                         iterations: info.iter_count,
-                        residual,
+                        residual: info.rel_residual,
                     }),
-                    // faer reports the starting residual here: report our own.
+                    // faer reports the starting residual here: compute the final one.
                     Err(CgError::NoConvergence { .. }) => Err(SolveFailure::NoConvergence {
                         iterations,
-                        residual,
+                        residual: system.relative_residual(x, &mut ws.residual),
                     }),
                     Err(_) => Err(SolveFailure::NotPositiveDefinite),
                 }

@@ -23,7 +23,7 @@ fn rms_error(model: (&[f64], &[f64]), experiment: (&[f64], &[f64])) -> f64 {
 }
 
 /// The inviscid MPS front runs ahead of the measured one (the experiment has a finite gate
-/// opening time and floor friction); Koshizuka & Oka's own MPS computation is 15–17% ahead
+/// opening time and floor friction); Koshizuka & Oka's own MPS computation is about 15% ahead
 /// in relative RMS over T ∈ [0.4, 2.75]. The test therefore asserts (a) agreement with
 /// their MPS computation within 5% RMS — the method is reproduced — and (b) an error
 /// against the experiment no worse than theirs plus 2 points.

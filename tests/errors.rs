@@ -1,7 +1,7 @@
 //! Every `BuildError` and `StepError` variant, provoked.
 
 use glam::DVec2;
-use mps::geometry::{Aabb, BoxShape, Tank};
+use mps::geometry::{Aabb, BoxShape, Shape, Tank};
 use mps::kernel::Kernel;
 use mps::{
     BuildError, FluidOverlap, Parameters, Preconditioner, PressureSolver, Probe, Simulation,
@@ -23,6 +23,17 @@ fn water() -> BoxShape<DVec2> {
 
 fn tank() -> Tank<DVec2> {
     Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 3.0 * L0)
+}
+
+/// A scene with default parameters, the given fluid and the given boundary.
+fn scene(
+    fluid: impl Shape<DVec2> + 'static,
+    boundary: impl Shape<DVec2> + 'static,
+) -> mps::SimulationBuilder<DVec2> {
+    Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(fluid)
+        .boundary(boundary)
 }
 
 fn build_with(p: Parameters<DVec2>) -> Result<Simulation<DVec2>, BuildError> {
@@ -213,11 +224,7 @@ fn too_few_boundary_layers() {
     ));
     // A tank two particles thick is too thin for rₑ = 2.1 l₀.
     let thin = Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 2.0 * L0);
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(water())
-        .boundary(thin)
-        .build();
+    let r = scene(water(), thin).build();
     assert!(
         matches!(
             r,
@@ -253,11 +260,7 @@ fn empty_fluid() {
     assert!(matches!(r, Err(BuildError::EmptyFluid { shapes: 0, .. })));
     // A box thinner than l0 between lattice points holds no particle.
     let sliver = BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.1 + 0.1 * L0, 0.2));
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(sliver)
-        .boundary(tank())
-        .build();
+    let r = scene(sliver, tank()).build();
     assert!(
         matches!(r, Err(BuildError::EmptyFluid { shapes: 1, .. })),
         "{r:?}"
@@ -267,21 +270,13 @@ fn empty_fluid() {
 #[test]
 fn degenerate_shapes() {
     let inverted = BoxShape::new(DVec2::new(0.2, 0.2), DVec2::new(0.1, 0.3));
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(inverted)
-        .boundary(tank())
-        .build();
+    let r = scene(inverted, tank()).build();
     assert!(
         matches!(r, Err(BuildError::InvalidShape { ref name, .. }) if name == "fluid 0"),
         "{r:?}"
     );
     let nan = Tank::new(DVec2::ZERO, DVec2::new(f64::NAN, 0.3), 3.0 * L0);
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(water())
-        .boundary(nan)
-        .build();
+    let r = scene(water(), nan).build();
     assert!(
         matches!(r, Err(BuildError::InvalidShape { ref name, .. }) if name == "boundary 0"),
         "{r:?}"
@@ -291,11 +286,7 @@ fn degenerate_shapes() {
 #[test]
 fn fluid_overlapping_walls_is_rejected_or_removed() {
     let through_wall = BoxShape::new(DVec2::new(-0.06, 0.0), DVec2::new(0.2, 0.1));
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(through_wall)
-        .boundary(tank())
-        .build();
+    let r = scene(through_wall, tank()).build();
     match r {
         Err(BuildError::FluidOverlapsSolid { count, solid, .. }) => {
             assert_eq!(solid, "boundary 0");
@@ -305,10 +296,7 @@ fn fluid_overlapping_walls_is_rejected_or_removed() {
         }
         other => panic!("{:?}", other.err()),
     }
-    let sim = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(through_wall)
-        .boundary(tank())
+    let sim = scene(through_wall, tank())
         .fluid_overlap(FluidOverlap::Remove)
         .build()
         .expect("overlap removed");
@@ -319,11 +307,7 @@ fn fluid_overlapping_walls_is_rejected_or_removed() {
 #[test]
 fn fluid_outside_walls() {
     let outside = BoxShape::new(DVec2::new(1.0, 0.0), DVec2::new(1.2, 0.1));
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(outside)
-        .boundary(tank())
-        .build();
+    let r = scene(outside, tank()).build();
     assert!(
         matches!(r, Err(BuildError::FluidOutsideWalls { .. })),
         "{r:?}"
@@ -333,10 +317,7 @@ fn fluid_outside_walls() {
 #[test]
 fn duplicate_names_probes_outside_and_obstacle_with_fluid() {
     let post = BoxShape::new(DVec2::new(0.3, 0.0), DVec2::new(0.34, 0.3));
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(water())
-        .boundary(tank())
+    let r = scene(water(), tank())
         .obstacle("post", post)
         .obstacle(
             "post",
@@ -347,28 +328,19 @@ fn duplicate_names_probes_outside_and_obstacle_with_fluid() {
         matches!(r, Err(BuildError::DuplicateName { ref name }) if name == "post"),
         "{r:?}"
     );
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(water())
-        .boundary(tank())
+    let r = scene(water(), tank())
         .probe(Probe::pressure("p", DVec2::new(0.1, 0.01)))
         .probe(Probe::velocity("p", DVec2::new(0.1, 0.01), 0.02))
         .build();
     assert!(matches!(r, Err(BuildError::DuplicateName { .. })), "{r:?}");
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(water())
-        .boundary(tank())
+    let r = scene(water(), tank())
         .probe(Probe::pressure("far", DVec2::new(50.0, 0.0)))
         .build();
     assert!(
         matches!(r, Err(BuildError::ProbeOutsideDomain { ref name, .. }) if name == "far"),
         "{r:?}"
     );
-    let r = Simulation::<DVec2>::builder()
-        .parameters(params())
-        .fluid(water())
-        .boundary(tank())
+    let r = scene(water(), tank())
         .obstacle(
             "block",
             BoxShape::new(DVec2::new(0.1, 0.0), DVec2::new(0.14, 0.3)),

@@ -39,7 +39,7 @@ fn lattice_constants_match_spec_table() {
 
 /// A perfect lattice of (2m+1)ᵈ points of spacing l₀ centred on the origin, with its
 /// neighbour lists for radius `re` (both radii), rows for every particle.
-fn lattice<V: Vector>(m: i64, l0: f64, re: f64) -> (Vec<V>, NeighborList, CellGrid<V>) {
+fn lattice<V: Vector>(m: i64, l0: f64, re: f64) -> (Vec<V>, NeighborList) {
     let mut pts = Vec::new();
     let r = |k: usize| if k < V::DIM { -m..=m } else { 0..=0 };
     for a in r(0) {
@@ -50,12 +50,36 @@ fn lattice<V: Vector>(m: i64, l0: f64, re: f64) -> (Vec<V>, NeighborList, CellGr
             }
         }
     }
+    let list = neighbor_list(&pts, m, l0, re);
+    (pts, list)
+}
+
+/// Neighbour lists (both radii `re`) of points within the lattice's box, rows for all.
+fn neighbor_list<V: Vector>(pts: &[V], m: i64, l0: f64, re: f64) -> NeighborList {
     let half = (m as f64 + 1.0) * l0;
     let mut grid = CellGrid::new(V::splat(-half), V::splat(half), re);
-    grid.bin(&pts).expect("inside");
+    grid.bin(pts).expect("inside");
     let mut list = NeighborList::default();
-    list.rebuild(&grid, &pts, pts.len(), &StandardKernel, re, re);
-    (pts, list, grid)
+    list.rebuild(&grid, pts, pts.len(), &StandardKernel, re, re);
+    list
+}
+
+/// The operator context of a lattice of spacing `l0` with every particle carrying a
+/// pressure.
+fn context<'a, V: Vector>(
+    pts: &'a [V],
+    list: &'a NeighborList,
+    l0: f64,
+    re: f64,
+) -> OperatorContext<'a, V> {
+    let c = StandardKernel.lattice_constants::<V>(l0, re);
+    OperatorContext {
+        positions: pts,
+        neighbors: list,
+        lattice: c,
+        lattice_lap: c,
+        pressure_particles: pts.len(),
+    }
 }
 
 /// Interior points: at least `re` away from the lattice's edge.
@@ -69,15 +93,8 @@ fn interior<V: Vector>(p: V, m: i64, l0: f64, re: f64) -> bool {
 fn check_laplacian_and_gradient<V: Vector>(re_ratio: f64) {
     let (l0, m) = (0.01, 6);
     let re = re_ratio * l0;
-    let (pts, list, _) = lattice::<V>(m, l0, re);
-    let k = StandardKernel;
-    let ctx = OperatorContext {
-        positions: &pts,
-        neighbors: &list,
-        lattice: k.lattice_constants::<V>(l0, re),
-        lattice_lap: k.lattice_constants::<V>(l0, re),
-        pressure_particles: pts.len(),
-    };
+    let (pts, list) = lattice::<V>(m, l0, re);
+    let ctx = context(&pts, &list, l0, re);
     let quad: Vec<f64> = pts
         .iter()
         .map(|p| (0..V::DIM).map(|a| (a + 1) as f64 * p.get(a).powi(2)).sum())
@@ -121,7 +138,7 @@ fn laplacian_of_quadratic_and_gradient_of_linear_are_exact_3d() {
 #[test]
 fn number_density_of_interior_particle_is_n0() {
     let (l0, m, re) = (0.01, 5, 0.021);
-    let (pts, list, _) = lattice::<DVec3>(m, l0, re);
+    let (pts, list) = lattice::<DVec3>(m, l0, re);
     let mut n = Vec::new();
     number_density(&list, &mut n);
     let n0 = StandardKernel.lattice_constants::<DVec3>(l0, re).n0;
@@ -137,24 +154,13 @@ fn number_density_of_interior_particle_is_n0() {
 #[test]
 fn conjugate_gradient_and_cholesky_agree() {
     let (l0, m, re) = (0.01, 8, 0.031);
-    let (mut pts, _, _) = lattice::<DVec2>(m, l0, re);
+    let (mut pts, _) = lattice::<DVec2>(m, l0, re);
     // Squeeze the lattice towards the centre so that n* > n0 inside.
     for p in &mut pts {
         *p *= 1.0 - 0.01 * (-p.length_squared() / (0.05f64).powi(2)).exp();
     }
-    let half = (m as f64 + 1.0) * l0;
-    let mut grid = CellGrid::new(DVec2::splat(-half), DVec2::splat(half), re);
-    grid.bin(&pts).expect("inside");
-    let mut list = NeighborList::default();
-    list.rebuild(&grid, &pts, pts.len(), &StandardKernel, re, re);
-    let k = StandardKernel;
-    let ctx = OperatorContext {
-        positions: &pts,
-        neighbors: &list,
-        lattice: k.lattice_constants::<DVec2>(l0, re),
-        lattice_lap: k.lattice_constants::<DVec2>(l0, re),
-        pressure_particles: pts.len(),
-    };
+    let list = neighbor_list(&pts, m, l0, re);
+    let ctx = context(&pts, &list, l0, re);
     let mut n = Vec::new();
     number_density(&list, &mut n);
     let mut surface = Vec::new();

@@ -9,18 +9,13 @@
 //!   thin bore under-resolves the impact, so only the order is checked;
 //! * no particle lost, none through the walls or the floor, no NaN.
 
-use mps::Parameters;
 use mps::cases::series::{first_crossing, moving_average, peak};
 use mps::cases::tsunami_column;
 
 #[test]
 fn coarse_bore_hits_column_on_time_with_force_of_right_order() {
     let l0 = 0.03;
-    let case = tsunami_column(l0, 1.5 * l0);
-    let p = Parameters {
-        ..*case.parameters_ref()
-    };
-    let mut sim = case.parameters(p).build().expect("valid scene");
+    let mut sim = tsunami_column(l0, 1.5 * l0).build().expect("valid scene");
     let n_fluid = sim.fluid_count();
     let (mut t, mut fx) = (Vec::new(), Vec::new());
     while sim.time() < 0.6 {
