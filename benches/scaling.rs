@@ -18,7 +18,7 @@ use mps::kernel::StandardKernel;
 use mps::neighbors::{CellGrid, NeighborList};
 use mps::number_density::number_density;
 use mps::operators::OperatorContext;
-use mps::solver::SolverWorkspace;
+use mps::solver::{ConjugateGradient, LinearSolver};
 use mps::source::SourceInput;
 use mps::{Parameters, Simulation, Vector};
 use std::time::Duration;
@@ -99,6 +99,7 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
             density: params.density,
             dt,
             compressibility: params.compressibility,
+            spacing: params.l0,
         };
         let input = SourceInput {
             ctx,
@@ -120,17 +121,22 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
                 )
             })
         });
-        let mut ws = SolverWorkspace::default();
+        let mut solver = ConjugateGradient::multigrid();
         let mut x = vec![0.0; system.unknowns()];
         group.bench_function(BenchmarkId::new("solve_cold", nf), |b| {
             b.iter(|| {
                 x.iter_mut().for_each(|v| *v = 0.0);
-                params
-                    .solver
-                    .solve(&system, &mut x, &mut ws)
-                    .expect("solve")
+                solver.solve(&system, &mut x).expect("solve")
             })
         });
+        x.iter_mut().for_each(|v| *v = 0.0);
+        let report = solver.solve(&system, &mut x).expect("solve");
+        println!(
+            "{dim} N = {nf}: cold solve {} iterations, residual {:.2e}, levels {:?}",
+            report.iterations,
+            report.residual,
+            solver.preconditioner.level_rows()
+        );
         group.bench_function(BenchmarkId::new("whole_step", nf), |b| {
             b.iter(|| sim.step().expect("step"))
         });

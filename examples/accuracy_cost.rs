@@ -16,10 +16,11 @@ use mps::cases::series::{first_crossing, moving_average, peak, read_table, rms_d
 use mps::cases::{KO_COLUMN, dam_break_2d, tsunami_column};
 use mps::geometry::{BoxShape, Tank};
 use mps::gradient::GradientForm;
-use mps::{
-    Collision, Parameters, Preconditioner, PressureSolver, PressureSource, Simulation, TimeStep,
-    Vector,
+use mps::solver::{
+    CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
+    MultigridParams, Preconditioner,
 };
+use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep, Vector};
 use plot::Series;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -49,12 +50,14 @@ enum Knob {
     Collision,
     Cg4,
     Cg6,
+    CgJacobi,
     CgIdentity,
+    MultigridF32,
     Cholesky,
     Courant01,
 }
 
-const KNOBS: [Knob; 12] = [
+const KNOBS: [Knob; 14] = [
     Knob::Standard,
     Knob::Laplacian31,
     Knob::Cmps,
@@ -64,17 +67,19 @@ const KNOBS: [Knob; 12] = [
     Knob::Collision,
     Knob::Cg4,
     Knob::Cg6,
+    Knob::CgJacobi,
     Knob::CgIdentity,
+    Knob::MultigridF32,
     Knob::Cholesky,
     Knob::Courant01,
 ];
 
-fn cg(tolerance: f64) -> PressureSolver {
-    PressureSolver::ConjugateGradient {
+fn cg<P: Preconditioner + 'static>(tolerance: f64, preconditioner: P) -> Box<dyn LinearSolver> {
+    let params = CgParams {
         tolerance,
         max_iterations: 5000,
-        preconditioner: Preconditioner::Jacobi,
-    }
+    };
+    Box::new(ConjugateGradient::new(params, preconditioner))
 }
 
 impl Knob {
@@ -87,9 +92,11 @@ impl Knob {
             Knob::HigherOrder => "hs",
             Knob::NeighbourCount => "neighbour_count",
             Knob::Collision => "collision",
-            Knob::Cg4 => "cg_1e-4",
-            Knob::Cg6 => "cg_1e-6",
+            Knob::Cg4 => "mg_1e-4",
+            Knob::Cg6 => "mg_1e-6",
+            Knob::CgJacobi => "cg_jacobi",
             Knob::CgIdentity => "cg_no_preconditioner",
+            Knob::MultigridF32 => "mg_f32",
             Knob::Cholesky => "cholesky",
             Knob::Courant01 => "courant_0.1",
         }
@@ -105,9 +112,11 @@ impl Knob {
             Knob::HigherOrder => "higher-order source HS (Khayyer & Gotoh 2009)",
             Knob::NeighbourCount => "free surface also when N < 0.85 N0",
             Knob::Collision => "collision δ = 0.5, e = 0.2 (the column: 0.5 instead of 0.8)",
-            Knob::Cg4 => "CG tolerance 1e-4",
-            Knob::Cg6 => "CG tolerance 1e-6",
+            Knob::Cg4 => "multigrid CG tolerance 1e-4",
+            Knob::Cg6 => "multigrid CG tolerance 1e-6",
+            Knob::CgJacobi => "CG with Jacobi (the solver before 0.2; tolerance 1e-8)",
             Knob::CgIdentity => "CG without preconditioner (tolerance 1e-8)",
+            Knob::MultigridF32 => "multigrid levels stored in f32 instead of f64",
             Knob::Cholesky => "sparse Cholesky",
             Knob::Courant01 => "Courant number 0.1",
         }
@@ -119,6 +128,25 @@ impl Knob {
         !matches!(self, Knob::Laplacian31 | Knob::Cholesky)
     }
 
+    /// The pressure solver of the configuration.
+    fn solver(self) -> Box<dyn LinearSolver> {
+        match self {
+            Knob::Cg4 => cg(1e-4, Multigrid::default()),
+            Knob::Cg6 => cg(1e-6, Multigrid::default()),
+            Knob::CgJacobi => cg(1e-8, Jacobi::default()),
+            Knob::CgIdentity => cg(1e-8, Identity),
+            Knob::MultigridF32 => cg(
+                1e-8,
+                Multigrid::new(MultigridParams {
+                    single_precision: true,
+                    ..MultigridParams::default()
+                }),
+            ),
+            Knob::Cholesky => Box::new(Cholesky::default()),
+            _ => cg(1e-8, Multigrid::default()),
+        }
+    }
+
     fn apply<V: Vector>(self, p: &mut Parameters<V>) {
         match self {
             Knob::Standard => {}
@@ -128,16 +156,12 @@ impl Knob {
             Knob::HigherOrder => p.source = PressureSource::HigherOrder,
             Knob::NeighbourCount => p.free_surface.neighbor_ratio = Some(0.85),
             Knob::Collision => p.collision = Some(Collision::default()),
-            Knob::Cg4 => p.solver = cg(1e-4),
-            Knob::Cg6 => p.solver = cg(1e-6),
-            Knob::CgIdentity => {
-                p.solver = PressureSolver::ConjugateGradient {
-                    tolerance: 1e-8,
-                    max_iterations: 5000,
-                    preconditioner: Preconditioner::Identity,
-                }
-            }
-            Knob::Cholesky => p.solver = PressureSolver::Cholesky,
+            Knob::Cg4
+            | Knob::Cg6
+            | Knob::CgJacobi
+            | Knob::CgIdentity
+            | Knob::MultigridF32
+            | Knob::Cholesky => {}
             Knob::Courant01 => {
                 p.time_step = TimeStep::Courant {
                     courant: 0.1,
@@ -198,6 +222,7 @@ fn hydrostatic(config: Knob, l0: f64) -> Row {
     config.apply(&mut p);
     let built = Simulation::<DVec2>::builder()
         .parameters(p)
+        .solver(config.solver())
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, 0.4), 4.0 * l0))
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)))
         .build();
@@ -247,7 +272,7 @@ fn dam_break(config: Knob, l0: f64) -> Row {
     let builder = dam_break_2d(l0);
     let mut p = *builder.parameters_ref();
     config.apply(&mut p);
-    let mut sim = match builder.parameters(p).build() {
+    let mut sim = match builder.parameters(p).solver(config.solver()).build() {
         Ok(sim) => sim,
         Err(e) => return failed("dam_break", config, l0, e.to_string()),
     };
@@ -293,7 +318,7 @@ fn column(config: Knob, l0: f64) -> Row {
     let builder = tsunami_column(l0, 1.5 * l0);
     let mut p = *builder.parameters_ref();
     config.apply(&mut p);
-    let mut sim = match builder.parameters(p).build() {
+    let mut sim = match builder.parameters(p).solver(config.solver()).build() {
         Ok(sim) => sim,
         Err(e) => return failed("column", config, l0, e.to_string()),
     };

@@ -10,7 +10,8 @@ mod plot;
 use indicatif::{ProgressBar, ProgressStyle};
 use mps::cases::series::{first_crossing, moving_average, peak, read_table, rms_difference};
 use mps::cases::{TSUNAMI_PROBE, tsunami_column};
-use mps::{OutputConfig, Parameters, Preconditioner, PressureSolver};
+use mps::solver::{CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid};
+use mps::{OutputConfig, Parameters};
 use plot::Series;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -25,7 +26,8 @@ Options:
                     and the reflected wave's negative force at about 1.5 s)
   --out <dir>       output folder (default out/tsunami_column)
   --frames <s>      write ParaView frames every <s> seconds (default: none)
-  --solver <name>   cg or cholesky (default cg)
+  --solver <name>   multigrid (CG with the multigrid preconditioner), jacobi (CG with
+                    diagonal scaling) or cholesky (default multigrid)
   --tol <x>         CG relative tolerance (default 1e-8)
   --threads <n>     worker threads (default: all cores)
   --smooth <s>      moving-average window for the force (default 0.02)
@@ -41,7 +43,8 @@ struct Options {
     end: f64,
     out: PathBuf,
     frames: Option<f64>,
-    solver: PressureSolver,
+    solver: Box<dyn LinearSolver>,
+    solver_name: String,
     threads: Option<usize>,
     smooth: f64,
     collision: Option<f64>,
@@ -53,12 +56,13 @@ fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
         end: 2.5,
         out: PathBuf::from("out/tsunami_column"),
         frames: None,
-        solver: PressureSolver::default(),
+        solver: Box::new(ConjugateGradient::multigrid()),
+        solver_name: "multigrid".into(),
         threads: None,
         smooth: 0.02,
         collision: None,
     };
-    let (mut cholesky, mut tol) = (false, 1e-8);
+    let mut tol = 1e-8;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -67,11 +71,7 @@ fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
             "--end" => o.end = value()?.parse()?,
             "--out" => o.out = PathBuf::from(value()?),
             "--frames" => o.frames = Some(value()?.parse()?),
-            "--solver" => match value()?.as_str() {
-                "cg" => cholesky = false,
-                "cholesky" => cholesky = true,
-                other => return Err(format!("unknown solver {other} (cg or cholesky)").into()),
-            },
+            "--solver" => o.solver_name = value()?,
             "--tol" => tol = value()?.parse()?,
             "--threads" => o.threads = Some(value()?.parse()?),
             "--smooth" => o.smooth = value()?.parse()?,
@@ -83,13 +83,16 @@ fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
             other => return Err(format!("unknown option {other}; see --help").into()),
         }
     }
-    o.solver = if cholesky {
-        PressureSolver::Cholesky
-    } else {
-        PressureSolver::ConjugateGradient {
-            tolerance: tol,
-            max_iterations: 5000,
-            preconditioner: Preconditioner::Jacobi,
+    let cg = CgParams {
+        tolerance: tol,
+        max_iterations: 5000,
+    };
+    o.solver = match o.solver_name.as_str() {
+        "multigrid" => Box::new(ConjugateGradient::new(cg, Multigrid::default())),
+        "jacobi" => Box::new(ConjugateGradient::new(cg, Jacobi::default())),
+        "cholesky" => Box::new(Cholesky::default()),
+        other => {
+            return Err(format!("unknown solver {other} (multigrid, jacobi or cholesky)").into());
         }
     };
     Ok(Some(o))
@@ -104,10 +107,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let probe_radius = 1.5 * o.l0;
     let case = tsunami_column(o.l0, probe_radius);
-    let mut params = Parameters {
-        solver: o.solver,
-        ..*case.parameters_ref()
-    };
+    let mut params: Parameters<_> = *case.parameters_ref();
     if let Some(d) = o.collision {
         params.collision = (d > 0.0).then(|| mps::Collision {
             distance: d,
@@ -116,6 +116,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut sim = case
         .parameters(params)
+        .solver(o.solver)
         .output(OutputConfig {
             dir: o.out.clone(),
             time_series: true,

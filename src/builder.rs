@@ -14,7 +14,7 @@ use crate::penetration::Solids;
 use crate::probe::Probe;
 use crate::scene::{FluidOverlap, Solid, fill};
 use crate::simulation::Simulation;
-use crate::solver::SolverWorkspace;
+use crate::solver::{ConjugateGradient, LinearSolver};
 use crate::space::Vector;
 
 /// Builds a [`Simulation`]: parameters, shapes, obstacles and probes; `build()` validates
@@ -30,9 +30,18 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     domain: Option<Aabb<V>>,
     output: Option<OutputConfig>,
     resume: Option<std::path::PathBuf>,
+    solver: Box<dyn LinearSolver>,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
+    /// The linear solver of the pressure equation (default: [`ConjugateGradient`] to a
+    /// relative residual of 1e-8 with the [`Multigrid`](crate::Multigrid) preconditioner).
+    /// Any [`LinearSolver`] will do, a user's own included; its settings are checked by
+    /// `build()`.
+    pub fn solver(mut self, solver: impl LinearSolver + 'static) -> Self {
+        self.solver = Box::new(solver);
+        self
+    }
     /// Resumes the state saved by [`Simulation::save_checkpoint`] after building the same
     /// scene; the run then continues bit for bit as if never interrupted.
     pub fn resume_from(mut self, path: impl Into<std::path::PathBuf>) -> Self {
@@ -65,6 +74,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             domain: self.domain,
             output: self.output,
             resume: self.resume,
+            solver: self.solver,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -119,6 +129,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     pub fn build(self) -> Result<Simulation<V, K>, BuildError> {
         let p = self.params;
         p.validate()?;
+        self.solver.validate()?;
         let l0 = p.l0;
         for (k, (f, _)) in self.fluids.iter().enumerate() {
             f.validate().map_err(|reason| BuildError::InvalidShape {
@@ -320,7 +331,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             grid,
             neighbors: NeighborList::default(),
             system: PressureSystem::default(),
-            workspace: SolverWorkspace::default(),
+            solver: self.solver,
             solution: Vec::new(),
             sealed: Vec::new(),
             p_hat: Vec::new(),
@@ -358,6 +369,7 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             domain: None,
             output: None,
             resume: None,
+            solver: Box::new(ConjugateGradient::multigrid()),
         }
     }
 }

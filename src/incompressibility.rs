@@ -34,6 +34,9 @@ pub struct PoissonCoefficients {
     pub dt: f64,
     /// Compressibility α (1/Pa) on the diagonal (α ≥ 0).
     pub compressibility: f64,
+    /// Initial particle spacing l₀ (m), which the geometric multigrid's aggregates are
+    /// measured in.
+    pub spacing: f64,
 }
 
 /// The assembled pressure system A P = b in compressed rows, with the map between rows
@@ -47,6 +50,10 @@ pub struct PressureSystem {
     pub(crate) cols: Vec<u32>,
     pub(crate) vals: Vec<f64>,
     pub(crate) rhs: Vec<f64>,
+    /// The position of each row's particle (x, y, z; z = 0 in 2D).
+    pub(crate) points: Vec<[f64; 3]>,
+    /// l₀ of the assembly.
+    pub(crate) spacing: f64,
     /// The compressibility part α ρ λ n⁰ / (2d Δt²) of every diagonal entry.
     pub(crate) diag_alpha: f64,
     /// Union–find parents and per-cluster flags of [`PressureSystem::sealed_clusters`].
@@ -75,6 +82,38 @@ impl PressureSystem {
     /// The right-hand side b.
     pub fn rhs(&self) -> &[f64] {
         &self.rhs
+    }
+
+    /// The diagonal Aᵢᵢ, one entry per row.
+    pub fn diagonal(&self) -> &[f64] {
+        &self.diag
+    }
+
+    /// Row r's off-diagonal entries are `columns()[offsets()[r]..offsets()[r + 1]]`
+    /// (compressed rows, `rows + 1` offsets).
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// The column (row index) of every off-diagonal entry.
+    pub fn columns(&self) -> &[u32] {
+        &self.cols
+    }
+
+    /// The value Aᵢⱼ = −wᵢⱼ of every off-diagonal entry.
+    pub fn values(&self) -> &[f64] {
+        &self.vals
+    }
+
+    /// The position of each row's particle at the assembly, as (x, y, z) with z = 0 in
+    /// 2D: what a geometric preconditioner aggregates by.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+
+    /// The particle spacing l₀ of the assembly (m).
+    pub fn spacing(&self) -> f64 {
+        self.spacing
     }
 
     /// Assembles the system from the surface flags (indexed by particle, for the rows of
@@ -132,6 +171,18 @@ impl PressureSystem {
                 *diag = s;
                 *rhs = rhs_scale * source(i);
             });
+        self.spacing = coeffs.spacing;
+        self.points.resize(rows, [0.0; 3]);
+        let positions = ctx.positions;
+        self.points
+            .par_iter_mut()
+            .zip(particle_of.par_iter())
+            .for_each(|(point, &i)| {
+                let p = positions[i as usize];
+                for (k, c) in point.iter_mut().enumerate().take(V::DIM) {
+                    *c = p.get(k);
+                }
+            });
         for r in 0..rows {
             self.offsets[r + 1] += self.offsets[r];
         }
@@ -179,6 +230,24 @@ impl PressureSystem {
         } else {
             y.par_chunks_mut(ROW_BLOCK).enumerate().for_each(block);
         }
+    }
+
+    /// y = A x as [`PressureSystem::apply`], returning ⟨x, y⟩ summed in fixed blocks of
+    /// rows, so that the value does not depend on the number of threads.
+    pub fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
+        crate::solver::update_sum(y, |first, chunk| {
+            let mut acc = 0.0;
+            for (k, yr) in chunk.iter_mut().enumerate() {
+                let r = first + k;
+                let mut s = self.diag[r] * x[r];
+                for e in self.offsets[r]..self.offsets[r + 1] {
+                    s += self.vals[e] * x[self.cols[e] as usize];
+                }
+                *yr = s;
+                acc += x[r] * s;
+            }
+            acc
+        })
     }
 
     /// The row-sum surplus Aᵢᵢ − Σⱼ|Aᵢⱼ| of `row`: positive where the row is coupled to a

@@ -14,7 +14,9 @@
 //! * [`viscosity`]: ν∇²u with a mirrored no-slip wall (only when ν > 0).
 //! * [`free_surface`]: n* < β n⁰ marks the Dirichlet particles.
 //! * [`incompressibility`], [`source`] and [`solver`]: the pressure Poisson equation, its
-//!   source term (standard, higher-order or mixed) and its faer solve.
+//!   source term (standard, higher-order or mixed) and its solve: a deterministic parallel
+//!   conjugate gradient with a geometric multigrid preconditioner, behind two traits that
+//!   other crates can implement.
 //! * [`divergence`]: the velocity divergence and Dn/Dt the sources are built from.
 //! * [`geometry`] and [`scene`]: shapes, and filling them with fluid, wall and dummy particles.
 //! * [`obstacle`]: named solids and the pressure force on them.
@@ -86,6 +88,6 @@ pub use params::{Collision, Parameters, TimeStep};
 pub use probe::Probe;
 pub use scene::FluidOverlap;
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
-pub use solver::{Preconditioner, PressureSolver};
+pub use solver::{ConjugateGradient, LinearSolver, Multigrid, Preconditioner};
 pub use source::PressureSource;
 pub use space::Vector;

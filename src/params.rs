@@ -3,7 +3,6 @@
 use crate::error::BuildError;
 use crate::free_surface::FreeSurfaceCriterion;
 use crate::gradient::GradientForm;
-use crate::solver::PressureSolver;
 use crate::source::PressureSource;
 use crate::space::Vector;
 
@@ -72,8 +71,6 @@ pub struct Parameters<V: Vector> {
     pub compressibility: f64,
     /// How Δt is chosen.
     pub time_step: TimeStep,
-    /// The linear solver of the pressure equation.
-    pub solver: PressureSolver,
     /// The gradient's reference pressure P̂ᵢ.
     pub gradient: GradientForm,
     /// The collision correction, if any.
@@ -99,7 +96,6 @@ impl<V: Vector> Default for Parameters<V> {
                 courant: 0.2,
                 max: 1e-3,
             },
-            solver: PressureSolver::default(),
             gradient: GradientForm::default(),
             collision: None,
             boundary_layers: None,
@@ -198,25 +194,6 @@ impl<V: Vector> Parameters<V> {
                 )?;
                 check(pos(max), "time_step.max", max, "finite and > 0")?;
             }
-        }
-        if let PressureSolver::ConjugateGradient {
-            tolerance,
-            max_iterations,
-            ..
-        } = self.solver
-        {
-            check(
-                tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0,
-                "solver.tolerance",
-                tolerance,
-                "in (0, 1)",
-            )?;
-            check(
-                max_iterations > 0,
-                "solver.max_iterations",
-                max_iterations as f64,
-                ">= 1",
-            )?;
         }
         if let Some(c) = self.collision {
             check(

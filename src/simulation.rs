@@ -17,7 +17,7 @@ use crate::output::{Frame, Output};
 use crate::params::{Parameters, TimeStep};
 use crate::penetration::Solids;
 use crate::probe::{Probe, ProbeInput};
-use crate::solver::{SolveFailure, SolverWorkspace};
+use crate::solver::{LinearSolver, SolveFailure};
 use crate::source::SourceInput;
 use crate::space::Vector;
 use crate::viscosity::{ViscousInput, viscous_acceleration};
@@ -47,8 +47,10 @@ pub struct StageTimes {
     pub density: f64,
     /// Pressure-system assembly (and the singularity check when α = 0).
     pub assembly: f64,
-    /// Pressure solve.
+    /// Pressure solve, its preconditioner's set-up included.
     pub solve: f64,
+    /// The part of `solve` spent setting up the preconditioner or factorisation.
+    pub solver_setup: f64,
     /// Pressure gradient, correction, collision and health check.
     pub correction: f64,
     /// Obstacle forces and probes.
@@ -64,7 +66,7 @@ pub struct StepInfo {
     pub time: f64,
     /// The step size Δt (s).
     pub dt: f64,
-    /// Pressure-solver iterations (0 for Cholesky).
+    /// Pressure-solver iterations (0 for a direct solver).
     pub iterations: usize,
     /// Final relative residual of the pressure solve.
     pub residual: f64,
@@ -103,7 +105,7 @@ pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
     pub(crate) grid: CellGrid<V>,
     pub(crate) neighbors: NeighborList,
     pub(crate) system: PressureSystem,
-    pub(crate) workspace: SolverWorkspace,
+    pub(crate) solver: Box<dyn LinearSolver>,
     pub(crate) solution: Vec<f64>,
     /// Sealed-cluster labels of the pressure rows (see `PressureSystem::sealed_clusters`).
     pub(crate) sealed: Vec<u32>,
@@ -253,11 +255,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         );
         lap(&mut stages.density);
 
-        // 4. Pressure Poisson equation (paper eq. 11), solved with faer.
+        // 4. Pressure Poisson equation (paper eq. 11), solved by the scene's linear solver
+        //    (multigrid-preconditioned CG by default).
         let (report, assembly) = self.solve_pressure(step, dt)?;
         lap(&mut stages.solve);
         stages.assembly = assembly;
         stages.solve -= assembly;
+        stages.solver_setup = report.setup_seconds;
 
         // 5. Correction (paper eq. 12): u' = −(Δt/ρ)⟨∇P⟩, uⁿ⁺¹ = u* + u', rⁿ⁺¹ = r* + Δt u'.
         let mut du = std::mem::take(&mut self.scratch);
@@ -389,6 +393,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             density: self.params.density,
             dt,
             compressibility: self.params.compressibility,
+            spacing: self.params.l0,
         };
         let mut system = std::mem::take(&mut self.system);
         let input = SourceInput {
@@ -431,10 +436,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         for (x, &i) in self.solution.iter_mut().zip(&system.particle_of) {
             *x = self.pressure[i as usize];
         }
-        let result = self
-            .params
-            .solver
-            .solve(&system, &mut self.solution, &mut self.workspace);
+        let result = self.solver.solve(&system, &mut self.solution);
         let report = match result {
             Ok(r) => r,
             Err(SolveFailure::NoConvergence {

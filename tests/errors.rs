@@ -3,9 +3,9 @@
 use glam::DVec2;
 use mps::geometry::{Aabb, BoxShape, Shape, Tank};
 use mps::kernel::Kernel;
+use mps::solver::{CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver};
 use mps::{
-    BuildError, FluidOverlap, Parameters, Preconditioner, PressureSolver, PressureSource, Probe,
-    Simulation, StepError, TimeStep,
+    BuildError, FluidOverlap, Parameters, PressureSource, Probe, Simulation, StepError, TimeStep,
 };
 
 const L0: f64 = 0.02;
@@ -37,8 +37,16 @@ fn scene(
 }
 
 fn build_with(p: Parameters<DVec2>) -> Result<Simulation<DVec2>, BuildError> {
+    build_solved_with(p, ConjugateGradient::multigrid())
+}
+
+fn build_solved_with(
+    p: Parameters<DVec2>,
+    solver: impl LinearSolver + 'static,
+) -> Result<Simulation<DVec2>, BuildError> {
     Simulation::<DVec2>::builder()
         .parameters(p)
+        .solver(solver)
         .fluid(water())
         .boundary(tank())
         .build()
@@ -187,25 +195,21 @@ fn invalid_parameters_name_field_and_value() {
         }),
         ("time_step.max", 0.0)
     );
-    let cg = |tolerance, max_iterations| PressureSolver::ConjugateGradient {
-        tolerance,
-        max_iterations,
-        preconditioner: Preconditioner::Jacobi,
+    let solver_field = |tolerance, max_iterations| {
+        let cg = CgParams {
+            tolerance,
+            max_iterations,
+        };
+        match build_solved_with(p, ConjugateGradient::new(cg, Jacobi::default())) {
+            Err(BuildError::InvalidParameter { field, value, .. }) => (field, value),
+            Err(e) => panic!("unexpected error {e}"),
+            Ok(_) => panic!("accepted solver settings {cg:?}"),
+        }
     };
-    assert_eq!(
-        invalid_field(Parameters {
-            solver: cg(0.0, 10),
-            ..p
-        }),
-        ("solver.tolerance", 0.0)
-    );
-    assert_eq!(
-        invalid_field(Parameters {
-            solver: cg(1e-8, 0),
-            ..p
-        }),
-        ("solver.max_iterations", 0.0)
-    );
+    assert_eq!(solver_field(0.0, 10), ("solver.tolerance", 0.0));
+    assert_eq!(solver_field(f64::NAN, 10).0, "solver.tolerance");
+    assert_eq!(solver_field(1.5, 10), ("solver.tolerance", 1.5));
+    assert_eq!(solver_field(1e-8, 0), ("solver.max_iterations", 0.0));
 }
 
 #[test]
@@ -402,16 +406,11 @@ fn particle_leaving_the_domain_is_reported() {
 
 #[test]
 fn pressure_solve_not_converging_is_reported() {
-    let cg = PressureSolver::ConjugateGradient {
+    let cg = CgParams {
         tolerance: 1e-12,
         max_iterations: 1,
-        preconditioner: Preconditioner::Identity,
     };
-    let mut sim = build_with(Parameters {
-        solver: cg,
-        ..params()
-    })
-    .expect("valid");
+    let mut sim = build_solved_with(params(), ConjugateGradient::new(cg, Identity)).expect("valid");
     let err = sim
         .run_until(0.1)
         .expect_err("cannot converge in one iteration");
@@ -485,11 +484,11 @@ fn indefinite_pressure_matrix_is_reported() {
     let p = Parameters {
         free_surface: fs,
         compressibility: 1e-8,
-        solver: PressureSolver::Cholesky,
         ..params()
     };
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(p)
+        .solver(Cholesky::default())
         .kernel(Indefinite)
         .fluid(BoxShape::new(DVec2::new(0.1, 0.1), DVec2::new(0.5, 0.5)))
         .build()

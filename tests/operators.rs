@@ -15,7 +15,9 @@ use mps::laplacian::laplacian_scalar;
 use mps::neighbors::{CellGrid, NeighborList};
 use mps::number_density::number_density;
 use mps::operators::OperatorContext;
-use mps::solver::{Preconditioner, PressureSolver, SolverWorkspace};
+use mps::solver::{
+    CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
+};
 use mps::source::{PressureSource, SourceInput};
 
 #[test]
@@ -153,7 +155,7 @@ fn number_density_of_interior_particle_is_n0() {
     }
 }
 
-/// A compressed patch of the lattice: CG (both preconditioners) and sparse Cholesky must
+/// A compressed patch of the lattice: CG (every preconditioner) and sparse Cholesky must
 /// give the same pressure.
 #[test]
 fn conjugate_gradient_and_cholesky_agree() {
@@ -181,6 +183,7 @@ fn conjugate_gradient_and_cholesky_agree() {
         density: 1000.0,
         dt: 1e-3,
         compressibility: 0.0,
+        spacing: l0,
     };
     let source = PressureSource::NumberDensity { relaxation: 1.0 };
     let input = SourceInput {
@@ -197,25 +200,34 @@ fn conjugate_gradient_and_cholesky_agree() {
     assert!(system.unknowns() > 100);
     assert!(system.find_floating_cluster().is_none());
 
-    let mut ws = SolverWorkspace::default();
     let mut exact = vec![0.0; system.unknowns()];
-    let chol = PressureSolver::Cholesky
-        .solve(&system, &mut exact, &mut ws)
+    let chol = Cholesky::default()
+        .solve(&system, &mut exact)
         .expect("cholesky");
     assert!(chol.residual < 1e-12, "Cholesky residual {}", chol.residual);
     let scale = exact.iter().fold(0.0f64, |a, b| a.max(b.abs()));
     assert!(scale > 0.0);
-    for pre in [Preconditioner::Jacobi, Preconditioner::Identity] {
-        let solver = PressureSolver::ConjugateGradient {
-            tolerance: 1e-10,
-            max_iterations: 5000,
-            preconditioner: pre,
-        };
+    let cg = CgParams {
+        tolerance: 1e-10,
+        max_iterations: 5000,
+    };
+    let solvers: [(&str, Box<dyn LinearSolver>); 3] = [
+        (
+            "jacobi",
+            Box::new(ConjugateGradient::new(cg, Jacobi::default())),
+        ),
+        ("identity", Box::new(ConjugateGradient::new(cg, Identity))),
+        (
+            "multigrid",
+            Box::new(ConjugateGradient::new(cg, Multigrid::default())),
+        ),
+    ];
+    for (name, mut solver) in solvers {
         let mut x = vec![0.0; system.unknowns()];
-        let report = solver.solve(&system, &mut x, &mut ws).expect("cg");
+        let report = solver.solve(&system, &mut x).expect("cg");
         assert!(
             report.residual <= 1e-10 * 1.01,
-            "{pre:?} residual {}",
+            "{name} residual {}",
             report.residual
         );
         for (a, b) in x.iter().zip(&exact) {

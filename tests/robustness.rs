@@ -4,9 +4,8 @@
 
 use glam::DVec2;
 use mps::geometry::{Ball, BoxShape, Tank};
-use mps::{
-    Collision, Parameters, Preconditioner, PressureSolver, PressureSource, Simulation, TimeStep,
-};
+use mps::solver::{CgParams, Cholesky, ConjugateGradient, Identity, LinearSolver, Multigrid};
+use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// A small deterministic generator (64-bit LCG, Knuth's constants), so that a failing
@@ -81,14 +80,15 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
             max: rng.hostile(1e-4, 2e-3),
         }
     };
-    p.solver = match (rng.next() * 3.0) as u32 {
-        0 => PressureSolver::Cholesky,
-        1 => PressureSolver::ConjugateGradient {
-            tolerance: rng.hostile(1e-10, 1e-3),
-            max_iterations: (rng.range(0.0, 300.0)) as usize,
-            preconditioner: Preconditioner::Identity,
-        },
-        _ => PressureSolver::default(),
+    let cg = CgParams {
+        tolerance: rng.hostile(1e-10, 1e-3),
+        max_iterations: (rng.range(0.0, 300.0)) as usize,
+    };
+    let solver: Box<dyn LinearSolver> = match (rng.next() * 4.0) as u32 {
+        0 => Box::new(Cholesky::default()),
+        1 => Box::new(ConjugateGradient::new(cg, Identity)),
+        2 => Box::new(ConjugateGradient::new(cg, Multigrid::default())),
+        _ => Box::new(ConjugateGradient::multigrid()),
     };
     if rng.next() < 0.5 {
         p.collision = Some(Collision {
@@ -114,6 +114,7 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
     let thickness = layers * l0.abs().min(0.05);
     let mut b = Simulation::<DVec2>::builder()
         .parameters(p)
+        .solver(solver)
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, h), thickness))
         .fluid_moving(BoxShape::new(fluid_lo, fluid_hi), speed);
     if rng.next() < 0.3 {

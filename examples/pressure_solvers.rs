@@ -1,0 +1,235 @@
+//! The pressure solvers side by side on the same systems: set-up time, iterations, solve
+//! time and the residual reached, for the preconditioners and multigrid settings.
+//!
+//! `cargo run --release --example pressure_solvers [-- --sizes 3d:47,2d:280 --repeat 3]`
+//!
+//! Each system comes from a block of water n particles on a side collapsing in a tank
+//! twice as long (l₀ = 0.01 m, rₑ = 2.1 l₀), after 20 steps. Every solver solves it
+//! `--repeat` times from a zero start and from the state's own pressure (a warm start, as
+//! in a run); the table gives the median wall time of each.
+
+use glam::{DVec2, DVec3};
+use mps::free_surface;
+use mps::geometry::{BoxShape, Tank};
+use mps::incompressibility::{PoissonCoefficients, PressureSystem};
+use mps::kernel::StandardKernel;
+use mps::neighbors::{CellGrid, NeighborList};
+use mps::number_density::number_density;
+use mps::operators::OperatorContext;
+use mps::solver::{
+    CgParams, Cholesky, ConjugateGradient, Cycle, Jacobi, LinearSolver, Multigrid, MultigridParams,
+};
+use mps::source::SourceInput;
+use mps::{Parameters, Simulation, Vector};
+use std::time::Instant;
+
+/// A block of water `n` particles on a side against the end wall of a tank twice as long,
+/// after 20 steps; returns the assembled pressure system and the state's pressure on its
+/// rows.
+fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
+    let l0 = 0.01;
+    let side = n as f64 * l0;
+    let up = V::DIM - 1;
+    let tank = V::from_fn(|a| match a {
+        0 => 2.0 * side,
+        a if a == up => 1.5 * side,
+        _ => side,
+    });
+    let mut sim = Simulation::<V>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(V::ZERO, V::splat(side)))
+        .boundary(Tank::new(V::ZERO, tank, 3.0 * l0))
+        .build()
+        .expect("valid scene");
+    for _ in 0..20 {
+        sim.step().expect("warm-up step");
+    }
+    let params = *sim.parameters();
+    let rows = sim.fluid_count() + sim.wall_count();
+    let (re, re_lap) = sim.radii();
+    let positions = sim.positions().to_vec();
+    let domain = sim.domain();
+    let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap));
+    let mut list = NeighborList::default();
+    grid.bin(&positions).expect("inside");
+    list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);
+    let mut density = Vec::new();
+    number_density(&list, &mut density);
+    let ctx = OperatorContext {
+        positions: &positions,
+        neighbors: &list,
+        lattice: sim.lattice(),
+        lattice_lap: sim.lattice_laplacian(),
+        pressure_particles: rows,
+    };
+    let mut surface = Vec::new();
+    free_surface::detect(
+        &params.free_surface,
+        &density,
+        &list,
+        ctx.lattice.n0,
+        ctx.lattice.neighbors,
+        &mut surface,
+    );
+    let dt = sim.next_dt();
+    let coeffs = PoissonCoefficients {
+        density: params.density,
+        dt,
+        compressibility: params.compressibility,
+        spacing: l0,
+    };
+    let input = SourceInput {
+        ctx,
+        kernel: &StandardKernel,
+        re,
+        velocities: sim.velocities(),
+        n_star: &density,
+        density: params.density,
+        dt,
+    };
+    let mut system = PressureSystem::default();
+    system.assemble(
+        &ctx,
+        &surface,
+        |i| params.source.evaluate(&input, i),
+        &coeffs,
+    );
+    let warm = (0..system.unknowns())
+        .map(|r| sim.pressures()[system.particle(r)])
+        .collect();
+    (system, warm, sim.fluid_count())
+}
+
+fn mg(f: impl FnOnce(&mut MultigridParams)) -> Multigrid {
+    let mut p = MultigridParams::default();
+    f(&mut p);
+    Multigrid::new(p)
+}
+
+fn configurations() -> Vec<(&'static str, Box<dyn LinearSolver>)> {
+    let cg = CgParams::default();
+    vec![
+        (
+            "cg + jacobi",
+            Box::new(ConjugateGradient::new(cg, Jacobi::default())),
+        ),
+        (
+            "cg + multigrid (default: W, nu = 1, omega = 0.8, f64)",
+            Box::new(ConjugateGradient::new(cg, Multigrid::default())),
+        ),
+        (
+            "cg + multigrid, f32 levels",
+            Box::new(ConjugateGradient::new(
+                cg,
+                mg(|p| p.single_precision = true),
+            )),
+        ),
+        (
+            "cg + multigrid, V-cycle",
+            Box::new(ConjugateGradient::new(cg, mg(|p| p.cycle = Cycle::V))),
+        ),
+        (
+            "cg + multigrid, nu = 2",
+            Box::new(ConjugateGradient::new(cg, mg(|p| p.smoothing_steps = 2))),
+        ),
+        (
+            "cg + multigrid, omega = 2/3",
+            Box::new(ConjugateGradient::new(cg, mg(|p| p.damping = 2.0 / 3.0))),
+        ),
+        ("cholesky", Box::new(Cholesky::default())),
+    ]
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn study(label: &str, system: &PressureSystem, warm: &[f64], fluid: usize, repeat: usize) {
+    println!(
+        "\n{label}: {fluid} fluid particles, {} unknowns, {} off-diagonal non-zeros",
+        system.unknowns(),
+        system.off_diagonals()
+    );
+    println!(
+        "| solver | set-up (ms) | cold: iterations | cold: solve (ms) | warm: iterations | warm: solve (ms) | residual |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for (name, mut solver) in configurations() {
+        if name == "cholesky" && system.unknowns() > 40_000 {
+            continue;
+        }
+        let mut runs = |start: &[f64]| {
+            let mut times = Vec::new();
+            let mut last = None;
+            for _ in 0..repeat {
+                let mut x = start.to_vec();
+                let t = Instant::now();
+                let report = solver.solve(system, &mut x);
+                times.push(t.elapsed().as_secs_f64());
+                last = Some(report);
+            }
+            (median(times), last.expect("one run"))
+        };
+        let (cold_t, cold) = runs(&vec![0.0; system.unknowns()]);
+        let (warm_t, warm_r) = runs(warm);
+        match (cold, warm_r) {
+            (Ok(c), Ok(w)) => println!(
+                "| {name} | {:.1} | {} | {:.1} | {} | {:.1} | {:.1e} |",
+                w.setup_seconds * 1e3,
+                c.iterations,
+                cold_t * 1e3,
+                w.iterations,
+                warm_t * 1e3,
+                w.residual
+            ),
+            (c, w) => println!("| {name} | failed: {c:?} / {w:?} |"),
+        }
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut sizes = vec![
+        "3d:22".to_string(),
+        "3d:47".into(),
+        "2d:140".into(),
+        "2d:280".into(),
+    ];
+    let mut repeat = 3;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--sizes" => {
+                sizes = args
+                    .next()
+                    .ok_or("--sizes needs a value")?
+                    .split(',')
+                    .map(String::from)
+                    .collect()
+            }
+            "--repeat" => repeat = args.next().ok_or("--repeat needs a value")?.parse()?,
+            other => return Err(format!("unknown option {other}").into()),
+        }
+    }
+    println!("threads: {}", rayon::current_num_threads());
+    for s in sizes {
+        let (dim, n) = s.split_once(':').ok_or("sizes are dim:n")?;
+        let n: usize = n.parse()?;
+        let (system, warm, fluid) = match dim {
+            "2d" => system::<DVec2>(n),
+            "3d" => system::<DVec3>(n),
+            other => return Err(format!("unknown dimension {other}").into()),
+        };
+        study(
+            &format!("{dim} block n = {n}"),
+            &system,
+            &warm,
+            fluid,
+            repeat,
+        );
+    }
+    Ok(())
+}

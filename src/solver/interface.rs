@@ -1,0 +1,128 @@
+//! The two traits of the pressure solve, and what a solve reports.
+
+use crate::error::BuildError;
+use crate::incompressibility::PressureSystem;
+
+/// What a successful solve reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveReport {
+    /// Iterations taken (0 for a direct solver).
+    pub iterations: usize,
+    /// Final relative residual ‖b − A P‖ / ‖b‖, recomputed from P.
+    pub residual: f64,
+    /// Seconds spent setting up the preconditioner or the factorisation (part of the
+    /// solve's time).
+    pub setup_seconds: f64,
+}
+
+/// Why a solve failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolveFailure {
+    /// The iteration cap was reached.
+    NoConvergence {
+        /// Iterations taken.
+        iterations: usize,
+        /// Final relative residual ‖b − A P‖ / ‖b‖.
+        residual: f64,
+    },
+    /// The matrix or the preconditioner was found not positive definite.
+    NotPositiveDefinite,
+    /// A factorisation failed.
+    Factorization(String),
+}
+
+/// A linear solver of the pressure equation A P = b: the one required method takes the
+/// assembled system and the previous pressure as the initial guess, and leaves the
+/// solution in `x`. The solver owns its working memory and reuses it from step to step.
+///
+/// A solver that a downstream crate provides (a GPU or a distributed one) is given to
+/// [`SimulationBuilder::solver`](crate::SimulationBuilder::solver).
+///
+/// ```
+/// use mps::incompressibility::PressureSystem;
+/// use mps::solver::{Cholesky, LinearSolver, SolveFailure, SolveReport};
+///
+/// /// Counts the solves and hands them to faer's sparse Cholesky.
+/// #[derive(Default)]
+/// struct Counting {
+///     inner: Cholesky,
+///     solves: usize,
+/// }
+///
+/// impl LinearSolver for Counting {
+///     fn solve(&mut self, a: &PressureSystem, x: &mut [f64]) -> Result<SolveReport, SolveFailure> {
+///         self.solves += 1;
+///         self.inner.solve(a, x)
+///     }
+/// }
+/// let solver = Counting::default();
+/// assert_eq!(solver.solves, 0);
+/// assert!(solver.validate().is_ok());
+/// ```
+pub trait LinearSolver: Send {
+    /// Solves A x = b, with `x` the initial guess on entry (the previous pressure) and
+    /// the solution on exit.
+    fn solve(
+        &mut self,
+        system: &PressureSystem,
+        x: &mut [f64],
+    ) -> Result<SolveReport, SolveFailure>;
+
+    /// Checks the solver's settings; called by `build()`. The error names the field.
+    fn validate(&self) -> Result<(), BuildError> {
+        Ok(())
+    }
+}
+
+/// A preconditioner M ≈ A of the conjugate gradient: set up once per matrix (every step),
+/// then applied as z = M⁻¹ r once per iteration. M⁻¹ must be symmetric positive definite,
+/// and a linear map (the same for every r), for the conjugate gradient to stay valid.
+///
+/// ```
+/// use mps::incompressibility::PressureSystem;
+/// use mps::solver::{Preconditioner, SolveFailure};
+///
+/// /// M = 2 I: half of the residual.
+/// struct Half;
+///
+/// impl Preconditioner for Half {
+///     fn setup(&mut self, _: &PressureSystem) -> Result<(), SolveFailure> {
+///         Ok(())
+///     }
+///     fn apply(&mut self, _: &PressureSystem, r: &[f64], z: &mut [f64]) {
+///         z.iter_mut().zip(r).for_each(|(z, r)| *z = 0.5 * r);
+///     }
+/// }
+/// let mut z = [0.0; 2];
+/// Half.apply(&PressureSystem::default(), &[2.0, 4.0], &mut z);
+/// assert_eq!(z, [1.0, 2.0]);
+/// ```
+pub trait Preconditioner: Send {
+    /// Prepares M for the matrix of `system`.
+    fn setup(&mut self, system: &PressureSystem) -> Result<(), SolveFailure>;
+
+    /// z = M⁻¹ r for the `system` set up last (`r` and `z` have one entry per row).
+    fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]);
+}
+
+impl<P: Preconditioner + ?Sized> Preconditioner for Box<P> {
+    fn setup(&mut self, system: &PressureSystem) -> Result<(), SolveFailure> {
+        (**self).setup(system)
+    }
+    fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]) {
+        (**self).apply(system, r, z)
+    }
+}
+
+impl<S: LinearSolver + ?Sized> LinearSolver for Box<S> {
+    fn solve(
+        &mut self,
+        system: &PressureSystem,
+        x: &mut [f64],
+    ) -> Result<SolveReport, SolveFailure> {
+        (**self).solve(system, x)
+    }
+    fn validate(&self) -> Result<(), BuildError> {
+        (**self).validate()
+    }
+}
