@@ -208,16 +208,26 @@ const fn cell_offsets<const N: usize>(dim: usize) -> [[i64; 3]; N] {
 const CELLS_2D: [[i64; 3]; 9] = cell_offsets(2);
 const CELLS_3D: [[i64; 3]; 27] = cell_offsets(3);
 
-/// The neighbours of the first `rows` particles, in compressed rows.
+/// The neighbours of the first `rows` particles, in compressed rows, stored in blocks of
+/// [`ROW_BLOCK`] rows so that each block is searched and written in one pass by one task
+/// (no counting pass: every distance is computed once).
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
-    offsets: Vec<usize>,
+    rows: usize,
+    blocks: Vec<RowBlock>,
+}
+
+/// The rows `b * ROW_BLOCK ..` of a [`NeighborList`]: row k is
+/// `entries[offsets[k]..offsets[k + 1]]`.
+#[derive(Clone, Debug, Default)]
+struct RowBlock {
+    offsets: Vec<u32>,
     entries: Vec<Neighbor>,
 }
 
 impl NeighborList {
     /// Rebuilds the list for particles `0..rows` from a binned grid: every j within the
-    /// larger of `re` and `re_lap`, with both weights.
+    /// larger of `re` and `re_lap`, with both weights. The blocks' memory is reused.
     pub fn rebuild<V: Vector, K: Kernel>(
         &mut self,
         grid: &CellGrid<V>,
@@ -228,49 +238,47 @@ impl NeighborList {
         re_lap: f64,
     ) {
         let rmax = re.max(re_lap);
-        self.offsets.resize(rows + 1, 0);
-        self.offsets[0] = 0;
-        self.offsets[1..]
+        self.rows = rows;
+        self.blocks
+            .resize_with(rows.div_ceil(ROW_BLOCK), RowBlock::default);
+        self.blocks
             .par_iter_mut()
             .enumerate()
-            .for_each(|(i, c)| {
-                let mut n = 0;
-                grid.for_each_near(positions, i, positions[i], rmax, |_, _, _| n += 1);
-                *c = n;
+            .for_each(|(b, block)| {
+                block.offsets.clear();
+                block.entries.clear();
+                block.offsets.push(0);
+                for i in b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(rows) {
+                    grid.for_each_near(positions, i, positions[i], rmax, |j, _, r2| {
+                        let r = r2.sqrt();
+                        block.entries.push(Neighbor {
+                            j: j as u32,
+                            w: kernel.weight(r, re),
+                            w_lap: kernel.weight(r, re_lap),
+                        });
+                    });
+                    block.offsets.push(block.entries.len() as u32);
+                }
             });
-        for i in 0..rows {
-            self.offsets[i + 1] += self.offsets[i];
-        }
-        self.entries.resize(self.offsets[rows], Neighbor::default());
-        par_fill_rows(&self.offsets, &mut self.entries, |i, row| {
-            let mut k = 0;
-            grid.for_each_near(positions, i, positions[i], rmax, |j, _, r2| {
-                let r = r2.sqrt();
-                row[k] = Neighbor {
-                    j: j as u32,
-                    w: kernel.weight(r, re),
-                    w_lap: kernel.weight(r, re_lap),
-                };
-                k += 1;
-            });
-        });
     }
 
     /// Number of rows (particles with a neighbour list).
     #[inline]
     pub fn rows(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.rows
     }
 
     /// The neighbours of particle `i`.
     #[inline]
     pub fn of(&self, i: usize) -> &[Neighbor] {
-        &self.entries[self.offsets[i]..self.offsets[i + 1]]
+        let block = &self.blocks[i / ROW_BLOCK];
+        let k = i % ROW_BLOCK;
+        &block.entries[block.offsets[k] as usize..block.offsets[k + 1] as usize]
     }
 
     /// Total number of stored pairs.
     pub fn pairs(&self) -> usize {
-        self.entries.len()
+        self.blocks.iter().map(|b| b.entries.len()).sum()
     }
 }
 
