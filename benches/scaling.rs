@@ -3,7 +3,7 @@
 //! step, each at three sizes spanning 16× in N (about 5k, 20k and 80k fluid particles).
 //!
 //! The scene is a block of water collapsing in a tank (l₀ = 0.01 m, rₑ = 2.1 l₀, CG to
-//! 1e-8 with Jacobi); each size first runs 20 steps so that the state is a flowing one.
+//! 1e-8 with the multigrid preconditioner); each size first runs 20 steps so that the state is a flowing one.
 //! The solve starts from zero every time (a cold solve; in a run the warm start saves
 //! part of it). `cargo bench --bench scaling`; the growth exponents in
 //! docs/performance.md are least-squares slopes of log t against log N over the three

@@ -1,5 +1,6 @@
 //! Criterion benches of one 3D step and its hot parts: a water block collapsing in a tank
-//! at about 10k and 100k fluid particles, rₑ = 2.1 l₀, CG to 1e-8 (Jacobi).
+//! at about 10k and 100k fluid particles, rₑ = 2.1 l₀, CG to 1e-8 with the default
+//! (multigrid) preconditioner.
 //!
 //! `cargo bench --bench step` (all), or `cargo bench --bench step -- 10k` for the small
 //! size only. Each case first runs 20 steps so that the flow, the warm start and the
@@ -44,7 +45,7 @@ fn benches(c: &mut Criterion) {
             b.iter(|| sim.step().expect("step"))
         });
         // Per-stage figures from the step's own clock, averaged over 10 steps.
-        let mut totals = [0.0f64; 7];
+        let mut totals = [0.0f64; 8];
         let (mut iterations, mut unknowns, mut nonzeros) = (0, 0, 0);
         for _ in 0..10 {
             let info = sim.step().expect("step");
@@ -55,6 +56,7 @@ fn benches(c: &mut Criterion) {
                 s.density,
                 s.assembly,
                 s.solve,
+                s.solver_setup,
                 s.correction,
                 s.measurement,
             ]) {
@@ -66,7 +68,7 @@ fn benches(c: &mut Criterion) {
         }
         println!(
             "{label}: fluid {}, total particles {}, stages [ms] explicit {:.2} neighbours {:.2} \
-             density+surface {:.2} assembly {:.2} solve {:.2} correction {:.2} measurement {:.3}; \
+             density+surface {:.2} assembly {:.2} solve {:.2} (set-up {:.2}) correction {:.2} measurement {:.3}; \
              mean CG iterations {:.1}; pressure unknowns {unknowns}, off-diagonal non-zeros {nonzeros}",
             sim.fluid_count(),
             sim.particle_count(),
@@ -77,6 +79,7 @@ fn benches(c: &mut Criterion) {
             totals[4] * 1e3,
             totals[5] * 1e3,
             totals[6] * 1e3,
+            totals[7] * 1e3,
             iterations as f64 / 10.0
         );
         group.finish();

@@ -55,9 +55,10 @@ enum Knob {
     MultigridF32,
     Cholesky,
     Courant01,
+    Courant04,
 }
 
-const KNOBS: [Knob; 14] = [
+const KNOBS: [Knob; 15] = [
     Knob::Standard,
     Knob::Laplacian31,
     Knob::Cmps,
@@ -72,6 +73,7 @@ const KNOBS: [Knob; 14] = [
     Knob::MultigridF32,
     Knob::Cholesky,
     Knob::Courant01,
+    Knob::Courant04,
 ];
 
 fn cg<P: Preconditioner + 'static>(tolerance: f64, preconditioner: P) -> Box<dyn LinearSolver> {
@@ -99,6 +101,7 @@ impl Knob {
             Knob::MultigridF32 => "mg_f32",
             Knob::Cholesky => "cholesky",
             Knob::Courant01 => "courant_0.1",
+            Knob::Courant04 => "courant_0.4",
         }
     }
 
@@ -119,6 +122,7 @@ impl Knob {
             Knob::MultigridF32 => "multigrid levels stored in f32 instead of f64",
             Knob::Cholesky => "sparse Cholesky",
             Knob::Courant01 => "Courant number 0.1",
+            Knob::Courant04 => "Courant number 0.4",
         }
     }
 
@@ -165,6 +169,12 @@ impl Knob {
             Knob::Courant01 => {
                 p.time_step = TimeStep::Courant {
                     courant: 0.1,
+                    max: 1e-3,
+                }
+            }
+            Knob::Courant04 => {
+                p.time_step = TimeStep::Courant {
+                    courant: 0.4,
                     max: 1e-3,
                 }
             }

@@ -7,6 +7,9 @@
 //! twice as long (l₀ = 0.01 m, rₑ = 2.1 l₀), after 20 steps. Every solver solves it
 //! `--repeat` times from a zero start and from the state's own pressure (a warm start, as
 //! in a run); the table gives the median wall time of each.
+//!
+//! The incomplete Cholesky factorisation IC(0) comes from the faer-precond crate, plugged
+//! in through the [`Preconditioner`] trait as any user's own preconditioner would be.
 
 use glam::{DVec2, DVec3};
 use mps::free_surface;
@@ -19,6 +22,11 @@ use mps::operators::OperatorContext;
 use mps::solver::{
     CgParams, Cholesky, ConjugateGradient, Cycle, Jacobi, LinearSolver, Multigrid, MultigridParams,
 };
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::matrix_free::LinOp;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{MatMut, MatRef, Par};
+use mps::solver::{Preconditioner, SolveFailure};
 use mps::source::SourceInput;
 use mps::{Parameters, Simulation, Vector};
 use std::time::Instant;
@@ -103,6 +111,64 @@ fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
     (system, warm, sim.fluid_count())
 }
 
+/// IC(0) of faer-precond, refactorised every step: M = L Lᵀ with L on the pattern of A's
+/// lower triangle.
+#[derive(Default)]
+struct IncompleteCholesky {
+    factor: Option<faer_precond::Ic0<usize, f64>>,
+    buffer: Option<MemBuffer>,
+    ptr: Vec<usize>,
+    idx: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Preconditioner for IncompleteCholesky {
+    fn setup(&mut self, a: &PressureSystem) -> Result<(), SolveFailure> {
+        // The lower triangle in compressed columns: by symmetry, column j holds row j's
+        // entries with column >= j, sorted, diagonal first.
+        let n = a.unknowns();
+        let (offsets, cols, vals, diag) = (a.offsets(), a.columns(), a.values(), a.diagonal());
+        self.ptr.clear();
+        self.idx.clear();
+        self.val.clear();
+        self.ptr.push(0);
+        let mut row: Vec<(usize, f64)> = Vec::new();
+        for j in 0..n {
+            row.clear();
+            row.push((j, diag[j]));
+            row.extend(
+                (offsets[j]..offsets[j + 1])
+                    .filter(|&e| cols[e] as usize > j)
+                    .map(|e| (cols[e] as usize, vals[e])),
+            );
+            row.sort_unstable_by_key(|e| e.0);
+            self.idx.extend(row.iter().map(|e| e.0));
+            self.val.extend(row.iter().map(|e| e.1));
+            self.ptr.push(self.idx.len());
+        }
+        let symbolic = SymbolicSparseColMatRef::new_checked(n, n, &self.ptr, None, &self.idx);
+        let factor = faer_precond::Ic0::try_new(SparseColMatRef::new(symbolic, &self.val))
+            .map_err(|_| SolveFailure::NotPositiveDefinite)?;
+        self.buffer = Some(MemBuffer::new(factor.apply_scratch(1, Par::Seq)));
+        self.factor = Some(factor);
+        Ok(())
+    }
+
+    fn apply(&mut self, _: &PressureSystem, r: &[f64], z: &mut [f64]) {
+        let (factor, buffer) = (
+            self.factor.as_ref().expect("set up"),
+            self.buffer.as_mut().expect("set up"),
+        );
+        let n = r.len();
+        factor.apply(
+            MatMut::from_column_major_slice_mut(z, n, 1),
+            MatRef::from_column_major_slice(r, n, 1),
+            Par::Seq,
+            MemStack::new(buffer),
+        );
+    }
+}
+
 fn mg(f: impl FnOnce(&mut MultigridParams)) -> Multigrid {
     let mut p = MultigridParams::default();
     f(&mut p);
@@ -115,6 +181,10 @@ fn configurations() -> Vec<(&'static str, Box<dyn LinearSolver>)> {
         (
             "cg + jacobi",
             Box::new(ConjugateGradient::new(cg, Jacobi::default())),
+        ),
+        (
+            "cg + IC(0) (faer-precond)",
+            Box::new(ConjugateGradient::new(cg, IncompleteCholesky::default())),
         ),
         (
             "cg + multigrid (default: W, nu = 1, omega = 0.8, f64)",

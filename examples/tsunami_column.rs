@@ -32,6 +32,8 @@ Options:
   --threads <n>     worker threads (default: all cores)
   --smooth <s>      moving-average window for the force (default 0.02)
   --collision <d>   collision distance as a fraction of l0 (default: the case's), 0 = off
+  --courant <C>     Courant number of the time step (default: the case's, 0.2)
+  --dt-max <s>      largest time step (default: the case's, 1e-3)
   -h, --help        this text
 
 Writes series.csv (t, column force Fx Fy Fz, probe velocity), summary.txt, force.png and
@@ -48,6 +50,8 @@ struct Options {
     threads: Option<usize>,
     smooth: f64,
     collision: Option<f64>,
+    courant: Option<f64>,
+    dt_max: Option<f64>,
 }
 
 fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
@@ -61,6 +65,8 @@ fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
         threads: None,
         smooth: 0.02,
         collision: None,
+        courant: None,
+        dt_max: None,
     };
     let mut tol = 1e-8;
     let mut args = std::env::args().skip(1);
@@ -76,6 +82,8 @@ fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
             "--threads" => o.threads = Some(value()?.parse()?),
             "--smooth" => o.smooth = value()?.parse()?,
             "--collision" => o.collision = Some(value()?.parse()?),
+            "--courant" => o.courant = Some(value()?.parse()?),
+            "--dt-max" => o.dt_max = Some(value()?.parse()?),
             "-h" | "--help" => {
                 println!("{HELP}");
                 return Ok(None);
@@ -108,6 +116,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let probe_radius = 1.5 * o.l0;
     let case = tsunami_column(o.l0, probe_radius);
     let mut params: Parameters<_> = *case.parameters_ref();
+    if let mps::TimeStep::Courant { courant, max } = &mut params.time_step {
+        *courant = o.courant.unwrap_or(*courant);
+        *max = o.dt_max.unwrap_or(*max);
+    }
     if let Some(d) = o.collision {
         params.collision = (d > 0.0).then(|| mps::Collision {
             distance: d,
@@ -139,6 +151,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = Instant::now();
     let (mut t, mut fx, mut u) = (Vec::new(), Vec::new(), Vec::new());
     let mut iterations = 0usize;
+    let mut stages = [0.0f64; 8];
     let mut failure = None;
     while sim.time() < o.end {
         // On a failed step the series written so far stays valid and the comparison below
@@ -151,6 +164,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         };
         iterations += info.iterations;
+        let s = info.stages;
+        for (total, v) in stages.iter_mut().zip([
+            s.explicit,
+            s.neighbors,
+            s.density,
+            s.assembly,
+            s.solve,
+            s.solver_setup,
+            s.correction,
+            s.measurement,
+        ]) {
+            *total += v;
+        }
         t.push(sim.time());
         fx.push(sim.obstacle("column").ok_or("no column")?.force().x);
         u.push(sim.probe_values()[0]);
@@ -177,8 +203,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut summary = String::new();
     let _ = writeln!(
         summary,
-        "tsunami_column, l0 = {} m, end time {} s",
-        o.l0, o.end
+        "tsunami_column, l0 = {} m, end time {} s, solver {}, time step {:?}",
+        o.l0,
+        o.end,
+        o.solver_name,
+        sim.parameters().time_step
     );
     let _ = writeln!(
         summary,
@@ -189,6 +218,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sim.steps(),
         rayon::current_num_threads(),
         iterations as f64 / sim.steps().max(1) as f64
+    );
+    let _ = writeln!(
+        summary,
+        "time in the stages [s]: explicit {:.1}, neighbours {:.1}, density and surface {:.1}, assembly {:.1}, solve {:.1} (of which preconditioner set-up {:.1}), correction {:.1}, measurement {:.1}",
+        stages[0], stages[1], stages[2], stages[3], stages[4], stages[5], stages[6], stages[7]
     );
     let _ = writeln!(
         summary,
