@@ -3,17 +3,19 @@
 //! (multigrid) preconditioner.
 //!
 //! `cargo bench --bench step` (all), or `cargo bench --bench step -- 10k` for the small
-//! size only. Each case first runs 20 steps so that the flow, the warm start and the
+//! size only. Each size runs twice: with the default solver (`whole_step`) and with CG
+//! and Jacobi, the default before the multigrid (`whole_step_jacobi`). Each case first runs 20 steps so that the flow, the warm start and the
 //! free surface are realistic.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use mps::geometry::{BoxShape, Tank};
+use mps::solver::{ConjugateGradient, LinearSolver};
 use mps::{Parameters, Simulation};
 use std::time::Duration;
 
 /// A cube of water of `n`³ particles against the end wall of a tank twice as long.
-fn block(n: usize) -> Simulation<DVec3> {
+fn block(n: usize, solver: Box<dyn LinearSolver>) -> Simulation<DVec3> {
     let l0 = 0.01;
     let side = n as f64 * l0;
     let mut sim = Simulation::<DVec3>::builder()
@@ -27,6 +29,7 @@ fn block(n: usize) -> Simulation<DVec3> {
             DVec3::new(2.0 * side, side, 1.5 * side),
             3.0 * l0,
         ))
+        .solver(solver)
         .build()
         .expect("valid scene");
     for _ in 0..20 {
@@ -36,54 +39,68 @@ fn block(n: usize) -> Simulation<DVec3> {
 }
 
 fn benches(c: &mut Criterion) {
+    let solvers = || -> [(&str, Box<dyn LinearSolver>); 2] {
+        [
+            ("", Box::new(ConjugateGradient::multigrid())),
+            ("_jacobi", Box::new(ConjugateGradient::jacobi())),
+        ]
+    };
     for (label, n) in [("10k", 22usize), ("100k", 47)] {
-        let mut sim = block(n);
-        let mut group = c.benchmark_group(format!("step_3d_{label}"));
-        group.sample_size(10).warm_up_time(Duration::from_secs(1));
-        group.measurement_time(Duration::from_secs(if n > 30 { 20 } else { 5 }));
-        group.bench_function(BenchmarkId::new("whole_step", sim.fluid_count()), |b| {
-            b.iter(|| sim.step().expect("step"))
-        });
-        // Per-stage figures from the step's own clock, averaged over 10 steps.
-        let mut totals = [0.0f64; 8];
-        let (mut iterations, mut unknowns, mut nonzeros) = (0, 0, 0);
-        for _ in 0..10 {
-            let info = sim.step().expect("step");
-            let s = info.stages;
-            for (t, v) in totals.iter_mut().zip([
-                s.explicit,
-                s.neighbors,
-                s.density,
-                s.assembly,
-                s.solve,
-                s.solver_setup,
-                s.correction,
-                s.measurement,
-            ]) {
-                *t += v / 10.0;
-            }
-            iterations += info.iterations;
-            unknowns = info.unknowns;
-            nonzeros = info.nonzeros;
+        for (suffix, solver) in solvers() {
+            one(c, label, suffix, block(n, solver));
         }
-        println!(
-            "{label}: fluid {}, total particles {}, stages [ms] explicit {:.2} neighbours {:.2} \
-             density+surface {:.2} assembly {:.2} solve {:.2} (set-up {:.2}) correction {:.2} measurement {:.3}; \
-             mean CG iterations {:.1}; pressure unknowns {unknowns}, off-diagonal non-zeros {nonzeros}",
-            sim.fluid_count(),
-            sim.particle_count(),
-            totals[0] * 1e3,
-            totals[1] * 1e3,
-            totals[2] * 1e3,
-            totals[3] * 1e3,
-            totals[4] * 1e3,
-            totals[5] * 1e3,
-            totals[6] * 1e3,
-            totals[7] * 1e3,
-            iterations as f64 / 10.0
-        );
-        group.finish();
     }
+}
+
+/// Times the whole step of `sim`, then prints its stage breakdown over 10 more steps.
+fn one(c: &mut Criterion, label: &str, suffix: &str, mut sim: Simulation<DVec3>) {
+    let n = sim.fluid_count();
+    let mut group = c.benchmark_group(format!("step_3d_{label}"));
+    group.sample_size(10).warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(if n > 30_000 { 20 } else { 5 }));
+    let id = format!("whole_step{suffix}");
+    group.bench_function(BenchmarkId::new(id, sim.fluid_count()), |b| {
+        b.iter(|| sim.step().expect("step"))
+    });
+    // Per-stage figures from the step's own clock, averaged over 10 steps.
+    let mut totals = [0.0f64; 8];
+    let (mut iterations, mut unknowns, mut nonzeros) = (0, 0, 0);
+    for _ in 0..10 {
+        let info = sim.step().expect("step");
+        let s = info.stages;
+        for (t, v) in totals.iter_mut().zip([
+            s.explicit,
+            s.neighbors,
+            s.density,
+            s.assembly,
+            s.solve,
+            s.solver_setup,
+            s.correction,
+            s.measurement,
+        ]) {
+            *t += v / 10.0;
+        }
+        iterations += info.iterations;
+        unknowns = info.unknowns;
+        nonzeros = info.nonzeros;
+    }
+    println!(
+        "{label}{suffix}: fluid {}, total particles {}, stages [ms] explicit {:.2} neighbours {:.2} \
+         density+surface {:.2} assembly {:.2} solve {:.2} (set-up {:.2}) correction {:.2} measurement {:.3}; \
+         mean CG iterations {:.1}; pressure unknowns {unknowns}, off-diagonal non-zeros {nonzeros}",
+        sim.fluid_count(),
+        sim.particle_count(),
+        totals[0] * 1e3,
+        totals[1] * 1e3,
+        totals[2] * 1e3,
+        totals[3] * 1e3,
+        totals[4] * 1e3,
+        totals[5] * 1e3,
+        totals[6] * 1e3,
+        totals[7] * 1e3,
+        iterations as f64 / 10.0
+    );
+    group.finish();
 }
 
 criterion_group!(step, benches);

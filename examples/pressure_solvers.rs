@@ -11,6 +11,10 @@
 //! The incomplete Cholesky factorisation IC(0) comes from the faer-precond crate, plugged
 //! in through the [`Preconditioner`] trait as any user's own preconditioner would be.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::matrix_free::LinOp;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{MatMut, MatRef, Par};
 use glam::{DVec2, DVec3};
 use mps::free_surface;
 use mps::geometry::{BoxShape, Tank};
@@ -22,10 +26,6 @@ use mps::operators::OperatorContext;
 use mps::solver::{
     CgParams, Cholesky, ConjugateGradient, Cycle, Jacobi, LinearSolver, Multigrid, MultigridParams,
 };
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::matrix_free::LinOp;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{MatMut, MatRef, Par};
 use mps::solver::{Preconditioner, SolveFailure};
 use mps::source::SourceInput;
 use mps::{Parameters, Simulation, Vector};

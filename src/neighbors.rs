@@ -209,7 +209,7 @@ const CELLS_2D: [[i64; 3]; 9] = cell_offsets(2);
 const CELLS_3D: [[i64; 3]; 27] = cell_offsets(3);
 
 /// The neighbours of the first `rows` particles, in compressed rows, stored in blocks of
-/// [`ROW_BLOCK`] rows so that each block is searched and written in one pass by one task
+/// 512 rows so that each block is searched and written in one pass by one task
 /// (no counting pass: every distance is computed once).
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {

@@ -3,7 +3,10 @@
 use glam::DVec2;
 use mps::geometry::{Aabb, BoxShape, Shape, Tank};
 use mps::kernel::Kernel;
-use mps::solver::{CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver};
+use mps::solver::{
+    CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
+    MultigridParams,
+};
 use mps::{
     BuildError, FluidOverlap, Parameters, PressureSource, Probe, Simulation, StepError, TimeStep,
 };
@@ -210,6 +213,33 @@ fn invalid_parameters_name_field_and_value() {
     assert_eq!(solver_field(f64::NAN, 10).0, "solver.tolerance");
     assert_eq!(solver_field(1.5, 10), ("solver.tolerance", 1.5));
     assert_eq!(solver_field(1e-8, 0), ("solver.max_iterations", 0.0));
+    let multigrid_field = |params: MultigridParams| {
+        let cg = ConjugateGradient::new(CgParams::default(), Multigrid::new(params));
+        match build_solved_with(p, cg) {
+            Err(BuildError::InvalidParameter { field, value, .. }) => (field, value),
+            Err(e) => panic!("unexpected error {e}"),
+            Ok(_) => panic!("accepted multigrid settings {params:?}"),
+        }
+    };
+    let mg = MultigridParams::default();
+    assert_eq!(
+        multigrid_field(MultigridParams { damping: 1.5, ..mg }),
+        ("solver.multigrid.damping", 1.5)
+    );
+    assert_eq!(
+        multigrid_field(MultigridParams {
+            smoothing_steps: 0,
+            ..mg
+        }),
+        ("solver.multigrid.smoothing_steps", 0.0)
+    );
+    assert_eq!(
+        multigrid_field(MultigridParams {
+            coarse_rows: 0,
+            ..mg
+        }),
+        ("solver.multigrid.coarse_rows", 0.0)
+    );
 }
 
 #[test]

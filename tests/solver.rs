@@ -17,19 +17,22 @@ use mps::solver::{
 use mps::{Collision, Parameters, PressureSource, Simulation, Vector};
 use std::sync::{Arc, Mutex};
 
+/// Recorded systems with their Cholesky solution.
+type Recorded = Vec<(PressureSystem, Vec<f64>)>;
+
 /// Solves with Cholesky and keeps a copy of every `every`-th system and its solution.
 struct Recorder {
     inner: Cholesky,
     every: usize,
     calls: usize,
-    systems: Arc<Mutex<Vec<(PressureSystem, Vec<f64>)>>>,
+    systems: Arc<Mutex<Recorded>>,
 }
 
 impl LinearSolver for Recorder {
     fn solve(&mut self, a: &PressureSystem, x: &mut [f64]) -> Result<SolveReport, SolveFailure> {
         let report = self.inner.solve(a, x)?;
         self.calls += 1;
-        if self.calls % self.every == 0 {
+        if self.calls.is_multiple_of(self.every) {
             self.systems.lock().unwrap().push((a.clone(), x.to_vec()));
         }
         Ok(report)
@@ -37,11 +40,7 @@ impl LinearSolver for Recorder {
 }
 
 /// Runs `builder` to `t_end` with the recorder and returns the recorded systems.
-fn record<V: Vector>(
-    builder: mps::SimulationBuilder<V>,
-    t_end: f64,
-    every: usize,
-) -> Vec<(PressureSystem, Vec<f64>)> {
+fn record<V: Vector>(builder: mps::SimulationBuilder<V>, t_end: f64, every: usize) -> Recorded {
     let systems = Arc::new(Mutex::new(Vec::new()));
     let mut sim = builder
         .solver(Recorder {
@@ -60,12 +59,12 @@ fn record<V: Vector>(
 
 /// The 2D dam break of Koshizuka & Oka at l₀ = L/20 to 0.35 s: the collapse, the run-up
 /// on the far wall and its thin, broken jet (a fragmented free surface) at the end.
-fn dam_break() -> Vec<(PressureSystem, Vec<f64>)> {
+fn dam_break() -> Recorded {
     record(mps::cases::dam_break_2d(KO_COLUMN / 20.0), 0.35, 100)
 }
 
 /// Drops and a block falling apart in a 3D tank: many disconnected fluid pieces.
-fn fragments_3d() -> Vec<(PressureSystem, Vec<f64>)> {
+fn fragments_3d() -> Recorded {
     let l0 = 0.02;
     let mut builder = Simulation::<DVec3>::builder()
         .parameters(Parameters {
@@ -85,7 +84,7 @@ fn fragments_3d() -> Vec<(PressureSystem, Vec<f64>)> {
 
 /// A box filled to the brim and sealed (no free surface: the matrix is definite only
 /// through the compressibility α).
-fn sealed_box() -> Vec<(PressureSystem, Vec<f64>)> {
+fn sealed_box() -> Recorded {
     let (w, h, l0) = (0.2, 0.2, 0.01);
     let inner = BoxShape::new(DVec2::ZERO, DVec2::new(w, h));
     let shell = Difference(

@@ -103,6 +103,11 @@ pub trait Preconditioner: Send {
 
     /// z = M⁻¹ r for the `system` set up last (`r` and `z` have one entry per row).
     fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]);
+
+    /// Checks the preconditioner's settings; called by `build()` through the solver.
+    fn validate(&self) -> Result<(), BuildError> {
+        Ok(())
+    }
 }
 
 impl<P: Preconditioner + ?Sized> Preconditioner for Box<P> {
@@ -111,6 +116,9 @@ impl<P: Preconditioner + ?Sized> Preconditioner for Box<P> {
     }
     fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]) {
         (**self).apply(system, r, z)
+    }
+    fn validate(&self) -> Result<(), BuildError> {
+        (**self).validate()
     }
 }
 

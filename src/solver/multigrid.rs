@@ -3,8 +3,8 @@
 //!
 //! The aggregates are boxes of the particles' own positions: on the first coarse level a
 //! box of edge 2 l₀ (about 2ᵈ particles), on each further level a box of twice the edge,
-//! which groups 2ᵈ boxes of the level below (the cell grid of geometric multigrid for
-//! particle methods; Trask, Maxey & Hu 2015 for ISPH). The rows are ordered along a
+//! which groups 2ᵈ boxes of the level below (geometric multigrid on the particles' own
+//! cells, with no grid of its own to build). The rows are ordered along a
 //! Morton (Z-order) curve of their first-level box, so that every aggregate on every level
 //! is a run of consecutive rows and the coarse levels are stored in space-filling order.
 //!
@@ -13,15 +13,18 @@
 //! * The smoother is damped Jacobi, the same before and after the coarse correction, so
 //!   that the cycle is symmetric; with ω ρ(D⁻¹A) < 2 (here ρ(D⁻¹A) ≤ 2 by Gershgorin, for
 //!   the diagonally dominant M-matrix of the pressure equation, on every level) it is
-//!   positive definite (Vaněk, Mandel & Brezina 1996; Trottenberg et al. 2001, §A.2).
-//! * The cycle is a V- or W-cycle (W by default: unsmoothed aggregation needs it for a
-//!   level-independent rate); the coarsest level is solved by dense Cholesky (faer).
+//!   positive definite (Vaněk, Mandel & Brezina 1996; Trottenberg, Oosterlee & Schüller
+//!   2001).
+//! * The cycle is a V- or W-cycle (W by default: with unsmoothed aggregation the V-cycle's
+//!   rate degrades with the number of levels, Notay 2010; measured in
+//!   docs/performance.md); the coarsest level is solved by dense Cholesky (faer).
 //!
 //! Every product and sum runs in a fixed order, so that the result does not depend on the
 //! number of threads.
 
 use super::interface::{Preconditioner, SolveFailure};
 use super::reduction::{BLOCK, PARALLEL, update};
+use crate::error::BuildError;
 use crate::incompressibility::PressureSystem;
 use faer::linalg::solvers::Llt;
 use faer::prelude::Solve;
@@ -64,6 +67,34 @@ impl Default for MultigridParams {
             coarse_rows: 256,
             single_precision: false,
         }
+    }
+}
+
+impl MultigridParams {
+    /// Checks the settings; the error names the field and the value.
+    pub fn validate(&self) -> Result<(), BuildError> {
+        let fail = |field, value: f64, expected| {
+            Err(BuildError::InvalidParameter {
+                field,
+                value,
+                expected,
+            })
+        };
+        let w = self.damping;
+        if !(w.is_finite() && w > 0.0 && w < 1.0) {
+            return fail("solver.multigrid.damping", w, "in (0, 1)");
+        }
+        if self.smoothing_steps == 0 {
+            return fail("solver.multigrid.smoothing_steps", 0.0, ">= 1");
+        }
+        if self.coarse_rows == 0 || self.coarse_rows > 4096 {
+            return fail(
+                "solver.multigrid.coarse_rows",
+                self.coarse_rows as f64,
+                "in 1..=4096 (a dense factorisation)",
+            );
+        }
+        Ok(())
     }
 }
 
@@ -597,6 +628,10 @@ fn restrict(start: &[usize], members: &[u32], t: &[f64], coarse: &mut [f64]) {
 impl Preconditioner for Multigrid {
     fn setup(&mut self, system: &PressureSystem) -> Result<(), SolveFailure> {
         self.build(system)
+    }
+
+    fn validate(&self) -> Result<(), BuildError> {
+        self.params.validate()
     }
 
     fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]) {

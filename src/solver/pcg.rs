@@ -219,6 +219,7 @@ impl<P: Preconditioner> LinearSolver for ConjugateGradient<P> {
     }
 
     fn validate(&self) -> Result<(), BuildError> {
-        self.params.validate()
+        self.params.validate()?;
+        self.preconditioner.validate()
     }
 }
