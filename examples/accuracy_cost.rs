@@ -50,6 +50,8 @@ enum Knob {
     Collision,
     Cg4,
     Cg6,
+    Mg4,
+    Mg6,
     CgJacobi,
     CgIdentity,
     MultigridF32,
@@ -58,7 +60,7 @@ enum Knob {
     Courant04,
 }
 
-const KNOBS: [Knob; 15] = [
+const KNOBS: [Knob; 17] = [
     Knob::Standard,
     Knob::Laplacian31,
     Knob::Cmps,
@@ -68,6 +70,8 @@ const KNOBS: [Knob; 15] = [
     Knob::Collision,
     Knob::Cg4,
     Knob::Cg6,
+    Knob::Mg4,
+    Knob::Mg6,
     Knob::CgJacobi,
     Knob::CgIdentity,
     Knob::MultigridF32,
@@ -94,8 +98,10 @@ impl Knob {
             Knob::HigherOrder => "hs",
             Knob::NeighbourCount => "neighbour_count",
             Knob::Collision => "collision",
-            Knob::Cg4 => "mg_1e-4",
-            Knob::Cg6 => "mg_1e-6",
+            Knob::Cg4 => "cg_1e-4",
+            Knob::Cg6 => "cg_1e-6",
+            Knob::Mg4 => "mg_1e-4",
+            Knob::Mg6 => "mg_1e-6",
             Knob::CgJacobi => "cg_jacobi",
             Knob::CgIdentity => "cg_no_preconditioner",
             Knob::MultigridF32 => "mg_f32",
@@ -115,9 +121,11 @@ impl Knob {
             Knob::HigherOrder => "higher-order source HS (Khayyer & Gotoh 2009)",
             Knob::NeighbourCount => "free surface also when N < 0.85 N0",
             Knob::Collision => "collision δ = 0.5, e = 0.2 (the column: 0.5 instead of 0.8)",
-            Knob::Cg4 => "multigrid CG tolerance 1e-4",
-            Knob::Cg6 => "multigrid CG tolerance 1e-6",
-            Knob::CgJacobi => "CG with Jacobi (the solver before 0.2; tolerance 1e-8)",
+            Knob::Cg4 => "CG with Jacobi, tolerance 1e-4",
+            Knob::Cg6 => "CG with Jacobi, tolerance 1e-6",
+            Knob::Mg4 => "multigrid CG tolerance 1e-4",
+            Knob::Mg6 => "multigrid CG tolerance 1e-6",
+            Knob::CgJacobi => "CG with Jacobi, tolerance 1e-8 (the default solver before the multigrid)",
             Knob::CgIdentity => "CG without preconditioner (tolerance 1e-8)",
             Knob::MultigridF32 => "multigrid levels stored in f32 instead of f64",
             Knob::Cholesky => "sparse Cholesky",
@@ -135,8 +143,10 @@ impl Knob {
     /// The pressure solver of the configuration.
     fn solver(self) -> Box<dyn LinearSolver> {
         match self {
-            Knob::Cg4 => cg(1e-4, Multigrid::default()),
-            Knob::Cg6 => cg(1e-6, Multigrid::default()),
+            Knob::Cg4 => cg(1e-4, Jacobi::default()),
+            Knob::Cg6 => cg(1e-6, Jacobi::default()),
+            Knob::Mg4 => cg(1e-4, Multigrid::default()),
+            Knob::Mg6 => cg(1e-6, Multigrid::default()),
             Knob::CgJacobi => cg(1e-8, Jacobi::default()),
             Knob::CgIdentity => cg(1e-8, Identity),
             Knob::MultigridF32 => cg(
@@ -162,6 +172,8 @@ impl Knob {
             Knob::Collision => p.collision = Some(Collision::default()),
             Knob::Cg4
             | Knob::Cg6
+            | Knob::Mg4
+            | Knob::Mg6
             | Knob::CgJacobi
             | Knob::CgIdentity
             | Knob::MultigridF32
