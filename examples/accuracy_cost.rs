@@ -125,7 +125,9 @@ impl Knob {
             Knob::Cg6 => "CG with Jacobi, tolerance 1e-6",
             Knob::Mg4 => "multigrid CG tolerance 1e-4",
             Knob::Mg6 => "multigrid CG tolerance 1e-6",
-            Knob::CgJacobi => "CG with Jacobi, tolerance 1e-8 (the default solver before the multigrid)",
+            Knob::CgJacobi => {
+                "CG with Jacobi, tolerance 1e-8 (the default solver before the multigrid)"
+            }
             Knob::CgIdentity => "CG without preconditioner (tolerance 1e-8)",
             Knob::MultigridF32 => "multigrid levels stored in f32 instead of f64",
             Knob::Cholesky => "sparse Cholesky",
