@@ -336,6 +336,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             sealed: Vec::new(),
             p_hat: Vec::new(),
             scratch: Vec::new(),
+            previous: Vec::new(),
             obstacles,
             probes: self.probes,
             probe_values: Vec::new(),

@@ -12,6 +12,14 @@
 //! wall impact). A particle that never enters a solid is untouched, so the guard changes
 //! nothing in a run that needs no guarding; it costs one signed-distance evaluation per
 //! fluid particle and solid each step.
+//!
+//! A particle that moves more than l₀ in one step could cross a whole wall between two
+//! checks (seen in the tsunami column at l₀ = 0.01 m, about 1.2 s in: a particle ended a
+//! step beyond the floor's dummy layers and fell out of the tank). For such a particle
+//! the path from rⁿ to rⁿ⁺¹ is sampled every l₀/2 — thinner than any wall of at least
+//! one particle layer — and the first sample inside a solid is where it is stopped and
+//! put back, as above. Particles slower than l₀ per step (all of them in an ordinary
+//! run) skip the test.
 
 use crate::geometry::Shape;
 use crate::space::Vector;
@@ -32,9 +40,30 @@ impl<V: Vector> Solids<V> {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Puts every fluid particle that is inside a solid back on its wetted surface and
-    /// removes its velocity into the solid; returns how many were moved.
-    pub fn guard(&self, positions: &mut [V], velocities: &mut [V], l0: f64) -> usize {
+    /// The first point every l₀/2 along the path from `from` to `to` that lies inside a
+    /// solid, if the path is longer than l₀ and has one.
+    fn first_hit(&self, from: V, to: V, l0: f64) -> Option<V> {
+        let d = to - from;
+        let length = d.length();
+        if length.is_nan() || length <= l0 {
+            return None;
+        }
+        let samples = (length / (0.5 * l0)).ceil() as usize;
+        (1..=samples)
+            .map(|k| from + d * (k as f64 / samples as f64))
+            .find(|&p| self.shapes.iter().any(|s| s.signed_distance(p) < 0.0))
+    }
+
+    /// Puts every fluid particle that is inside a solid, or whose path from `previous`
+    /// (rⁿ) crossed one, back on the wetted surface and removes its velocity into the
+    /// solid; returns how many were moved.
+    pub fn guard(
+        &self,
+        positions: &mut [V],
+        velocities: &mut [V],
+        previous: &[V],
+        l0: f64,
+    ) -> usize {
         if self.shapes.is_empty() {
             return 0;
         }
@@ -44,8 +73,12 @@ impl<V: Vector> Solids<V> {
         positions
             .par_iter_mut()
             .zip(velocities.par_iter_mut())
-            .map(|(r, u)| {
+            .zip(previous.par_iter())
+            .map(|((r, u), &start)| {
                 let mut moved = 0;
+                if let Some(hit) = self.first_hit(start, *r, l0) {
+                    *r = hit;
+                }
                 for s in &self.shapes {
                     if s.signed_distance(*r) >= 0.0 {
                         continue;

@@ -112,6 +112,8 @@ pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
     /// P̂ per pressure particle, for the CMPS gradient.
     pub(crate) p_hat: Vec<f64>,
     pub(crate) scratch: Vec<V>,
+    /// rⁿ of the fluid particles at the start of the step.
+    pub(crate) previous: Vec<V>,
     pub(crate) obstacles: Vec<Obstacle<V>>,
     pub(crate) solids: Solids<V>,
     /// Depth of each boundary particle below the wetted surface (m), for the no-slip
@@ -204,6 +206,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             *slot = (now - clock).as_secs_f64();
             clock = now;
         };
+
+        // rⁿ of the fluid, for the guard's test along each particle's path (stage 7).
+        self.previous.clear();
+        self.previous.extend_from_slice(&self.positions[..nf]);
 
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
         //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.
@@ -301,11 +307,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             self.collide(c.distance * self.params.l0, c.restitution);
         }
 
-        // 7. No-penetration guard (SPEC §5): a fluid particle inside a solid goes back to
-        //    its wetted surface, its velocity into the solid removed.
+        // 7. No-penetration guard (SPEC §5): a fluid particle inside a solid, or whose path
+        //    from rⁿ crossed one, goes back to its wetted surface, its velocity into the
+        //    solid removed.
         let guarded = self.solids.guard(
             &mut self.positions[..nf],
             &mut self.velocities[..nf],
+            &self.previous,
             self.params.l0,
         );
 

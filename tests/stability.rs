@@ -383,6 +383,47 @@ fn isolated_particle_and_fragment_fly_ballistically() {
     }
 }
 
+/// A particle fired at a wall so fast that it moves 7 l₀ per step, farther than the wall
+/// and dummy layers are thick (4 l₀): checking only where a step ends, it would land
+/// beyond the wall and fall out of the tank. The guard tests its path and stops it at
+/// the wall: over 100 steps (0.1 s) it stays in the tank's cavity and the run reports no
+/// error.
+#[test]
+fn particle_faster_than_a_wall_per_step_stays_in_the_tank() {
+    let (l0, dt) = (0.01, 1e-3);
+    let u0 = DVec2::new(70.0, 0.0);
+    let single = BoxShape::new(DVec2::new(1.0, 0.5), DVec2::new(1.0 + l0, 0.5 + l0));
+    let (w, h) = (2.0, 2.0);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            time_step: TimeStep::Fixed(dt),
+            ..Parameters::default()
+        })
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, h), 4.0 * l0))
+        .fluid_moving(single, u0)
+        .build()
+        .unwrap();
+    assert_eq!(sim.fluid_count(), 1);
+    let mut guarded = 0;
+    for _ in 0..100 {
+        guarded += sim
+            .step()
+            .expect("the particle stays in the domain")
+            .guarded;
+        let r = sim.positions()[0];
+        assert!(
+            r.x > 0.0 && r.x < w && r.y > 0.0,
+            "particle at {r:?} left the cavity"
+        );
+    }
+    assert!(guarded >= 1, "the wall stopped the particle");
+    assert!(
+        sim.velocities()[0].x <= 0.0,
+        "no velocity left into the wall"
+    );
+}
+
 /// Fluid initialised touching the walls and corners: the water fills the tank's whole
 /// width, so its first lattice layer sits l₀/2 from the floor and both side walls.
 /// It must settle without leaving, with speeds below 0.5 √(gH) (the initial lattice
