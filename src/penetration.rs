@@ -14,8 +14,7 @@
 //! fluid particle and solid each step.
 //!
 //! A particle that moves more than l₀ in one step could cross a whole wall between two
-//! checks (seen in the tsunami column at l₀ = 0.01 m, about 1.2 s in: a particle ended a
-//! step beyond the floor's dummy layers and fell out of the tank). For such a particle
+//! checks, and end the step beyond the wall's dummy layers. For such a particle
 //! the path from rⁿ to rⁿ⁺¹ is sampled every l₀/2 — thinner than any wall of at least
 //! one particle layer — and the first sample inside a solid is where it is stopped and
 //! put back, as above. Particles slower than l₀ per step (all of them in an ordinary
