@@ -217,12 +217,7 @@ impl PressureSystem {
         let block = |(b, chunk): (usize, &mut [f64])| {
             let first = b * ROW_BLOCK;
             for (k, yr) in chunk.iter_mut().enumerate() {
-                let r = first + k;
-                let mut s = self.diag[r] * x[r];
-                for e in self.offsets[r]..self.offsets[r + 1] {
-                    s += self.vals[e] * x[self.cols[e] as usize];
-                }
-                *yr = s;
+                *yr = self.row_product(first + k, x);
             }
         };
         if y.len() < PARALLEL_ROWS {
@@ -232,6 +227,16 @@ impl PressureSystem {
         }
     }
 
+    /// (A x)ᵣ for row r.
+    #[inline]
+    fn row_product(&self, r: usize, x: &[f64]) -> f64 {
+        let mut s = self.diag[r] * x[r];
+        for e in self.offsets[r]..self.offsets[r + 1] {
+            s += self.vals[e] * x[self.cols[e] as usize];
+        }
+        s
+    }
+
     /// y = A x as [`PressureSystem::apply`], returning ⟨x, y⟩ summed in fixed blocks of
     /// rows, so that the value does not depend on the number of threads.
     pub fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
@@ -239,12 +244,8 @@ impl PressureSystem {
             let mut acc = 0.0;
             for (k, yr) in chunk.iter_mut().enumerate() {
                 let r = first + k;
-                let mut s = self.diag[r] * x[r];
-                for e in self.offsets[r]..self.offsets[r + 1] {
-                    s += self.vals[e] * x[self.cols[e] as usize];
-                }
-                *yr = s;
-                acc += x[r] * s;
+                *yr = self.row_product(r, x);
+                acc += x[r] * *yr;
             }
             acc
         })

@@ -207,9 +207,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             clock = now;
         };
 
-        // rⁿ of the fluid, for the guard's test along each particle's path (stage 7).
-        self.previous.clear();
-        self.previous.extend_from_slice(&self.positions[..nf]);
+        // rⁿ of the fluid, for the guard's test along each particle's path (stage 7); a
+        // scene without solids has no guard and skips the copy.
+        if !self.solids.shapes.is_empty() {
+            self.previous.clear();
+            self.previous.extend_from_slice(&self.positions[..nf]);
+        }
 
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
         //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.

@@ -204,7 +204,7 @@ pub struct Multigrid {
     coarsest: LevelMatrix,
     coarse_r: Vec<f64>,
     coarse_x: Vec<f64>,
-    coarse_saved: Vec<f64>,
+    coarse_inv_diag: Vec<f64>,
     coarse_factor: Option<Llt<f64>>,
     keys: Vec<(u64, u32)>,
     codes: Vec<u64>,
@@ -467,7 +467,7 @@ impl Multigrid {
         }
         self.coarse_factor = dense.llt(Side::Lower).ok();
         if self.coarse_factor.is_none() {
-            scaled_inverse(m.diag, 1.0, &mut self.coarse_saved)?;
+            scaled_inverse(m.diag, 1.0, &mut self.coarse_inv_diag)?;
         }
         for v in [&mut self.coarse_r, &mut self.coarse_x] {
             v.resize(rows, 0.0);
@@ -487,7 +487,7 @@ impl Multigrid {
             )),
             // Not numerically definite: a diagonal solve (still symmetric and definite).
             None => {
-                for (x, d) in self.coarse_x.iter_mut().zip(&self.coarse_saved) {
+                for (x, d) in self.coarse_x.iter_mut().zip(&self.coarse_inv_diag) {
                     *x *= d;
                 }
             }
