@@ -66,7 +66,7 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
         let (re, re_lap) = sim.radii();
         let positions = sim.positions().to_vec();
         let domain = sim.domain();
-        let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap));
+        let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap)).expect("small grid");
         let mut list = NeighborList::default();
         group.bench_function(BenchmarkId::new("neighbours", nf), |b| {
             b.iter(|| {

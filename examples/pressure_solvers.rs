@@ -60,7 +60,7 @@ fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
     let (re, re_lap) = sim.radii();
     let positions = sim.positions().to_vec();
     let domain = sim.domain();
-    let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap));
+    let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap)).expect("small grid");
     let mut list = NeighborList::default();
     grid.bin(&positions).expect("inside");
     list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);

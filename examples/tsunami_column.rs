@@ -221,6 +221,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let _ = writeln!(
         summary,
+        "fluid particles that left the domain (thrown over the tank's walls, removed): {}",
+        sim.left_domain()
+    );
+    let _ = writeln!(
+        summary,
         "time in the stages [s]: explicit {:.1}, neighbours {:.1}, density and surface {:.1}, assembly {:.1}, solve {:.1} (of which preconditioner set-up {:.1}), correction {:.1}, measurement {:.1}",
         stages[0], stages[1], stages[2], stages[3], stages[4], stages[5], stages[6], stages[7]
     );

@@ -3,19 +3,26 @@
 
 use crate::checkpoint;
 use crate::error::{BuildError, StepError};
-use crate::geometry::{Aabb, Shape};
+use crate::geometry::{Aabb, Shape, ShapeError};
 use crate::incompressibility::PressureSystem;
 use crate::kernel::{Kernel, StandardKernel};
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::obstacle::Obstacle;
 use crate::output::{Output, OutputConfig};
-use crate::params::Parameters;
+use crate::params::{Parameters, SpeedLimit};
 use crate::penetration::Solids;
 use crate::probe::Probe;
 use crate::scene::{FluidOverlap, Solid, fill};
 use crate::simulation::Simulation;
 use crate::solver::{ConjugateGradient, LinearSolver};
 use crate::space::Vector;
+
+/// A checkpoint to resume from.
+struct Resume {
+    path: std::path::PathBuf,
+    /// Resume even when the checkpoint's fingerprint differs from the scene's.
+    accept_changes: bool,
+}
 
 /// Builds a [`Simulation`]: parameters, shapes, obstacles and probes; `build()` validates
 /// everything and fills the shapes with particles.
@@ -29,7 +36,7 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     overlap: FluidOverlap,
     domain: Option<Aabb<V>>,
     output: Option<OutputConfig>,
-    resume: Option<std::path::PathBuf>,
+    resume: Option<Resume>,
     solver: Box<dyn LinearSolver>,
 }
 
@@ -43,9 +50,27 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         self
     }
     /// Resumes the state saved by [`Simulation::save_checkpoint`] after building the same
-    /// scene; the run then continues bit for bit as if never interrupted.
+    /// scene; the run then continues bit for bit as if never interrupted, and its output
+    /// continues the files in the output folder: the time series keeps its rows up to the
+    /// checkpoint and appends after them, the frames keep their numbering and collection.
+    /// `build()` fails with [`CheckpointError::Changed`](crate::CheckpointError::Changed)
+    /// when the checkpoint was made with other parameters, another kernel, solver, domain,
+    /// obstacles or probes.
     pub fn resume_from(mut self, path: impl Into<std::path::PathBuf>) -> Self {
-        self.resume = Some(path.into());
+        self.resume = Some(Resume {
+            path: path.into(),
+            accept_changes: false,
+        });
+        self
+    }
+    /// Like [`SimulationBuilder::resume_from`], but accepts a checkpoint made with other
+    /// parameters or settings (to go on with a smaller Δt, or another solver, from a saved
+    /// state). The particle counts must still match.
+    pub fn resume_from_changed(mut self, path: impl Into<std::path::PathBuf>) -> Self {
+        self.resume = Some(Resume {
+            path: path.into(),
+            accept_changes: true,
+        });
         self
     }
     /// Writes a CSV time series and/or ParaView frames (see [`OutputConfig`]).
@@ -138,10 +163,14 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             })?;
         }
         for (k, v) in self.fluids.iter().map(|f| f.1).enumerate() {
-            if !v.is_finite() {
+            if let Some(&value) = v.to_vec().iter().find(|x| !x.is_finite()) {
                 return Err(BuildError::InvalidShape {
                     name: format!("fluid {k}"),
-                    reason: format!("non-finite velocity {:?}", v.to_vec()),
+                    reason: ShapeError::InvalidField {
+                        field: "velocity",
+                        value,
+                        expected: "finite",
+                    },
                 });
             }
         }
@@ -159,13 +188,19 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                     name: s.name.clone(),
                 });
             }
+            // The wall must hold the layers asked for: the kernel's minimum, or more
+            // with `boundary_layers`.
             if let Some(t) = s.shape.thickness() {
                 let have = (t / l0 + 1e-6).floor() as usize;
-                if have < p.required_layers() {
+                if have < layers {
+                    let asked = match p.boundary_layers {
+                        Some(n) => format!(", boundary_layers = {n}"),
+                        None => String::new(),
+                    };
                     return Err(BuildError::TooFewBoundaryLayers {
-                        field: format!("{} thickness ({t} m)", s.name),
+                        field: format!("{} thickness ({t} m){asked}", s.name),
                         layers: have,
-                        required: p.required_layers(),
+                        required: layers,
                         radius: p.max_radius(),
                     });
                 }
@@ -232,19 +267,28 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 });
             }
         }
-        let mut grid = CellGrid::new(domain.min, domain.max, rmax);
-        if let Err(i) = grid.bin(&filled.positions) {
-            return Err(BuildError::InvalidShape {
-                name: "domain".into(),
-                reason: format!(
-                    "particle at {:?} lies outside the domain {:?}..{:?}",
-                    filled.positions[i].to_vec(),
-                    domain.min.to_vec(),
-                    domain.max.to_vec()
-                ),
+        if filled.positions.len() >= u32::MAX as usize {
+            return Err(BuildError::TooManyParticles {
+                count: filled.positions.len(),
+                max: u32::MAX as usize - 1,
             });
         }
-        let obstacles = self
+        let mut grid = CellGrid::new(domain.min, domain.max, rmax).ok_or_else(|| {
+            BuildError::DomainTooLarge {
+                lower: domain.min.to_vec(),
+                upper: domain.max.to_vec(),
+                cell: rmax,
+                max_cells: CellGrid::<V>::MAX_CELLS,
+            }
+        })?;
+        if let Err(i) = grid.bin(&filled.positions) {
+            return Err(BuildError::ParticleOutsideDomain {
+                position: filled.positions[i].to_vec(),
+                lower: domain.min.to_vec(),
+                upper: domain.max.to_vec(),
+            });
+        }
+        let obstacles: Vec<Obstacle<V>> = self
             .solids
             .iter()
             .filter(|s| s.obstacle)
@@ -272,41 +316,92 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             }
         }
         let n = filled.positions.len();
-        let mut max_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let initial_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let mut header = vec!["time [s]".to_string()];
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        for s in self.solids.iter().filter(|s| s.obstacle) {
+            header.extend((0..V::DIM).map(|k| format!("{}_F{} [N]", s.name, AXES[k])));
+        }
+        for pr in &self.probes {
+            header.extend(pr.columns());
+        }
+        let fingerprint = [
+            format!("dimension = {}", V::DIM),
+            format!(
+                "particles = {} fluid, {} wall, {} dummy",
+                filled.fluid,
+                filled.wall,
+                n - filled.fluid - filled.wall
+            ),
+            format!("parameters = {p:?}"),
+            format!("kernel = {}", std::any::type_name::<K>()),
+            format!("solver = {}", self.solver.describe()),
+            format!(
+                "domain = {:?}..{:?}",
+                domain.min.to_vec(),
+                domain.max.to_vec()
+            ),
+            format!("columns = {}", header.join(", ")),
+        ]
+        .join("\n");
         let (mut positions, mut pressure, mut time, mut steps) =
             (filled.positions, vec![0.0; n], 0.0, 0);
-        if let Some(path) = &self.resume {
-            let s = checkpoint::load::<V>(path, filled.fluid, filled.wall, n)?;
+        let mut max_speed = initial_speed;
+        let (mut fluid, mut obstacles, mut progress) = (filled.fluid, obstacles, None);
+        if let Some(resume) = &self.resume {
+            let s = checkpoint::load::<V>(&resume.path, filled.fluid, filled.wall, n)?;
+            if !resume.accept_changes {
+                checkpoint::compare(&s.fingerprint, &fingerprint)?;
+            }
             (positions, velocities, pressure) = (
                 s.positions.into_owned(),
                 s.velocities.into_owned(),
                 s.pressure.into_owned(),
             );
             (time, steps, max_speed) = (s.time, s.steps, s.max_speed);
+            let gone = fluid - s.fluid;
+            fluid = s.fluid;
+            for o in &mut obstacles {
+                o.particles.shift(gone);
+            }
+            progress = Some(s.output);
         }
+        let left_domain = filled.fluid - fluid;
+        let speed_limit = match p.speed_limit {
+            SpeedLimit::Off => f64::INFINITY,
+            SpeedLimit::Fixed(v) => v,
+            SpeedLimit::Scene { factor } => {
+                let g = p.gravity.length();
+                let height = if g > 0.0 {
+                    let down = p.gravity * (1.0 / g);
+                    // The domain's extent along g: the sum of |ĝₖ| times its sides.
+                    (0..V::DIM)
+                        .map(|k| down.get(k).abs() * domain.size().get(k))
+                        .sum::<f64>()
+                } else {
+                    0.0
+                };
+                let scale = (2.0 * g * height).sqrt().max(initial_speed);
+                if scale > 0.0 {
+                    factor * scale
+                } else {
+                    f64::INFINITY
+                }
+            }
+        };
         let output = match self.output {
             None => None,
-            Some(config) => {
-                let mut header = vec!["time [s]".to_string()];
-                const AXES: [&str; 3] = ["x", "y", "z"];
-                for s in self.solids.iter().filter(|s| s.obstacle) {
-                    header.extend((0..V::DIM).map(|k| format!("{}_F{} [N]", s.name, AXES[k])));
-                }
-                for pr in &self.probes {
-                    header.extend(pr.columns());
-                }
-                let out =
-                    Output::open(config, &header).map_err(|(path, e)| BuildError::Output {
-                        path: path.display().to_string(),
-                        reason: e.to_string(),
-                    })?;
-                Some(out)
-            }
+            Some(config) => Some(Output::open(config, &header, progress.as_ref()).map_err(
+                |(path, e)| BuildError::Output {
+                    path: path.display().to_string(),
+                    source: std::sync::Arc::new(e),
+                },
+            )?),
         };
         let solids = Solids {
             shapes: self.solids.into_iter().map(|s| s.shape).collect(),
         };
-        let boundary_depth = positions[filled.fluid..]
+        let boundary_depth = positions[fluid..]
             .iter()
             .map(|&q| -solids.wet_distance(q))
             .collect();
@@ -324,7 +419,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             pressure,
             density: Vec::new(),
             surface: Vec::new(),
-            fluid: filled.fluid,
+            fluid,
             wall: filled.wall,
             removed_fluid: filled.removed_fluid,
             domain,
@@ -336,7 +431,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             sealed: Vec::new(),
             p_hat: Vec::new(),
             scratch: Vec::new(),
-            previous: Vec::new(),
+            start: Default::default(),
+            left_domain,
+            speed_limit,
+            fingerprint,
             obstacles,
             probes: self.probes,
             probe_values: Vec::new(),
@@ -347,11 +445,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             row: Vec::new(),
         };
         sim.write_output(0).map_err(|e| match e {
-            StepError::Output { path, reason, .. } => BuildError::Output { path, reason },
-            other => BuildError::Output {
-                path: String::new(),
-                reason: other.to_string(),
-            },
+            StepError::Output { path, source, .. } => BuildError::Output { path, source },
+            other => unreachable!("writing output fails only with StepError::Output: {other}"),
         })?;
         Ok(sim)
     }

@@ -1,7 +1,7 @@
 //! Ready-made validation scenes (SPEC §7–§8), as builders the caller can extend.
 
 use crate::geometry::{Aabb, BoxShape, Tank};
-use crate::params::{Collision, Parameters};
+use crate::params::{Collision, Outflow, Parameters};
 use crate::probe::Probe;
 use crate::scene::FluidOverlap;
 use crate::simulation::{Simulation, SimulationBuilder};
@@ -40,7 +40,9 @@ pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
 /// `ldv` averages the fluid within `probe_radius` of [`TSUNAMI_PROBE`]. Bed water that
 /// the column displaces is removed. The domain reaches 5 m up, so that a splash particle
 /// thrown above the tank falls back instead of stopping the run (at l₀ = 0.01 m one left
-/// a 1.15 m domain at t = 0.57 s). The collision correction is on (δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
+/// a 1.15 m domain at t = 0.57 s). Water thrown over the top of the tank's 0.75 m walls
+/// leaves the experiment: it falls outside the tank, leaves the domain and is removed
+/// ([`Outflow::Remove`], counted by [`Simulation::left_domain`]). The collision correction is on (δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
 /// impact on the column throws particles at the walls faster than the pressure alone
 /// stops them at coarse resolutions.
 pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
@@ -52,6 +54,7 @@ pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
                 distance: 0.8,
                 restitution: 0.2,
             }),
+            outflow: Outflow::Remove,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.4, width, 0.3)))

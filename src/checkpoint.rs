@@ -2,28 +2,34 @@
 //!
 //! The file holds the state that the next step reads — positions, velocities, pressures
 //! (the warm start of the solver), time, step count and |u|max — after a header naming
-//! the format, the dimension and the particle counts, and ends with an FNV-1a checksum of
-//! everything before it. The scene itself (shapes, parameters) is rebuilt by the same
-//! builder, which must produce the same particles.
+//! the format, the dimension and the particle counts. It also records what the run was
+//! made with (a fingerprint: the dimension, the particle counts as built, every parameter,
+//! the kernel, the solver, the obstacles and probes) and how far its output had got (the
+//! rows of the time series and the frames written), so that a resumed run refuses another
+//! scene and continues its output instead of overwriting it. It ends with an FNV-1a
+//! checksum of everything before it. The scene itself is rebuilt by the same builder.
 
 use crate::space::Vector;
 use std::borrow::Cow;
 use std::path::Path;
+use std::sync::Arc;
 use thiserror::Error;
 
 const MAGIC: &[u8; 8] = b"MPSCKPT\0";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// Why a checkpoint could not be written or read.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Clone, Error)]
+#[non_exhaustive]
 pub enum CheckpointError {
     /// The file could not be read or written.
-    #[error("checkpoint `{path}`: {reason}")]
+    #[error("checkpoint `{path}`: {source}")]
     Io {
         /// The path.
         path: String,
-        /// The operating system's reason.
-        reason: String,
+        /// The operating system's error.
+        #[source]
+        source: Arc<std::io::Error>,
     },
     /// The file is not an mps checkpoint.
     #[error("`{path}` is not an mps checkpoint")]
@@ -47,6 +53,19 @@ pub enum CheckpointError {
         /// What the scene has.
         expected: String,
     },
+    /// The checkpoint was made with other parameters or another scene description; resume
+    /// anyway with [`SimulationBuilder::resume_from_changed`](crate::SimulationBuilder::resume_from_changed).
+    #[error(
+        "checkpoint was made with {item} = {checkpoint}, the scene has {scene}; resume with `resume_from_changed` to accept the change"
+    )]
+    Changed {
+        /// What differs (for example "parameters" or "solver").
+        item: String,
+        /// The checkpoint's value.
+        checkpoint: String,
+        /// The scene's value.
+        scene: String,
+    },
     /// The file is truncated or its checksum does not match.
     #[error("checkpoint `{path}` is corrupt: {reason}")]
     Corrupt {
@@ -57,6 +76,17 @@ pub enum CheckpointError {
     },
 }
 
+/// How far the run's output had got when the checkpoint was made.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct OutputProgress {
+    /// Rows of `series.csv` after its header.
+    pub rows: u64,
+    /// The frames written: simulated time and file name.
+    pub frames: Vec<(f64, String)>,
+    /// The simulated time the next frame is due.
+    pub next_frame: f64,
+}
+
 /// The state a checkpoint carries.
 pub(crate) struct State<'a, V: Vector> {
     pub fluid: usize,
@@ -64,9 +94,38 @@ pub(crate) struct State<'a, V: Vector> {
     pub time: f64,
     pub steps: u64,
     pub max_speed: f64,
+    /// `key = value` lines describing what the run was made with.
+    pub fingerprint: String,
+    pub output: OutputProgress,
     pub positions: Cow<'a, [V]>,
     pub velocities: Cow<'a, [V]>,
     pub pressure: Cow<'a, [f64]>,
+}
+
+/// The first line that differs between two fingerprints, as a `Changed` error.
+pub(crate) fn compare(checkpoint: &str, scene: &str) -> Result<(), CheckpointError> {
+    let split = |l: &str| -> (String, String) {
+        match l.split_once(" = ") {
+            Some((k, v)) => (k.to_string(), v.to_string()),
+            None => (String::new(), l.to_string()),
+        }
+    };
+    let (mut a, mut b) = (checkpoint.lines(), scene.lines());
+    loop {
+        match (a.next(), b.next()) {
+            (None, None) => return Ok(()),
+            (x, y) if x == y => continue,
+            (x, y) => {
+                let (ka, va) = x.map(split).unwrap_or_default();
+                let (kb, vb) = y.map(split).unwrap_or_default();
+                return Err(CheckpointError::Changed {
+                    item: if ka.is_empty() { kb } else { ka },
+                    checkpoint: va,
+                    scene: vb,
+                });
+            }
+        }
+    }
 }
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -75,9 +134,14 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
+fn put_text(b: &mut Vec<u8>, text: &str) {
+    b.extend_from_slice(&(text.len() as u64).to_le_bytes());
+    b.extend_from_slice(text.as_bytes());
+}
+
 pub(crate) fn save<V: Vector>(path: &Path, s: &State<'_, V>) -> Result<(), CheckpointError> {
     let n = s.positions.len();
-    let mut b = Vec::with_capacity(64 + n * (2 * V::DIM + 1) * 8);
+    let mut b = Vec::with_capacity(256 + s.fingerprint.len() + n * (2 * V::DIM + 1) * 8);
     b.extend_from_slice(MAGIC);
     b.extend_from_slice(&VERSION.to_le_bytes());
     b.extend_from_slice(&(V::DIM as u32).to_le_bytes());
@@ -86,6 +150,14 @@ pub(crate) fn save<V: Vector>(path: &Path, s: &State<'_, V>) -> Result<(), Check
     }
     for x in [s.time, s.max_speed] {
         b.extend_from_slice(&x.to_le_bytes());
+    }
+    put_text(&mut b, &s.fingerprint);
+    b.extend_from_slice(&s.output.rows.to_le_bytes());
+    b.extend_from_slice(&s.output.next_frame.to_le_bytes());
+    b.extend_from_slice(&(s.output.frames.len() as u64).to_le_bytes());
+    for (t, name) in &s.output.frames {
+        b.extend_from_slice(&t.to_le_bytes());
+        put_text(&mut b, name);
     }
     for v in s.positions.iter().chain(s.velocities.iter()) {
         for k in 0..V::DIM {
@@ -99,13 +171,46 @@ pub(crate) fn save<V: Vector>(path: &Path, s: &State<'_, V>) -> Result<(), Check
     b.extend_from_slice(&sum.to_le_bytes());
     let io = |e: std::io::Error| CheckpointError::Io {
         path: path.display().to_string(),
-        reason: e.to_string(),
+        source: Arc::new(e),
     };
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, &b).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(io)
 }
 
+/// Reads little-endian words and length-prefixed texts from a checkpoint's body.
+struct Reader<'a> {
+    body: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn bytes(&mut self, n: usize) -> Option<&[u8]> {
+        let end = self.at.checked_add(n)?;
+        let out = self.body.get(self.at..end)?;
+        self.at = end;
+        Some(out)
+    }
+    fn u32(&mut self) -> Option<u32> {
+        self.bytes(4)
+            .map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")))
+    }
+    fn u64(&mut self) -> Option<u64> {
+        self.bytes(8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")))
+    }
+    fn f64(&mut self) -> Option<f64> {
+        self.u64().map(f64::from_bits)
+    }
+    fn text(&mut self) -> Option<String> {
+        let n = usize::try_from(self.u64()?).ok()?;
+        String::from_utf8(self.bytes(n)?.to_vec()).ok()
+    }
+}
+
+/// Reads a checkpoint for a scene of `fluid` fluid, `wall` wall and `total` particles in
+/// all. The checkpoint may hold fewer fluid particles than the scene (the others left the
+/// domain under `Outflow::Remove`); the wall and dummy particles must match.
 pub(crate) fn load<V: Vector>(
     path: &Path,
     fluid: usize,
@@ -115,7 +220,7 @@ pub(crate) fn load<V: Vector>(
     let name = path.display().to_string();
     let b = std::fs::read(path).map_err(|e| CheckpointError::Io {
         path: name.clone(),
-        reason: e.to_string(),
+        source: Arc::new(e),
     })?;
     if b.len() < 8 || &b[..8] != MAGIC {
         return Err(CheckpointError::NotACheckpoint { path: name });
@@ -124,43 +229,35 @@ pub(crate) fn load<V: Vector>(
         path: name.clone(),
         reason: reason.into(),
     };
-    if b.len() < 8 + 8 + 32 + 16 + 8 {
+    if b.len() < 8 + 8 + 8 {
         return Err(corrupt("truncated header"));
     }
     let (body, tail) = b.split_at(b.len() - 8);
     let stored = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
-    let mut at = 8usize;
-    let mut u32_ = || {
-        let v = u32::from_le_bytes(b[at..at + 4].try_into().expect("4 bytes"));
-        at += 4;
-        v
-    };
-    let version = u32_();
-    let dim = u32_() as usize;
+    let mut r = Reader { body, at: 8 };
+    let version = r.u32().ok_or_else(|| corrupt("truncated header"))?;
     if version != VERSION {
         return Err(CheckpointError::Version {
             found: version,
             expected: VERSION,
         });
     }
-    let mut words = body[at..]
-        .chunks_exact(8)
-        .map(|c| c.try_into().expect("8 bytes"));
-    let mut u64_ = || {
-        words
-            .next()
-            .map(u64::from_le_bytes)
-            .ok_or_else(|| corrupt("truncated"))
+    if fnv1a(body) != stored {
+        return Err(corrupt("checksum mismatch"));
+    }
+    let truncated = || corrupt("truncated");
+    let dim = r.u32().ok_or_else(truncated)? as usize;
+    let count = |r: &mut Reader<'_>| -> Result<usize, CheckpointError> {
+        r.u64()
+            .and_then(|c| usize::try_from(c).ok())
+            .ok_or_else(truncated)
     };
-    let (n, nf, nw, steps) = (
-        u64_()? as usize,
-        u64_()? as usize,
-        u64_()? as usize,
-        u64_()?,
-    );
-    let time = f64::from_bits(u64_()?);
-    let max_speed = f64::from_bits(u64_()?);
-    if dim != V::DIM || n != total || nf != fluid || nw != wall {
+    let (n, nf, nw) = (count(&mut r)?, count(&mut r)?, count(&mut r)?);
+    let steps = r.u64().ok_or_else(truncated)?;
+    let time = r.f64().ok_or_else(truncated)?;
+    let max_speed = r.f64().ok_or_else(truncated)?;
+    let scene_boundary = total - fluid;
+    if dim != V::DIM || nw != wall || nf > n || n - nf != scene_boundary || nf > fluid {
         return Err(CheckpointError::Incompatible {
             found: format!("{dim}D, {n} particles ({nf} fluid, {nw} wall)"),
             expected: format!(
@@ -169,30 +266,40 @@ pub(crate) fn load<V: Vector>(
             ),
         });
     }
-    if body.len() != at + 8 * (6 + n * (2 * dim + 1)) {
+    let fingerprint = r.text().ok_or_else(truncated)?;
+    let rows = r.u64().ok_or_else(truncated)?;
+    let next_frame = r.f64().ok_or_else(truncated)?;
+    let frames_n = count(&mut r)?;
+    let mut frames = Vec::with_capacity(frames_n.min(1 << 20));
+    for _ in 0..frames_n {
+        let t = r.f64().ok_or_else(truncated)?;
+        frames.push((t, r.text().ok_or_else(truncated)?));
+    }
+    if body.len() - r.at != 8 * n * (2 * dim + 1) {
         return Err(corrupt("length does not match the particle count"));
     }
-    if fnv1a(body) != stored {
-        return Err(corrupt("checksum mismatch"));
-    }
-    let mut vector = || -> Result<V, CheckpointError> {
+    let mut vector = || -> V {
         let mut c = [0.0; 3];
         for ck in c.iter_mut().take(dim) {
-            *ck = f64::from_bits(u64_()?);
+            *ck = r.f64().expect("length checked");
         }
-        Ok(V::from_fn(|k| c[k]))
+        V::from_fn(|k| c[k])
     };
-    let positions = (0..n).map(|_| vector()).collect::<Result<Vec<_>, _>>()?;
-    let velocities = (0..n).map(|_| vector()).collect::<Result<Vec<_>, _>>()?;
-    let pressure = (0..n)
-        .map(|_| u64_().map(f64::from_bits))
-        .collect::<Result<Vec<_>, _>>()?;
+    let positions: Vec<V> = (0..n).map(|_| vector()).collect();
+    let velocities: Vec<V> = (0..n).map(|_| vector()).collect();
+    let pressure: Vec<f64> = (0..n).map(|_| r.f64().expect("length checked")).collect();
     Ok(State {
-        fluid,
+        fluid: nf,
         wall,
         time,
         steps,
         max_speed,
+        fingerprint,
+        output: OutputProgress {
+            rows,
+            frames,
+            next_frame,
+        },
         positions: Cow::Owned(positions),
         velocities: Cow::Owned(velocities),
         pressure: Cow::Owned(pressure),

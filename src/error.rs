@@ -1,9 +1,11 @@
 //! Typed errors: what `build()` rejects and how a step can fail.
 
+use std::sync::Arc;
 use thiserror::Error;
 
 /// A scene or parameter rejected by [`SimulationBuilder::build`](crate::SimulationBuilder::build).
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Clone, Error)]
+#[non_exhaustive]
 pub enum BuildError {
     /// A numeric parameter is out of its valid range.
     #[error("invalid parameter `{field}` = {value}: {expected}")]
@@ -26,10 +28,11 @@ pub enum BuildError {
     /// A shape is degenerate or non-finite.
     #[error("invalid shape `{name}`: {reason}")]
     InvalidShape {
-        /// Which shape ("fluid 0", "boundary 1", or an obstacle's name).
+        /// Which shape ("fluid 0", "boundary 1", an obstacle's name, or "domain").
         name: String,
         /// What is wrong.
-        reason: String,
+        #[source]
+        reason: crate::geometry::ShapeError,
     },
     /// Fluid particles overlap a solid and the overlap policy is `Reject`.
     #[error(
@@ -57,17 +60,49 @@ pub enum BuildError {
     },
     /// The boundary has fewer particle layers than the kernel support needs.
     #[error(
-        "`{field}` gives {layers} boundary layers, but radius {radius} l0 needs at least {required}"
+        "`{field}` gives {layers} boundary layers, {required} are needed (radius {radius} l0 needs floor(radius) + 1; `boundary_layers` may ask for more)"
     )]
     TooFewBoundaryLayers {
         /// The parameter or shape that set the thickness.
         field: String,
         /// Layers available.
         layers: usize,
-        /// Layers needed: floor(rₑ,max / l₀) + 1.
+        /// Layers needed: floor(rₑ,max / l₀) + 1, or `boundary_layers` when set.
         required: usize,
         /// The largest support radius in units of l₀.
         radius: f64,
+    },
+    /// A particle of the scene lies outside the domain given to the builder.
+    #[error("particle at {position:?} lies outside the domain {lower:?}..{upper:?}")]
+    ParticleOutsideDomain {
+        /// Its position.
+        position: Vec<f64>,
+        /// Lower corner of the domain.
+        lower: Vec<f64>,
+        /// Upper corner of the domain.
+        upper: Vec<f64>,
+    },
+    /// The domain needs more neighbour-search cells than a 32-bit cell index can count.
+    #[error(
+        "domain {lower:?}..{upper:?} needs more than {max_cells} search cells of edge {cell} m; set a smaller domain"
+    )]
+    DomainTooLarge {
+        /// Lower corner of the domain.
+        lower: Vec<f64>,
+        /// Upper corner of the domain.
+        upper: Vec<f64>,
+        /// The cell edge, rₑ,max (m).
+        cell: f64,
+        /// The most cells a grid may have.
+        max_cells: usize,
+    },
+    /// The scene has more particles than a 32-bit neighbour index can address.
+    #[error("the scene has {count} particles, more than the {max} a neighbour index can address")]
+    TooManyParticles {
+        /// Particles in the scene.
+        count: usize,
+        /// The most particles allowed.
+        max: usize,
     },
     /// Two obstacles or probes share a name.
     #[error("duplicate name `{name}`")]
@@ -95,22 +130,25 @@ pub enum BuildError {
         /// Number of fluid particles inside.
         count: usize,
     },
-    /// An output file or folder cannot be written.
-    #[error("cannot write output `{path}`: {reason}")]
+    /// An output file or folder cannot be written (or, when resuming, the existing output
+    /// does not belong to the checkpoint).
+    #[error("cannot write output `{path}`: {source}")]
     Output {
         /// The path.
         path: String,
-        /// The operating system's reason.
-        reason: String,
+        /// The operating system's error.
+        #[source]
+        source: Arc<std::io::Error>,
     },
     /// The checkpoint to resume from cannot be used.
     #[error(transparent)]
     Checkpoint(#[from] crate::checkpoint::CheckpointError),
 }
 
-/// A step that failed. The state is then partly advanced: stop the run (output already
-/// written stays valid), or resume from a checkpoint.
-#[derive(Debug, Clone, PartialEq, Error)]
+/// A step that failed. The simulation is left as it was before the step (see
+/// [`Simulation::step`](crate::Simulation::step)), except after [`StepError::Output`].
+#[derive(Debug, Clone, Error)]
+#[non_exhaustive]
 pub enum StepError {
     /// A particle's position, velocity or pressure became NaN or infinite.
     #[error("non-finite {quantity} of particle {particle} at step {step}, t = {time} s")]
@@ -139,14 +177,15 @@ pub enum StepError {
         residual: f64,
     },
     /// The pressure matrix is not positive definite, or its factorisation failed.
-    #[error("pressure solve failed at step {step}, t = {time} s: {reason}")]
+    #[error("pressure solve failed at step {step}, t = {time} s: {source}")]
     PressureSolveFailed {
         /// Step number.
         step: u64,
         /// Simulated time (s).
         time: f64,
-        /// faer's reason.
-        reason: String,
+        /// The solver's reason.
+        #[source]
+        source: crate::solver::SolveFailure,
     },
     /// A cluster of particles without any free-surface particle makes the pressure system
     /// singular; set a compressibility α > 0 (see [`Parameters::compressibility`](crate::Parameters::compressibility)).
@@ -161,9 +200,27 @@ pub enum StepError {
         /// A particle of the floating cluster.
         particle: usize,
     },
-    /// A particle left the simulation domain.
+    /// The flow ran away: a fluid particle moves faster than the scene's speed limit
+    /// ([`Parameters::speed_limit`](crate::Parameters::speed_limit)), the signature of a
+    /// numerical blow-up (in a dam break, particles squeezed against a wall in the run-up).
     #[error(
-        "particle {particle} left the domain at step {step}, t = {time} s, position {position:?}"
+        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; enable the collision correction (Parameters::collision), lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
+    )]
+    Runaway {
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: f64,
+        /// The fastest particle.
+        particle: usize,
+        /// Its speed (m/s).
+        speed: f64,
+        /// The limit (m/s).
+        limit: f64,
+    },
+    /// A particle left the simulation domain (with [`Outflow::Error`](crate::Outflow::Error)).
+    #[error(
+        "particle {particle} left the domain at step {step}, t = {time} s, position {position:?}; for a scene open to the air (water thrown over a wall) set Parameters::outflow to Outflow::Remove, or give the builder a larger domain"
     )]
     ParticleLeftDomain {
         /// Step number.
@@ -175,14 +232,44 @@ pub enum StepError {
         /// Its position.
         position: Vec<f64>,
     },
-    /// Writing output failed; every file written before stays valid.
-    #[error("cannot write output `{path}` at step {step}: {reason}")]
+    /// Writing output failed; every file written before stays valid. The step itself
+    /// succeeded: the state has advanced, only this step's output is missing.
+    #[error("cannot write output `{path}` at step {step}: {source}")]
     Output {
         /// Step number.
         step: u64,
         /// The path.
         path: String,
-        /// The operating system's reason.
-        reason: String,
+        /// The operating system's error.
+        #[source]
+        source: Arc<std::io::Error>,
     },
+}
+
+impl StepError {
+    /// Whether the failure is numerical, one that a smaller Δt can cure: a non-finite
+    /// value, a pressure solve that did not converge or failed, a runaway. These are the
+    /// failures [`Parameters::retry`](crate::Parameters::retry) retries.
+    pub fn is_numerical(&self) -> bool {
+        matches!(
+            self,
+            Self::NonFinite { .. }
+                | Self::PressureNotConverged { .. }
+                | Self::PressureSolveFailed { .. }
+                | Self::Runaway { .. }
+        )
+    }
+
+    /// The step number of the failure.
+    pub fn step(&self) -> u64 {
+        match self {
+            Self::NonFinite { step, .. }
+            | Self::PressureNotConverged { step, .. }
+            | Self::PressureSolveFailed { step, .. }
+            | Self::SingularPressureSystem { step, .. }
+            | Self::Runaway { step, .. }
+            | Self::ParticleLeftDomain { step, .. }
+            | Self::Output { step, .. } => *step,
+        }
+    }
 }

@@ -91,17 +91,24 @@ pub trait Shape<V: Vector>: Send + Sync {
 
     /// Checks that the shape is well formed (finite, non-degenerate bounds). Shapes with
     /// parameters of their own extend this.
-    fn validate(&self) -> Result<(), String> {
+    ///
+    /// # Errors
+    ///
+    /// A [`ShapeError`] saying what is wrong; `build()` wraps it in
+    /// [`BuildError::InvalidShape`](crate::BuildError::InvalidShape) with the shape's name.
+    fn validate(&self) -> Result<(), ShapeError> {
         let b = self.bounds();
         if !b.min.is_finite() || !b.max.is_finite() {
-            return Err(format!("non-finite bounds {:?}..{:?}", b.min, b.max));
+            return Err(ShapeError::NonFiniteBounds {
+                min: b.min.to_vec(),
+                max: b.max.to_vec(),
+            });
         }
         if (0..V::DIM).any(|k| b.max.get(k) <= b.min.get(k)) {
-            return Err(format!(
-                "empty or inverted bounds {:?}..{:?}",
-                b.min.to_vec(),
-                b.max.to_vec()
-            ));
+            return Err(ShapeError::EmptyBounds {
+                min: b.min.to_vec(),
+                max: b.max.to_vec(),
+            });
         }
         Ok(())
     }
@@ -113,6 +120,38 @@ pub trait Shape<V: Vector>: Send + Sync {
     {
         lattice_points_in(self, l0, 0.0)
     }
+}
+
+/// What is wrong with a shape.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ShapeError {
+    /// The bounds are NaN or infinite.
+    #[error("non-finite bounds {min:?}..{max:?}")]
+    NonFiniteBounds {
+        /// Lower corner.
+        min: Vec<f64>,
+        /// Upper corner.
+        max: Vec<f64>,
+    },
+    /// The bounds enclose no volume (a side of zero or negative length).
+    #[error("empty or inverted bounds {min:?}..{max:?}")]
+    EmptyBounds {
+        /// Lower corner.
+        min: Vec<f64>,
+        /// Upper corner.
+        max: Vec<f64>,
+    },
+    /// A parameter of the shape is out of range.
+    #[error("`{field}` = {value}: {expected}")]
+    InvalidField {
+        /// The field ("radius", "thickness", "offset", ...).
+        field: &'static str,
+        /// The value given (the first bad component of a vector).
+        value: f64,
+        /// The valid range.
+        expected: &'static str,
+    },
 }
 
 /// Every point p of the lattice (i + ½) l₀ within the shape's bounds with
@@ -159,7 +198,7 @@ impl<V: Vector> Shape<V> for Box<dyn Shape<V>> {
     fn bounds(&self) -> Aabb<V> {
         (**self).bounds()
     }
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ShapeError> {
         (**self).validate()
     }
     fn wet_distance(&self, p: V) -> f64 {
@@ -256,9 +295,13 @@ impl<V: Vector> Shape<V> for Tank<V> {
     fn thickness(&self) -> Option<f64> {
         Some(self.thickness)
     }
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ShapeError> {
         if !self.thickness.is_finite() || self.thickness <= 0.0 {
-            return Err(format!("thickness {} must be positive", self.thickness));
+            return Err(ShapeError::InvalidField {
+                field: "thickness",
+                value: self.thickness,
+                expected: "finite and > 0",
+            });
         }
         BoxShape::new(self.inner_min, self.inner_max).validate()
     }
@@ -307,12 +350,13 @@ impl<V: Vector> Shape<V> for Cylinder<V> {
         });
         Aabb::new(lo, hi)
     }
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ShapeError> {
         if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(format!(
-                "radius {} must be positive and finite",
-                self.radius
-            ));
+            return Err(ShapeError::InvalidField {
+                field: "radius",
+                value: self.radius,
+                expected: "finite and > 0",
+            });
         }
         let b = self.bounds();
         BoxShape::new(b.min, b.max).validate()
@@ -338,12 +382,13 @@ impl<V: Vector> Shape<V> for Ball<V> {
             self.center + V::splat(self.radius),
         )
     }
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ShapeError> {
         if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(format!(
-                "radius {} must be positive and finite",
-                self.radius
-            ));
+            return Err(ShapeError::InvalidField {
+                field: "radius",
+                value: self.radius,
+                expected: "finite and > 0",
+            });
         }
         BoxShape::new(
             self.center - V::splat(self.radius),
@@ -367,7 +412,15 @@ impl<V: Vector, A: Shape<V>, B: Shape<V>> Shape<V> for Union<A, B> {
     fn wet_distance(&self, p: V) -> f64 {
         self.0.wet_distance(p).min(self.1.wet_distance(p))
     }
-    fn validate(&self) -> Result<(), String> {
+    /// The thinner of the two walls (a shape without a thickness of its own is as thick
+    /// as it is).
+    fn thickness(&self) -> Option<f64> {
+        match (self.0.thickness(), self.1.thickness()) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+    fn validate(&self) -> Result<(), ShapeError> {
         self.0.validate().and(self.1.validate())
     }
 }
@@ -386,7 +439,13 @@ impl<V: Vector, A: Shape<V>, B: Shape<V>> Shape<V> for Difference<A, B> {
     fn bounds(&self) -> Aabb<V> {
         self.0.bounds()
     }
-    fn validate(&self) -> Result<(), String> {
+    /// The first shape's thickness: removing a part keeps the walls it leaves at most as
+    /// thick, so the check against the boundary layers stays on the safe side only where
+    /// the removed part does not thin them (check the filling where it does).
+    fn thickness(&self) -> Option<f64> {
+        self.0.thickness()
+    }
+    fn validate(&self) -> Result<(), ShapeError> {
         self.0.validate().and(self.1.validate())
     }
 }
@@ -409,9 +468,13 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Translated<S, V> {
         let b = self.0.bounds();
         Aabb::new(b.min + self.1, b.max + self.1)
     }
-    fn validate(&self) -> Result<(), String> {
-        if !self.1.is_finite() {
-            return Err(format!("non-finite offset {:?}", self.1.to_vec()));
+    fn validate(&self) -> Result<(), ShapeError> {
+        if let Some(&value) = self.1.to_vec().iter().find(|x| !x.is_finite()) {
+            return Err(ShapeError::InvalidField {
+                field: "offset",
+                value,
+                expected: "finite",
+            });
         }
         self.0.validate()
     }

@@ -84,7 +84,7 @@ pub use checkpoint::CheckpointError;
 pub use error::{BuildError, StepError};
 pub use obstacle::Obstacle;
 pub use output::OutputConfig;
-pub use params::{Collision, Parameters, TimeStep};
+pub use params::{Collision, Outflow, Parameters, Retry, SpeedLimit, TimeStep};
 pub use probe::Probe;
 pub use scene::FluidOverlap;
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};

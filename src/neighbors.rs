@@ -11,6 +11,9 @@ use crate::kernel::Kernel;
 use crate::space::Vector;
 use rayon::prelude::*;
 
+/// The cell of a particle outside the domain.
+const OUTSIDE: u32 = u32::MAX;
+
 /// Rows per parallel task when filling compressed rows.
 pub(crate) const ROW_BLOCK: usize = 512;
 
@@ -42,14 +45,22 @@ pub struct CellGrid<V: Vector> {
 }
 
 impl<V: Vector> CellGrid<V> {
-    /// A grid with cell edge `cell` covering the box `[lo, hi]`.
-    pub fn new(lo: V, hi: V, cell: f64) -> Self {
+    /// A grid with cell edge `cell` covering the box `[lo, hi]`, or `None` when it would
+    /// have more than [`CellGrid::MAX_CELLS`] cells (cell indices are stored in 32 bits).
+    pub fn new(lo: V, hi: V, cell: f64) -> Option<Self> {
         let mut dims = [1usize; 3];
+        let mut cells = 1.0f64;
         for (k, d) in dims.iter_mut().enumerate().take(V::DIM) {
-            *d = (((hi.get(k) - lo.get(k)) / cell).ceil() as usize).max(1);
+            let count = ((hi.get(k) - lo.get(k)) / cell).ceil().max(1.0);
+            cells *= count;
+            // NaN (a non-finite domain) fails too.
+            if cells.is_nan() || cells > Self::MAX_CELLS as f64 {
+                return None;
+            }
+            *d = count as usize;
         }
         let cells = dims[0] * dims[1] * dims[2];
-        Self {
+        Some(Self {
             origin: lo,
             cell,
             dims,
@@ -57,7 +68,16 @@ impl<V: Vector> CellGrid<V> {
             sorted: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
-        }
+        })
+    }
+
+    /// The most cells a grid may have: cell indices and counts are 32-bit, and one value
+    /// marks a particle outside the domain.
+    pub const MAX_CELLS: usize = u32::MAX as usize - 1;
+
+    /// The number of cells along each axis (1 beyond the dimension).
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
     }
 
     /// The lower corner of the domain.
@@ -92,41 +112,64 @@ impl<V: Vector> CellGrid<V> {
     /// Sorts the particles into cells. Returns the index of the first particle (lowest
     /// index) found outside the domain, if any.
     pub fn bin(&mut self, positions: &[V]) -> Result<(), usize> {
+        match self.bin_inside(positions) {
+            0 => Ok(()),
+            _ => Err(self.first_outside(positions)),
+        }
+    }
+
+    /// Sorts the particles inside the domain into cells and leaves out the others (they
+    /// then have no neighbours and are nobody's neighbour). Returns how many were left out.
+    pub fn bin_inside(&mut self, positions: &[V]) -> usize {
         let n = positions.len();
         self.cell_of.resize(n, 0);
         let mut cell_of = std::mem::take(&mut self.cell_of);
         let outside = cell_of
             .par_iter_mut()
             .zip(positions.par_iter())
-            .enumerate()
-            .filter_map(|(i, (c, &p))| match self.cell_index(p) {
+            .map(|(c, &p)| match self.cell_index(p) {
                 Some(lin) => {
                     *c = lin as u32;
-                    None
+                    0usize
                 }
-                None => Some(i),
+                None => {
+                    *c = OUTSIDE;
+                    1
+                }
             })
-            .min();
+            .sum();
         self.cell_of = cell_of;
-        if let Some(i) = outside {
-            return Err(i);
-        }
         // Counting sort, stable in the particle index.
         self.start.iter_mut().for_each(|s| *s = 0);
-        for &c in &self.cell_of {
+        for &c in self.cell_of.iter().filter(|&&c| c != OUTSIDE) {
             self.start[c as usize + 1] += 1;
         }
         for c in 1..self.start.len() {
             self.start[c] += self.start[c - 1];
         }
-        self.sorted.resize(n, 0);
+        self.sorted.resize(n - outside, 0);
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.start);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            self.sorted[self.cursor[c as usize] as usize] = i as u32;
-            self.cursor[c as usize] += 1;
+            if c != OUTSIDE {
+                self.sorted[self.cursor[c as usize] as usize] = i as u32;
+                self.cursor[c as usize] += 1;
+            }
         }
-        Ok(())
+        outside
+    }
+
+    /// The lowest index of a particle outside the domain (or `positions.len()`).
+    pub fn first_outside(&self, positions: &[V]) -> usize {
+        positions
+            .par_iter()
+            .position_first(|&p| self.cell_index(p).is_none())
+            .unwrap_or(positions.len())
+    }
+
+    /// Whether `p` lies inside the gridded domain.
+    pub fn contains(&self, p: V) -> bool {
+        self.cell_index(p).is_some()
     }
 
     #[inline]

@@ -8,10 +8,11 @@
 //!   seconds, and `frames.pvd`, the collection ParaView opens. Each file is written to a
 //!   temporary name and renamed, so every file present is complete.
 
+use crate::checkpoint::OutputProgress;
 use crate::space::Vector;
 use std::fmt::Write as _;
 use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// What to write, and where.
@@ -53,7 +54,9 @@ pub(crate) struct Frame<'a, V: Vector> {
 pub(crate) struct Output {
     config: OutputConfig,
     csv: Option<BufWriter<File>>,
+    rows: u64,
     frames: Vec<(f64, String)>,
+    frame_index: usize,
     next_frame: f64,
 }
 
@@ -69,28 +72,72 @@ fn write_atomic(path: &Path, contents: &[u8]) -> io::Result<()> {
 }
 
 impl Output {
-    /// Creates the folder and the CSV with its header. Errors name the path.
-    pub fn open(config: OutputConfig, header: &[String]) -> Result<Self, (PathBuf, io::Error)> {
+    /// Creates the folder and the CSV with its header; when resuming (`progress` from a
+    /// checkpoint), keeps the header and the rows written up to the checkpoint, the frames
+    /// written until then and their numbering, and drops what a run beyond the checkpoint
+    /// wrote to the collection. Errors name the path.
+    pub fn open(
+        config: OutputConfig,
+        header: &[String],
+        progress: Option<&OutputProgress>,
+    ) -> Result<Self, (PathBuf, io::Error)> {
         fs::create_dir_all(&config.dir).map_err(|e| (config.dir.clone(), e))?;
         // Probe that the folder is writable even when only frames are asked for.
         let probe = config.dir.join(".mps-write-test");
         File::create(&probe).map_err(|e| (config.dir.clone(), e))?;
         let _ = fs::remove_file(&probe);
+        let header = csv_line(header.iter().map(|h| quote(h)));
         let csv = if config.time_series {
             let path = config.dir.join("series.csv");
-            let mut w = BufWriter::new(File::create(&path).map_err(|e| (path.clone(), e))?);
-            writeln!(w, "{}", header.join(",")).map_err(|e| (path.clone(), e))?;
-            w.flush().map_err(|e| (path, e))?;
+            let w = match progress {
+                Some(p) if path.exists() => {
+                    resume_csv(&path, &header, p.rows).map_err(|e| (path.clone(), e))?
+                }
+                _ => {
+                    let mut w = BufWriter::new(File::create(&path).map_err(|e| (path.clone(), e))?);
+                    w.write_all(header.as_bytes())
+                        .and_then(|()| w.flush())
+                        .map_err(|e| (path.clone(), e))?;
+                    w
+                }
+            };
             Some(w)
         } else {
             None
         };
-        Ok(Self {
+        let (rows, frames, frame_index, next_frame) = match progress {
+            None => (0, Vec::new(), 0, 0.0),
+            Some(p) => {
+                let kept: Vec<(f64, String)> = p
+                    .frames
+                    .iter()
+                    .filter(|(_, name)| config.dir.join(name).exists())
+                    .cloned()
+                    .collect();
+                (p.rows, kept, p.frames.len(), p.next_frame)
+            }
+        };
+        let out = Self {
             config,
             csv,
-            frames: Vec::new(),
-            next_frame: 0.0,
-        })
+            rows,
+            frames,
+            frame_index,
+            next_frame,
+        };
+        if progress.is_some() && out.config.frame_interval.is_some() {
+            out.write_collection()?;
+        }
+        Ok(out)
+    }
+
+    /// How far the output has got, for a checkpoint.
+    pub fn progress(&self) -> OutputProgress {
+        OutputProgress {
+            rows: self.rows,
+            frames: self.frames.clone(),
+            next_frame: self.next_frame,
+        }
     }
 
     /// Appends one CSV row.
@@ -98,17 +145,12 @@ impl Output {
         let Some(w) = self.csv.as_mut() else {
             return Ok(());
         };
-        let mut line = String::with_capacity(24 * values.len());
-        for (k, v) in values.iter().enumerate() {
-            if k > 0 {
-                line.push(',');
-            }
-            let _ = write!(line, "{v:.9e}");
-        }
-        line.push('\n');
+        let line = csv_line(values.iter().map(|v| format!("{v:.9e}")));
         let path = || self.config.dir.join("series.csv");
         w.write_all(line.as_bytes()).map_err(|e| (path(), e))?;
-        w.flush().map_err(|e| (path(), e))
+        w.flush().map_err(|e| (path(), e))?;
+        self.rows += 1;
+        Ok(())
     }
 
     /// Whether a frame is due at simulated time `t`.
@@ -121,15 +163,21 @@ impl Output {
         let Some(interval) = self.config.frame_interval else {
             return Ok(());
         };
-        let name = format!("frame_{:06}.vtu", self.frames.len());
+        let name = format!("frame_{:06}.vtu", self.frame_index);
         let path = self.config.dir.join(&name);
         vtu(f)
             .and_then(|bytes| write_atomic(&path, &bytes))
             .map_err(|e| (path.clone(), e))?;
         self.frames.push((f.time, name));
+        self.frame_index += 1;
         while self.next_frame <= f.time + 1e-12 {
             self.next_frame += interval;
         }
+        self.write_collection()
+    }
+
+    /// Rewrites `frames.pvd` with the frames written so far.
+    fn write_collection(&self) -> Result<(), (PathBuf, io::Error)> {
         let mut pvd = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
         );
@@ -143,6 +191,54 @@ impl Output {
         let path = self.config.dir.join("frames.pvd");
         write_atomic(&path, pvd.as_bytes()).map_err(|e| (path, e))
     }
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break (RFC 4180).
+fn quote(field: &str) -> String {
+    if field.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", field.replace('"', "\"\""))
+    } else {
+        field.to_string()
+    }
+}
+
+/// Fields joined by commas, ending in a line break.
+fn csv_line(fields: impl Iterator<Item = String>) -> String {
+    let mut line = fields.collect::<Vec<_>>().join(",");
+    line.push('\n');
+    line
+}
+
+/// Reopens a resumed run's `series.csv`: the header must match, the first `rows` rows are
+/// kept, and anything written after them (by a run that went on past the checkpoint) is
+/// dropped. Returns the file, positioned for appending.
+fn resume_csv(path: &Path, header: &str, rows: u64) -> io::Result<BufWriter<File>> {
+    let text = fs::read_to_string(path)?;
+    if !text.starts_with(header) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            "the existing series.csv has other columns than this scene; resume into another folder",
+        ));
+    }
+    let mut end = header.len();
+    for k in 0..rows {
+        match text[end..].find('\n') {
+            Some(i) => end += i + 1,
+            None => {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidData,
+                    format!(
+                        "the existing series.csv has {k} complete rows, the checkpoint was made after {rows}; resume into another folder"
+                    ),
+                ));
+            }
+        }
+    }
+    let file = fs::OpenOptions::new().write(true).open(path)?;
+    file.set_len(end as u64)?;
+    let mut w = BufWriter::new(file);
+    w.seek(io::SeekFrom::End(0))?;
+    Ok(w)
 }
 
 /// The frame as a VTK XML unstructured grid of vertex cells, written by vtkio (binary

@@ -41,6 +41,67 @@ impl Default for Collision {
     }
 }
 
+/// What happens to a fluid particle that leaves the simulation domain.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Outflow {
+    /// The step fails with [`StepError::ParticleLeftDomain`](crate::StepError::ParticleLeftDomain)
+    /// (the state is restored to the start of the step). Right for closed scenes, where a
+    /// particle outside the domain means the flow went wrong.
+    #[default]
+    Error,
+    /// The particle is removed from the run at the end of the step and counted in
+    /// [`StepInfo::left_domain`](crate::StepInfo::left_domain). Right for open scenes: water
+    /// thrown over the top of a flume's walls leaves the experiment too. Removal keeps the
+    /// order of the remaining particles, so fluid indices above a removed one shift down.
+    Remove,
+}
+
+/// The speed above which a step reports the flow as running away
+/// ([`StepError::Runaway`](crate::StepError::Runaway)) instead of shrinking Δt until a
+/// particle leaves the domain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpeedLimit {
+    /// `factor` × max(√(2 |g| H), |u₀|max): H is the domain's extent along g, so √(2|g|H)
+    /// is the speed of a fall through the whole domain, and |u₀|max the fastest initial
+    /// velocity. Impact jets outrun the falling water by a small factor (run-up jets of a
+    /// dam break reach about 2 √(gH_water)); a numerical blow-up grows without bound.
+    Scene {
+        /// The factor on the scene's speed scale (> 1; 4 by default).
+        factor: f64,
+    },
+    /// A fixed speed (m/s).
+    Fixed(f64),
+    /// No limit.
+    Off,
+}
+
+impl Default for SpeedLimit {
+    fn default() -> Self {
+        Self::Scene { factor: 4.0 }
+    }
+}
+
+/// A bounded retry of a step that failed numerically (the pressure solve did not converge,
+/// a value became non-finite, the flow ran away): the state is restored and the step is
+/// taken again with Δt multiplied by `factor`, at most `attempts` times. The step's
+/// [`StepInfo::retries`](crate::StepInfo::retries) reports how many were needed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Retry {
+    /// The most retries of one step (≥ 1).
+    pub attempts: u32,
+    /// The factor on Δt for each retry (in (0, 1); 0.5 usual).
+    pub factor: f64,
+}
+
+impl Default for Retry {
+    fn default() -> Self {
+        Self {
+            attempts: 3,
+            factor: 0.5,
+        }
+    }
+}
+
 /// Every numeric parameter of a run (SPEC §3–§6). `Default` gives the standard MPS of the
 /// seed paper for water at l₀ = 0.01 m.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,6 +139,13 @@ pub struct Parameters<V: Vector> {
     /// Boundary particle layers (wall + dummy); `None` uses the minimum,
     /// floor(rₑ,max / l₀) + 1.
     pub boundary_layers: Option<usize>,
+    /// What happens to a fluid particle that leaves the domain.
+    pub outflow: Outflow,
+    /// The speed taken as a runaway of the flow.
+    pub speed_limit: SpeedLimit,
+    /// The retry of a step that failed numerically, if any (off by default: a failed step
+    /// is an error).
+    pub retry: Option<Retry>,
 }
 
 impl<V: Vector> Default for Parameters<V> {
@@ -99,6 +167,9 @@ impl<V: Vector> Default for Parameters<V> {
             gradient: GradientForm::default(),
             collision: None,
             boundary_layers: None,
+            outflow: Outflow::Error,
+            speed_limit: SpeedLimit::default(),
+            retry: None,
         }
     }
 }
@@ -207,6 +278,30 @@ impl<V: Vector> Parameters<V> {
                 "collision.restitution",
                 c.restitution,
                 "in [0, 1]",
+            )?;
+        }
+        match self.speed_limit {
+            SpeedLimit::Scene { factor } => check(
+                factor.is_finite() && factor > 1.0,
+                "speed_limit.factor",
+                factor,
+                "finite and > 1",
+            )?,
+            SpeedLimit::Fixed(v) => check(pos(v), "speed_limit", v, "finite and > 0")?,
+            SpeedLimit::Off => {}
+        }
+        if let Some(r) = self.retry {
+            check(
+                r.attempts >= 1,
+                "retry.attempts",
+                f64::from(r.attempts),
+                ">= 1",
+            )?;
+            check(
+                r.factor > 0.0 && r.factor < 1.0,
+                "retry.factor",
+                r.factor,
+                "in (0, 1)",
             )?;
         }
         if let Some(layers) = self.boundary_layers {

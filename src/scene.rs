@@ -37,6 +37,16 @@ pub(crate) struct ObstacleParticles<V: Vector> {
     pub faces: Vec<(u32, V)>,
 }
 
+impl<V: Vector> ObstacleParticles<V> {
+    /// Renumbers the faces after `removed` fluid particles (which precede every wall
+    /// particle) left the run.
+    pub fn shift(&mut self, removed: usize) {
+        for (i, _) in &mut self.faces {
+            *i -= removed as u32;
+        }
+    }
+}
+
 /// Particles ordered fluid, wall, dummy.
 pub(crate) struct Filled<V: Vector> {
     pub positions: Vec<V>,

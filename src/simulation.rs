@@ -14,7 +14,7 @@ use crate::number_density::number_density;
 use crate::obstacle::Obstacle;
 use crate::operators::OperatorContext;
 use crate::output::{Frame, Output};
-use crate::params::{Parameters, TimeStep};
+use crate::params::{Outflow, Parameters, TimeStep};
 use crate::penetration::Solids;
 use crate::probe::{Probe, ProbeInput};
 use crate::solver::{LinearSolver, SolveFailure};
@@ -78,10 +78,26 @@ pub struct StepInfo {
     pub free_surface: usize,
     /// Fluid particles the no-penetration guard put back on a wall surface.
     pub guarded: usize,
+    /// Fluid particles removed this step for leaving the domain ([`Outflow::Remove`]).
+    pub left_domain: usize,
+    /// Retries this step needed ([`Parameters::retry`]); Δt above is the one that
+    /// succeeded.
+    pub retries: u32,
     /// Largest fluid speed |u|max at the end of the step (m/s).
     pub max_speed: f64,
     /// Time spent per stage.
     pub stages: StageTimes,
+}
+
+/// What a step overwrites before it can fail: restored on failure, so that a failed step
+/// leaves the simulation as it was (rⁿ also starts the guard's path test).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Snapshot<V: Vector> {
+    positions: Vec<V>,
+    velocities: Vec<V>,
+    pressure: Vec<f64>,
+    density: Vec<f64>,
+    surface: Vec<bool>,
 }
 
 /// A running MPS simulation, generic over the dimension (`DVec2` or `DVec3`) and the
@@ -112,8 +128,14 @@ pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
     /// P̂ per pressure particle, for the CMPS gradient.
     pub(crate) p_hat: Vec<f64>,
     pub(crate) scratch: Vec<V>,
-    /// rⁿ of the fluid particles at the start of the step.
-    pub(crate) previous: Vec<V>,
+    /// The state at the start of the step, restored when the step fails.
+    pub(crate) start: Snapshot<V>,
+    /// Fluid particles removed for leaving the domain ([`Outflow::Remove`]).
+    pub(crate) left_domain: usize,
+    /// |u| above which the flow is taken to run away (m/s) (see [`Parameters::speed_limit`]).
+    pub(crate) speed_limit: f64,
+    /// What the run was made with, for checkpoints (see `checkpoint`).
+    pub(crate) fingerprint: String,
     pub(crate) obstacles: Vec<Obstacle<V>>,
     pub(crate) solids: Solids<V>,
     /// Depth of each boundary particle below the wetted surface (m), for the no-slip
@@ -146,7 +168,18 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
 
     /// Bins the particles and rebuilds the neighbour lists at the current positions.
     fn search_neighbors(&mut self, step: u64) -> Result<(), StepError> {
-        if let Err(i) = self.grid.bin(&self.positions) {
+        let result = match self.params.outflow {
+            Outflow::Error => self.grid.bin(&self.positions),
+            // Particles outside are left out of the grid; non-finite ones still fail.
+            Outflow::Remove => match self.grid.bin_inside(&self.positions) {
+                0 => Ok(()),
+                _ => match self.positions.iter().position(|p| !p.is_finite()) {
+                    Some(i) => Err(i),
+                    None => Ok(()),
+                },
+            },
+        };
+        if let Err(i) = result {
             let position = self.positions[i];
             return Err(if position.is_finite() {
                 StepError::ParticleLeftDomain {
@@ -194,10 +227,76 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     }
 
     /// Advances one time step, the stages of SPEC §4.
+    ///
+    /// The step is a transaction: when it fails, the particles' positions, velocities,
+    /// pressures, number densities and free-surface flags are restored to what they were
+    /// before it, so the simulation can be saved, changed or stepped again. With
+    /// [`Parameters::retry`] a numerical failure ([`StepError::is_numerical`]) is retried with
+    /// a smaller Δt, a bounded number of times.
+    ///
+    /// # Errors
+    ///
+    /// A [`StepError`] naming the step, the time and, where there is one, the particle.
+    /// [`StepError::Output`] comes after the step itself succeeded: the state has advanced
+    /// and only this step's output is missing.
     pub fn step(&mut self) -> Result<StepInfo, StepError> {
+        self.save_start();
+        let mut dt = self.next_dt();
+        let mut retries = 0;
+        let mut info = loop {
+            match self.advance(dt) {
+                Ok(info) => break info,
+                Err(e) => {
+                    self.restore_start();
+                    match self.params.retry {
+                        Some(r) if e.is_numerical() && retries < r.attempts => {
+                            retries += 1;
+                            dt *= r.factor;
+                        }
+                        _ => return Err(e),
+                    }
+                }
+            }
+        };
+        info.retries = retries;
+        if self.output.is_some() {
+            let clock = std::time::Instant::now();
+            self.write_output(info.step)?;
+            info.stages.measurement += clock.elapsed().as_secs_f64();
+        }
+        Ok(info)
+    }
+
+    /// Copies the state a step overwrites into `self.start`.
+    fn save_start(&mut self) {
+        let nf = self.fluid;
+        let s = &mut self.start;
+        s.positions.clear();
+        s.positions.extend_from_slice(&self.positions[..nf]);
+        s.velocities.clear();
+        s.velocities.extend_from_slice(&self.velocities[..nf]);
+        s.pressure.clone_from(&self.pressure);
+        s.density.clone_from(&self.density);
+        s.surface.clone_from(&self.surface);
+    }
+
+    /// Puts back the state saved by `save_start` (a failed step removes no particle, so
+    /// the counts still match).
+    fn restore_start(&mut self) {
+        let nf = self.fluid;
+        let s = &self.start;
+        self.positions[..nf].copy_from_slice(&s.positions);
+        self.velocities[..nf].copy_from_slice(&s.velocities);
+        self.pressure.clone_from(&s.pressure);
+        self.density.clone_from(&s.density);
+        self.surface.clone_from(&s.surface);
+    }
+
+    /// The stages of one step of size `dt`; the state is committed (time, step count,
+    /// outflow) only when every stage succeeded.
+    fn advance(&mut self, dt: f64) -> Result<StepInfo, StepError> {
         let step = self.steps + 1;
         let time = self.time;
-        let dt = self.next_dt();
         let nf = self.fluid;
         let mut stages = StageTimes::default();
         let mut clock = std::time::Instant::now();
@@ -206,13 +305,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             *slot = (now - clock).as_secs_f64();
             clock = now;
         };
-
-        // rⁿ of the fluid, for the guard's test along each particle's path (stage 7); a
-        // scene without solids has no guard and skips the copy.
-        if !self.solids.shapes.is_empty() {
-            self.previous.clear();
-            self.previous.extend_from_slice(&self.positions[..nf]);
-        }
 
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
         //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.
@@ -316,20 +408,26 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let guarded = self.solids.guard(
             &mut self.positions[..nf],
             &mut self.velocities[..nf],
-            &self.previous,
+            &self.start.positions,
             self.params.l0,
         );
 
-        // 8. Health check: every fluid particle finite; |u|max for the next Δt.
-        let (bad, vmax) = self.velocities[..nf]
+        // 8. Health check: every fluid particle finite and slower than the runaway limit;
+        //    |u|max for the next Δt. Then the step commits: time and step count advance
+        //    (and after the measurements, particles outside the domain leave the run with
+        //    `Outflow::Remove`).
+        let (bad, (vmax, fastest)) = self.velocities[..nf]
             .par_iter()
             .zip(self.positions[..nf].par_iter())
             .enumerate()
             .map(|(i, (u, r))| {
                 let ok = u.is_finite() && r.is_finite();
-                (if ok { usize::MAX } else { i }, u.length())
+                (if ok { usize::MAX } else { i }, (u.length(), i))
             })
-            .reduce(|| (usize::MAX, 0.0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
+            .reduce(
+                || (usize::MAX, (0.0, 0)),
+                |a, b| (a.0.min(b.0), if b.1.0 > a.1.0 { b.1 } else { a.1 }),
+            );
         if bad != usize::MAX {
             let quantity = if self.positions[bad].is_finite() {
                 "velocity"
@@ -341,6 +439,15 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 time,
                 particle: bad,
                 quantity,
+            });
+        }
+        if vmax > self.speed_limit {
+            return Err(StepError::Runaway {
+                step,
+                time,
+                particle: fastest,
+                speed: vmax,
+                limit: self.speed_limit,
             });
         }
         self.max_speed = vmax;
@@ -370,9 +477,11 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if !self.probes.is_empty() {
             self.sample_probes();
         }
-        if self.output.is_some() {
-            self.write_output(step)?;
-        }
+        // Outflow after the measurements, which read this step's neighbour lists.
+        let left_domain = match self.params.outflow {
+            Outflow::Error => 0,
+            Outflow::Remove => self.remove_outside(),
+        };
         lap(&mut stages.measurement);
 
         Ok(StepInfo {
@@ -385,9 +494,47 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             nonzeros: self.system.off_diagonals(),
             free_surface: self.surface.iter().filter(|s| **s).count(),
             guarded,
+            left_domain,
+            retries: 0,
             max_speed: vmax,
             stages,
         })
+    }
+
+    /// Removes the fluid particles outside the domain, keeping the order of the others;
+    /// returns how many left.
+    fn remove_outside(&mut self) -> usize {
+        let nf = self.fluid;
+        let grid = &self.grid;
+        let keep: Vec<bool> = self.positions[..nf]
+            .par_iter()
+            .map(|&p| grid.contains(p))
+            .collect();
+        let gone = keep.iter().filter(|k| !**k).count();
+        if gone == 0 {
+            return 0;
+        }
+        fn compact<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut w = 0;
+            for r in 0..v.len() {
+                if keep.get(r).copied().unwrap_or(true) {
+                    v[w] = v[r];
+                    w += 1;
+                }
+            }
+            v.truncate(w);
+        }
+        compact(&mut self.positions, &keep);
+        compact(&mut self.velocities, &keep);
+        compact(&mut self.pressure, &keep);
+        compact(&mut self.density, &keep);
+        compact(&mut self.surface, &keep);
+        self.fluid -= gone;
+        self.left_domain += gone;
+        for o in &mut self.obstacles {
+            o.particles.shift(gone);
+        }
+        gone
     }
 
     /// Stage 4: assembles and solves the pressure system, then sets Pᵢ for every pressure
@@ -467,7 +614,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 return Err(StepError::PressureSolveFailed {
                     step,
                     time,
-                    reason: format!("{e:?}"),
+                    source: e,
                 });
             }
         };
@@ -542,7 +689,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let fail = |(path, e): (std::path::PathBuf, std::io::Error)| StepError::Output {
             step,
             path: path.display().to_string(),
-            reason: e.to_string(),
+            source: std::sync::Arc::new(e),
         };
         if step > 0 {
             self.row.clear();
@@ -599,8 +746,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         Ok(last)
     }
 
-    /// Saves the state of the run (written to a temporary name, then renamed). Resume
-    /// with [`SimulationBuilder::resume_from`] on the same scene.
+    /// Saves the state of the run (written to a temporary name, then renamed), with the
+    /// fingerprint of its scene and the progress of its output. Resume with
+    /// [`SimulationBuilder::resume_from`] on the same scene.
+    ///
+    /// # Errors
+    ///
+    /// [`CheckpointError::Io`] when the file cannot be written.
     pub fn save_checkpoint(
         &self,
         path: impl AsRef<std::path::Path>,
@@ -613,6 +765,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 time: self.time,
                 steps: self.steps,
                 max_speed: self.max_speed,
+                fingerprint: self.fingerprint.clone(),
+                output: self
+                    .output
+                    .as_ref()
+                    .map(Output::progress)
+                    .unwrap_or_default(),
                 positions: std::borrow::Cow::Borrowed(&self.positions),
                 velocities: std::borrow::Cow::Borrowed(&self.velocities),
                 pressure: std::borrow::Cow::Borrowed(&self.pressure),
@@ -685,6 +843,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// Fluid particles removed at build for overlapping a solid ([`FluidOverlap::Remove`](crate::FluidOverlap::Remove)).
     pub fn removed_fluid(&self) -> usize {
         self.removed_fluid
+    }
+    /// Fluid particles removed so far for leaving the domain ([`Outflow::Remove`]).
+    pub fn left_domain(&self) -> usize {
+        self.left_domain
     }
     /// The simulation domain.
     pub fn domain(&self) -> Aabb<V> {

@@ -8,9 +8,28 @@ use glam::{DVec2, DVec3};
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
+mod sealed {
+    /// Only the crate implements [`Vector`](super::Vector): every algorithm relies on
+    /// `DIM` being 2 or 3 (a foreign type with `DIM > 3` would be truncated silently).
+    pub trait Sealed {}
+    impl Sealed for glam::DVec2 {}
+    impl Sealed for glam::DVec3 {}
+}
+
 /// A position or velocity in the simulation space (`d` = [`Vector::DIM`] components, f64).
+///
+/// The trait is sealed: it is implemented for [`DVec2`] and [`DVec3`] only, the two
+/// dimensions every operator is written and tested for. Another crate cannot reach the
+/// seal, so it cannot implement the trait:
+///
+/// ```compile_fail
+/// #[derive(Clone, Copy)]
+/// struct V4([f64; 4]);
+/// impl mps::space::sealed::Sealed for V4 {}
+/// ```
 pub trait Vector:
-    Copy
+    sealed::Sealed
+    + Copy
     + Send
     + Sync
     + Debug

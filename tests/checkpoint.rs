@@ -117,3 +117,126 @@ fn corrupt_or_incompatible_checkpoints_are_rejected() {
         "{r:?}"
     );
 }
+
+#[test]
+fn resuming_with_other_settings_is_refused_unless_accepted() {
+    let path = file("fingerprint");
+    let mut sim = scene().build().expect("valid");
+    for _ in 0..5 {
+        sim.step().expect("step");
+    }
+    sim.save_checkpoint(&path).expect("saved");
+    let slower = |b: mps::SimulationBuilder<DVec2>| {
+        let p = *b.parameters_ref();
+        b.parameters(mps::Parameters {
+            time_step: mps::TimeStep::Courant {
+                courant: 0.1,
+                max: 1e-3,
+            },
+            ..p
+        })
+    };
+    let r = slower(scene()).resume_from(&path).build();
+    match r {
+        Err(BuildError::Checkpoint(CheckpointError::Changed {
+            item,
+            checkpoint,
+            scene,
+        })) => {
+            assert_eq!(item, "parameters");
+            assert!(checkpoint.contains("courant: 0.2"), "{checkpoint}");
+            assert!(scene.contains("courant: 0.1"), "{scene}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let r = scene()
+        .solver(mps::ConjugateGradient::jacobi())
+        .resume_from(&path)
+        .build();
+    assert!(
+        matches!(&r, Err(BuildError::Checkpoint(CheckpointError::Changed { item, .. })) if item == "solver"),
+        "{r:?}"
+    );
+    let resumed = slower(scene())
+        .resume_from_changed(&path)
+        .build()
+        .expect("accepted");
+    assert_eq!(resumed.steps(), 5);
+    let _ = std::fs::remove_file(&path);
+}
+
+/// Every file of an output folder, by name.
+fn files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .expect("folder")
+        .map(|e| {
+            let e = e.expect("entry");
+            let name = e.file_name().to_string_lossy().into_owned();
+            (name, std::fs::read(e.path()).expect("file"))
+        })
+        .collect()
+}
+
+#[test]
+fn a_resumed_run_continues_its_output_byte_for_byte() {
+    let base = std::env::temp_dir().join(format!("mps-ckpt-output-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let output = |dir: &str| mps::OutputConfig {
+        dir: base.join(dir),
+        time_series: true,
+        frame_interval: Some(0.01),
+    };
+    let path = base.join("state.bin");
+    let (t1, t2) = (0.03, 0.06);
+    // Straight to 2T, with a checkpoint at T.
+    let mut sim = scene().output(output("run")).build().expect("valid");
+    sim.run_until(t1).expect("runs");
+    std::fs::create_dir_all(&base).expect("folder");
+    sim.save_checkpoint(&path).expect("saved");
+    sim.run_until(t2).expect("runs");
+    drop(sim);
+    let straight = files(&base.join("run"));
+    assert!(
+        straight.contains_key("frame_000006.vtu"),
+        "{:?}",
+        straight.keys()
+    );
+
+    // Resumed into the same folder, which holds the output up to 2T: what came after T
+    // is rewritten, what came before is kept.
+    let mut sim = scene()
+        .output(output("run"))
+        .resume_from(&path)
+        .build()
+        .expect("resumed");
+    sim.run_until(t2).expect("runs");
+    drop(sim);
+    assert!(
+        files(&base.join("run")) == straight,
+        "output differs after resume"
+    );
+
+    // Stopped at T, then resumed: the same files as the straight run.
+    let mut sim = scene().output(output("stopped")).build().expect("valid");
+    sim.run_until(t1).expect("runs");
+    drop(sim);
+    let mut sim = scene()
+        .output(output("stopped"))
+        .resume_from(&path)
+        .build()
+        .expect("resumed");
+    sim.run_until(t2).expect("runs");
+    drop(sim);
+    assert!(
+        files(&base.join("stopped")) == straight,
+        "output differs after resume"
+    );
+
+    // A folder whose series ends before the checkpoint does not belong to it.
+    let mut sim = scene().output(output("short")).build().expect("valid");
+    sim.step().expect("step");
+    drop(sim);
+    let r = scene().output(output("short")).resume_from(&path).build();
+    assert!(matches!(r, Err(BuildError::Output { .. })), "{r:?}");
+    let _ = std::fs::remove_dir_all(&base);
+}

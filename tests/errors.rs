@@ -66,6 +66,22 @@ fn invalid_field(p: Parameters<DVec2>) -> (&'static str, f64) {
 #[test]
 fn invalid_parameters_name_field_and_value() {
     let p = params();
+    let retry = |attempts, factor| Parameters {
+        retry: Some(mps::Retry { attempts, factor }),
+        ..p
+    };
+    assert_eq!(invalid_field(retry(0, 0.5)), ("retry.attempts", 0.0));
+    assert_eq!(invalid_field(retry(2, 1.0)), ("retry.factor", 1.0));
+    assert_eq!(invalid_field(retry(2, 0.0)), ("retry.factor", 0.0));
+    let limit = |speed_limit| Parameters { speed_limit, ..p };
+    assert_eq!(
+        invalid_field(limit(mps::SpeedLimit::Scene { factor: 0.5 })),
+        ("speed_limit.factor", 0.5)
+    );
+    assert_eq!(
+        invalid_field(limit(mps::SpeedLimit::Fixed(-1.0))),
+        ("speed_limit", -1.0)
+    );
     assert_eq!(invalid_field(Parameters { l0: 0.0, ..p }), ("l0", 0.0));
     assert_eq!(invalid_field(Parameters { l0: -0.01, ..p }), ("l0", -0.01));
     assert_eq!(invalid_field(Parameters { l0: f64::NAN, ..p }).0, "l0");
@@ -286,6 +302,78 @@ fn too_few_boundary_layers() {
 }
 
 #[test]
+fn boundary_layers_asked_for_must_fit_in_the_walls() {
+    // A 3 l0 tank holds the 3 layers rₑ = 2.1 l₀ needs, not the 4 asked for.
+    let p = Parameters {
+        boundary_layers: Some(4),
+        ..params()
+    };
+    let r = scene(water(), tank()).parameters(p).build();
+    match r {
+        Err(BuildError::TooFewBoundaryLayers {
+            field,
+            layers: 3,
+            required: 4,
+            ..
+        }) => assert!(field.contains("boundary_layers = 4"), "{field}"),
+        other => panic!("{other:?}"),
+    }
+    // With 4 l0 walls it builds.
+    let thick = Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 4.0 * L0);
+    assert!(scene(water(), thick).parameters(p).build().is_ok());
+}
+
+#[test]
+fn combined_shapes_keep_their_wall_thickness() {
+    use mps::geometry::{Ball, Difference, Union};
+    let thin = Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 2.0 * L0);
+    let post = BoxShape::new(DVec2::new(0.3, 0.0), DVec2::new(0.34, 0.3));
+    assert_eq!(Union(thin, post).thickness(), Some(2.0 * L0));
+    assert_eq!(Union(post, thin).thickness(), Some(2.0 * L0));
+    let ball = Ball {
+        center: DVec2::new(0.3, 0.5),
+        radius: 0.05,
+    };
+    assert_eq!(Difference(thin, ball).thickness(), Some(2.0 * L0));
+    for r in [
+        scene(water(), Union(thin, post)).build(),
+        scene(water(), Difference(thin, ball)).build(),
+    ] {
+        assert!(
+            matches!(
+                r,
+                Err(BuildError::TooFewBoundaryLayers {
+                    layers: 2,
+                    required: 3,
+                    ..
+                })
+            ),
+            "{r:?}"
+        );
+    }
+}
+
+#[test]
+fn a_domain_too_large_for_32_bit_cells_is_rejected() {
+    use glam::DVec3;
+    let l0 = 0.01;
+    let r = Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec3::ZERO, DVec3::splat(0.1)))
+        .boundary(Tank::new(DVec3::ZERO, DVec3::splat(0.2), 4.0 * l0))
+        // 1 km on a side, in cells of 0.021 m: 1.1e14 cells.
+        .domain(Aabb::new(DVec3::splat(-500.0), DVec3::splat(500.0)))
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::DomainTooLarge { cell, .. }) if cell == 2.1 * l0),
+        "{r:?}"
+    );
+}
+
+#[test]
 fn empty_fluid() {
     let r = Simulation::<DVec2>::builder()
         .parameters(params())
@@ -303,18 +391,38 @@ fn empty_fluid() {
 
 #[test]
 fn degenerate_shapes() {
+    use mps::geometry::ShapeError;
     let inverted = BoxShape::new(DVec2::new(0.2, 0.2), DVec2::new(0.1, 0.3));
     let r = scene(inverted, tank()).build();
     assert!(
-        matches!(r, Err(BuildError::InvalidShape { ref name, .. }) if name == "fluid 0"),
+        matches!(r, Err(BuildError::InvalidShape { ref name, reason: ShapeError::EmptyBounds { .. } }) if name == "fluid 0"),
         "{r:?}"
     );
     let nan = Tank::new(DVec2::ZERO, DVec2::new(f64::NAN, 0.3), 3.0 * L0);
     let r = scene(water(), nan).build();
     assert!(
-        matches!(r, Err(BuildError::InvalidShape { ref name, .. }) if name == "boundary 0"),
+        matches!(r, Err(BuildError::InvalidShape { ref name, reason: ShapeError::NonFiniteBounds { .. } }) if name == "boundary 0"),
         "{r:?}"
     );
+    let flat = Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), -L0);
+    let r = scene(water(), flat).build();
+    assert!(
+        matches!(
+            r,
+            Err(BuildError::InvalidShape {
+                reason: ShapeError::InvalidField {
+                    field: "thickness",
+                    ..
+                },
+                ..
+            })
+        ),
+        "{r:?}"
+    );
+    // The cause is kept for error reporters.
+    let e = scene(water(), flat).build().expect_err("invalid");
+    let source = std::error::Error::source(&e).expect("a source");
+    assert!(source.to_string().contains("thickness"), "{source}");
 }
 
 #[test]

@@ -63,7 +63,7 @@ fn lattice<V: Vector>(m: i64, l0: f64, re: f64) -> (Vec<V>, NeighborList) {
 /// Neighbour lists (both radii `re`) of points within the lattice's box, rows for all.
 fn neighbor_list<V: Vector>(pts: &[V], m: i64, l0: f64, re: f64) -> NeighborList {
     let half = (m as f64 + 1.0) * l0;
-    let mut grid = CellGrid::new(V::splat(-half), V::splat(half), re);
+    let mut grid = CellGrid::new(V::splat(-half), V::splat(half), re).expect("small grid");
     grid.bin(pts).expect("inside");
     let mut list = NeighborList::default();
     list.rebuild(&grid, pts, pts.len(), &StandardKernel, re, re);

@@ -125,3 +125,44 @@ fn failing_frame_write_is_a_step_error_and_keeps_earlier_files() {
     assert!(first.trim_end().ends_with("</VTKFile>"));
     let _ = std::fs::remove_file(&dir);
 }
+
+#[test]
+fn csv_header_fields_are_quoted_when_they_hold_commas_or_quotes() {
+    let dir = scratch("quoted");
+    let mut sim = builder(0.02)
+        .probe(Probe::velocity("a,\"b\"", DVec2::new(0.1, 0.05), 0.03))
+        .output(OutputConfig::time_series(&dir))
+        .build()
+        .expect("valid");
+    sim.step().expect("step");
+    let csv = std::fs::read_to_string(dir.join("series.csv")).expect("csv");
+    let header = csv.lines().next().expect("header");
+    assert_eq!(
+        header,
+        "time [s],end_Fx [N],end_Fy [N],u_ux [m/s],u_uy [m/s],\"a,\"\"b\"\"_ux [m/s]\",\"a,\"\"b\"\"_uy [m/s]\""
+    );
+    // Read back by an RFC 4180 reader: seven fields, the probe's name intact.
+    let fields = split_csv(header);
+    assert_eq!(fields.len(), 7);
+    assert_eq!(fields[5], "a,\"b\"_ux [m/s]");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The fields of one CSV line (RFC 4180 quoting).
+fn split_csv(line: &str) -> Vec<String> {
+    let (mut fields, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(std::mem::take(&mut field)),
+            (c, _) => field.push(c),
+        }
+    }
+    fields.push(field);
+    fields
+}

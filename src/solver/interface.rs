@@ -16,9 +16,11 @@ pub struct SolveReport {
 }
 
 /// Why a solve failed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SolveFailure {
     /// The iteration cap was reached.
+    #[error("no convergence after {iterations} iterations (relative residual {residual:e})")]
     NoConvergence {
         /// Iterations taken.
         iterations: usize,
@@ -26,8 +28,10 @@ pub enum SolveFailure {
         residual: f64,
     },
     /// The matrix or the preconditioner was found not positive definite.
+    #[error("the matrix or the preconditioner is not positive definite")]
     NotPositiveDefinite,
     /// A factorisation failed.
+    #[error("factorisation failed: {0}")]
     Factorization(String),
 }
 
@@ -69,8 +73,19 @@ pub trait LinearSolver: Send {
     ) -> Result<SolveReport, SolveFailure>;
 
     /// Checks the solver's settings; called by `build()`. The error names the field.
+    ///
+    /// # Errors
+    ///
+    /// [`BuildError::InvalidParameter`] naming the setting that is out of range.
     fn validate(&self) -> Result<(), BuildError> {
         Ok(())
+    }
+
+    /// The solver and its settings, in words, for a checkpoint's fingerprint: resuming
+    /// with a solver that describes itself otherwise needs the caller's consent. The
+    /// default is the type's name; override it to add settings that change the result.
+    fn describe(&self) -> String {
+        std::any::type_name::<Self>().to_string()
     }
 }
 
@@ -105,8 +120,17 @@ pub trait Preconditioner: Send {
     fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]);
 
     /// Checks the preconditioner's settings; called by `build()` through the solver.
+    ///
+    /// # Errors
+    ///
+    /// [`BuildError::InvalidParameter`] naming the setting that is out of range.
     fn validate(&self) -> Result<(), BuildError> {
         Ok(())
+    }
+
+    /// The preconditioner and its settings, in words (see [`LinearSolver::describe`]).
+    fn describe(&self) -> String {
+        std::any::type_name::<Self>().to_string()
     }
 }
 
@@ -120,6 +144,9 @@ impl<P: Preconditioner + ?Sized> Preconditioner for Box<P> {
     fn validate(&self) -> Result<(), BuildError> {
         (**self).validate()
     }
+    fn describe(&self) -> String {
+        (**self).describe()
+    }
 }
 
 impl<S: LinearSolver + ?Sized> LinearSolver for Box<S> {
@@ -132,5 +159,8 @@ impl<S: LinearSolver + ?Sized> LinearSolver for Box<S> {
     }
     fn validate(&self) -> Result<(), BuildError> {
         (**self).validate()
+    }
+    fn describe(&self) -> String {
+        (**self).describe()
     }
 }

@@ -634,6 +634,10 @@ impl Preconditioner for Multigrid {
         self.params.validate()
     }
 
+    fn describe(&self) -> String {
+        format!("Multigrid {:?}", self.params)
+    }
+
     fn apply(&mut self, system: &PressureSystem, r: &[f64], z: &mut [f64]) {
         if self.levels.is_empty() {
             self.coarse_r.copy_from_slice(r);

@@ -222,4 +222,12 @@ impl<P: Preconditioner> LinearSolver for ConjugateGradient<P> {
         self.params.validate()?;
         self.preconditioner.validate()
     }
+
+    fn describe(&self) -> String {
+        format!(
+            "ConjugateGradient {:?} with {}",
+            self.params,
+            self.preconditioner.describe()
+        )
+    }
 }
