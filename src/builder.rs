@@ -3,7 +3,7 @@
 
 use crate::checkpoint;
 use crate::error::{BuildError, StepError};
-use crate::geometry::{Aabb, Shape, ShapeError};
+use crate::geometry::{Aabb, Lattice, Shape, ShapeError};
 use crate::incompressibility::PressureSystem;
 use crate::kernel::{Kernel, StandardKernel};
 use crate::neighbors::{CellGrid, NeighborList};
@@ -38,6 +38,7 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     output: Option<OutputConfig>,
     resume: Option<Resume>,
     solver: Box<dyn LinearSolver>,
+    lattice_origin: V,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
@@ -73,6 +74,14 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         });
         self
     }
+    /// Shifts the lattice the shapes are filled on: particles start at o + (i + ½) l₀
+    /// (default o = 0). Use it to put a wall's surface, or the water depth, half-way
+    /// between lattice planes, where the filling represents it exactly (see
+    /// [`Simulation::scene_report`]).
+    pub fn lattice_origin(mut self, origin: V) -> Self {
+        self.lattice_origin = origin;
+        self
+    }
     /// Writes a CSV time series and/or ParaView frames (see [`OutputConfig`]).
     pub fn output(mut self, config: OutputConfig) -> Self {
         self.output = Some(config);
@@ -100,6 +109,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             output: self.output,
             resume: self.resume,
             solver: self.solver,
+            lattice_origin: self.lattice_origin,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -214,7 +224,18 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             }
         }
         let shapes: Vec<&dyn Shape<V>> = self.fluids.iter().map(|(s, _)| s.as_ref()).collect();
-        let filled = fill(&shapes, &self.solids, l0, layers, self.overlap)?;
+        let lattice = Lattice {
+            spacing: l0,
+            origin: self.lattice_origin,
+        };
+        if let Some(&value) = lattice.origin.to_vec().iter().find(|x| !x.is_finite()) {
+            return Err(BuildError::InvalidParameter {
+                field: "lattice_origin",
+                value,
+                expected: "finite",
+            });
+        }
+        let filled = fill(&shapes, &self.solids, lattice, layers, self.overlap)?;
         if filled.fluid == 0 {
             return Err(BuildError::EmptyFluid {
                 shapes: self.fluids.len(),
@@ -435,6 +456,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             left_domain,
             speed_limit,
             fingerprint,
+            report: filled.report,
             obstacles,
             probes: self.probes,
             probe_values: Vec::new(),
@@ -466,6 +488,7 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             output: None,
             resume: None,
             solver: Box::new(ConjugateGradient::multigrid()),
+            lattice_origin: V::ZERO,
         }
     }
 }

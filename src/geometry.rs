@@ -154,41 +154,69 @@ pub enum ShapeError {
     },
 }
 
-/// Every point p of the lattice (i + ½) l₀ within the shape's bounds with
-/// sd(p) < −`inset`, in a fixed order.
-pub(crate) fn lattice_points_in<V: Vector>(shape: &dyn Shape<V>, l0: f64, inset: f64) -> Vec<V> {
-    let b = shape.bounds();
-    let lo: Vec<i64> = (0..3)
-        .map(|k| {
-            if k < V::DIM {
-                (b.min.get(k) / l0 - 0.5).floor() as i64
-            } else {
-                0
+/// The lattice o + (i + ½) l₀ of spacing l₀ and origin o on which shapes are filled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lattice<V: Vector> {
+    /// The spacing l₀ (m).
+    pub spacing: f64,
+    /// The origin o: the lattice points are o + (i + ½) l₀ along every axis.
+    pub origin: V,
+}
+
+impl<V: Vector> Lattice<V> {
+    /// The integer coordinates i of the lattice point nearest `p`.
+    pub fn index(&self, p: V) -> [i64; 3] {
+        let mut k = [0i64; 3];
+        for (a, ka) in k.iter_mut().enumerate().take(V::DIM) {
+            *ka = ((p.get(a) - self.origin.get(a)) / self.spacing - 0.5).round() as i64;
+        }
+        k
+    }
+
+    /// The point o + (i + ½) l₀.
+    pub fn point(&self, i: [i64; 3]) -> V {
+        V::from_fn(|k| self.origin.get(k) + (i[k] as f64 + 0.5) * self.spacing)
+    }
+
+    /// Every lattice point p within `shape`'s bounds (grown by `margin`) with
+    /// sd(p) < `below`, in a fixed order.
+    pub fn points_where(&self, shape: &dyn Shape<V>, margin: f64, below: f64) -> Vec<V> {
+        let b = shape.bounds();
+        let l0 = self.spacing;
+        let range = |k: usize| -> (i64, i64) {
+            if k >= V::DIM {
+                return (0, 0);
             }
-        })
-        .collect();
-    let hi: Vec<i64> = (0..3)
-        .map(|k| {
-            if k < V::DIM {
-                (b.max.get(k) / l0 - 0.5).ceil() as i64
-            } else {
-                0
-            }
-        })
-        .collect();
-    let mut out = Vec::new();
-    for a in lo[0]..=hi[0] {
-        for c in lo[1]..=hi[1] {
-            for e in lo[2]..=hi[2] {
-                let idx = [a, c, e];
-                let p = V::from_fn(|k| (idx[k] as f64 + 0.5) * l0);
-                if shape.signed_distance(p) < -inset {
-                    out.push(p);
+            let o = self.origin.get(k);
+            (
+                ((b.min.get(k) - margin - o) / l0 - 0.5).floor() as i64,
+                ((b.max.get(k) + margin - o) / l0 - 0.5).ceil() as i64,
+            )
+        };
+        let (r0, r1, r2) = (range(0), range(1), range(2));
+        let mut out = Vec::new();
+        for a in r0.0..=r0.1 {
+            for c in r1.0..=r1.1 {
+                for e in r2.0..=r2.1 {
+                    let p = self.point([a, c, e]);
+                    if shape.signed_distance(p) < below {
+                        out.push(p);
+                    }
                 }
             }
         }
+        out
     }
-    out
+}
+
+/// Every point p of the lattice (i + ½) l₀ within the shape's bounds with
+/// sd(p) < −`inset`, in a fixed order.
+pub(crate) fn lattice_points_in<V: Vector>(shape: &dyn Shape<V>, l0: f64, inset: f64) -> Vec<V> {
+    Lattice {
+        spacing: l0,
+        origin: V::ZERO,
+    }
+    .points_where(shape, 0.0, -inset)
 }
 
 impl<V: Vector> Shape<V> for Box<dyn Shape<V>> {

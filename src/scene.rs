@@ -1,13 +1,27 @@
-//! Filling a scene's shapes with particles on the l₀ lattice (SPEC §5).
+//! Filling a scene's shapes with particles on the lattice o + (i + ½) l₀.
 //!
 //! Boundary solids get wall particles (the layer nearest the wetted surface, in the
 //! pressure system) backed by dummy particles (number density only), as many layers as
 //! the largest support radius needs. Fluid shapes get fluid particles; fluid that would
 //! overlap a solid is removed or rejected, as the user chooses.
+//!
+//! Every lattice point has one owner. A solid owns the points inside it and those less
+//! than half a spacing outside it (sd < l₀/2), the fluid the points inside a fluid shape
+//! that no solid owns. So the last fluid particle and the first wall particle are always
+//! one spacing apart, wherever a wall's surface falls between lattice points; the fluid
+//! fills exactly the region the wall layer bounds; and a fluid particle at rest stands at
+//! least l₀/2 clear of the solid's surface, so the no-penetration guard leaves still water
+//! alone. The price is a bias to the fluid side: the wall layer's effective surface (l₀/2
+//! in front of it) lies between the shape's surface (when that falls half-way between
+//! lattice planes) and up to one spacing in front of it (when it falls just beyond a
+//! plane). [`SimulationBuilder::lattice_origin`](crate::SimulationBuilder::lattice_origin)
+//! moves the lattice, and the scene report says where each surface landed.
+//! Fluid points owned by a solid only for being within l₀/2 of it (water filled up to a
+//! wall that lies off the lattice) are not an overlap; fluid inside a solid is.
 
 use crate::error::BuildError;
-use crate::geometry::{Shape, lattice_points_in};
-use crate::space::Vector;
+use crate::geometry::{Aabb, Lattice, Shape};
+use crate::space::{Vector, stencil};
 use std::collections::HashSet;
 
 /// What to do with fluid particles that would overlap a solid.
@@ -54,23 +68,113 @@ pub(crate) struct Filled<V: Vector> {
     pub wall: usize,
     pub obstacles: Vec<ObstacleParticles<V>>,
     pub removed_fluid: usize,
+    /// The report of where the shapes landed on the lattice.
+    pub report: SceneReport<V>,
 }
 
-fn key<V: Vector>(p: V, l0: f64) -> [i64; 3] {
-    let mut k = [0i64; 3];
-    for (a, ka) in k.iter_mut().enumerate().take(V::DIM) {
-        *ka = (p.get(a) / l0 - 0.5).round() as i64;
+/// Where a scene's shapes landed on the lattice, from
+/// [`Simulation::scene_report`](crate::Simulation::scene_report): the volume each fluid's
+/// particles represent, and how far each solid's wall layer puts its effective surface
+/// from the shape's surface. Use it to place probes and sensors where the simulated water
+/// and walls are, not only where the shapes say. Its `Display` prints one line per shape.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct SceneReport<V: Vector> {
+    /// The lattice the shapes were filled on.
+    pub lattice: Lattice<V>,
+    /// One entry per fluid shape, in the order they were added.
+    pub fluids: Vec<FluidReport<V>>,
+    /// One entry per solid (boundaries and obstacles), in the order they were added.
+    pub solids: Vec<SolidReport>,
+}
+
+/// The particles of one fluid shape.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct FluidReport<V: Vector> {
+    /// "fluid 0", "fluid 1", … in the order the shapes were added.
+    pub name: String,
+    /// Particles filled (a point inside two fluid shapes counts for the first).
+    pub particles: usize,
+    /// The particles' bounds grown by l₀/2: the volume they represent. Its vertical size
+    /// is the water depth as filled (`None` for a shape that got no particle).
+    pub extent: Option<Aabb<V>>,
+}
+
+/// The boundary particles of one solid.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct SolidReport {
+    /// "boundary 0", … or the obstacle's name.
+    pub name: String,
+    /// Wall particles (the layer nearest the wetted surface).
+    pub wall_particles: usize,
+    /// Dummy particles behind them.
+    pub dummy_particles: usize,
+    /// The least and the largest distance (m) by which the wall layer's effective surface
+    /// (l₀/2 in front of each wall particle) stands in front of the shape's surface, on
+    /// the fluid side: 0 where the surface lies half-way between lattice planes, less
+    /// than l₀ elsewhere; a wall particle at a convex corner lies farther from the surface
+    /// and gives down to −(√d − 1) l₀/2 (`None` for a solid without wall particles).
+    pub surface_shift: Option<(f64, f64)>,
+}
+
+impl<V: Vector> std::fmt::Display for SceneReport<V> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "lattice: spacing {} m, origin {:?}",
+            self.lattice.spacing,
+            self.lattice.origin.to_vec()
+        )?;
+        for r in &self.fluids {
+            match r.extent {
+                Some(e) => writeln!(
+                    f,
+                    "{}: {} particles over {:?}..{:?} (depth {:.6} m)",
+                    r.name,
+                    r.particles,
+                    e.min.to_vec(),
+                    e.max.to_vec(),
+                    e.size().vertical()
+                )?,
+                None => writeln!(f, "{}: no particle", r.name)?,
+            }
+        }
+        for r in &self.solids {
+            write!(
+                f,
+                "{}: {} wall and {} dummy particles",
+                r.name, r.wall_particles, r.dummy_particles
+            )?;
+            match r.surface_shift {
+                Some((lo, hi)) => writeln!(
+                    f,
+                    "; effective surface {lo:.6}..{hi:.6} m in front of the shape's"
+                )?,
+                None => writeln!(f)?,
+            }
+        }
+        Ok(())
     }
-    k
+}
+
+/// Half a spacing, less a round-off margin: a lattice point with sd < `owned(l0)` belongs
+/// to the solid (see the module documentation). A surface exactly half-way between two
+/// lattice planes leaves the outer point to the fluid.
+pub(crate) fn owned(l0: f64) -> f64 {
+    0.5 * l0 * (1.0 - 1e-6)
 }
 
 pub(crate) fn fill<V: Vector>(
     fluids: &[&dyn Shape<V>],
     solids: &[Solid<V>],
-    l0: f64,
+    lattice: Lattice<V>,
     layers: usize,
     overlap: FluidOverlap,
 ) -> Result<Filled<V>, BuildError> {
+    let l0 = lattice.spacing;
+    let own = owned(l0);
     let depth = layers as f64 * l0;
     let sd_union = |p: V| {
         solids
@@ -85,19 +189,34 @@ pub(crate) fn fill<V: Vector>(
             .fold(f64::INFINITY, f64::min)
     };
 
-    // Boundary particles: each lattice point goes to the first solid that holds it.
+    // Boundary particles: each lattice point the solids own (sd < l₀/2) goes to the first
+    // solid that holds it, down to `layers` spacings below the wetted surface. The wall
+    // layer is one point thick wherever the surface lies: the points with a wet distance
+    // in (l₀/2 − l₀, l₀/2), and the deeper ones within l₀ of the surface (corners, edges,
+    // slopes) when one of their 3ᵈ − 1 lattice neighbours on the wetted side (larger wet
+    // distance) is owned by no solid.
+    let neighbours: Vec<V> = stencil::<V>(1)
+        .into_iter()
+        .filter(|o| o.iter().any(|&c| c != 0))
+        .map(|o| V::from_fn(|k| o[k] as f64 * l0))
+        .collect();
+    let faces_fluid = |p: V, wet: f64| {
+        neighbours
+            .iter()
+            .any(|&o| sd_union(p + o) >= own && wet_union(p + o) > wet)
+    };
     let mut seen = HashSet::new();
     let (mut walls, mut dummies) = (Vec::new(), Vec::new());
     for (owner, s) in solids.iter().enumerate() {
-        for p in lattice_points_in(s.shape.as_ref(), l0, 0.0) {
+        for p in lattice.points_where(s.shape.as_ref(), l0, own) {
             let wet = wet_union(p);
-            if wet <= -depth || !seen.insert(key(p, l0)) {
+            if wet <= -depth || !seen.insert(lattice.index(p)) {
                 continue;
             }
-            if wet > -l0 {
+            if wet > own - l0 || (wet > -l0 && faces_fluid(p, wet)) {
                 walls.push((p, owner));
             } else {
-                dummies.push(p);
+                dummies.push((p, owner));
             }
         }
     }
@@ -107,33 +226,51 @@ pub(crate) fn fill<V: Vector>(
     let mut fluid_keys = HashSet::new();
     let mut removed = 0;
     let mut first_overlap: Option<(V, usize)> = None;
-    let touch = 0.5 * l0 * (1.0 - 1e-6);
-    for f in fluids {
-        for p in lattice_points_in(*f, l0, 0.0) {
-            if !fluid_keys.insert(key(p, l0)) {
+    let mut fluid_reports = Vec::with_capacity(fluids.len());
+    for (k, f) in fluids.iter().enumerate() {
+        let first = fluid.len();
+        for p in lattice.points_where(*f, 0.0, 0.0) {
+            if !fluid_keys.insert(lattice.index(p)) {
                 continue;
             }
-            if sd_union(p) < touch {
+            let sd = sd_union(p);
+            if sd < 0.0 {
                 removed += 1;
                 if first_overlap.is_none() {
                     let hit = solids
                         .iter()
-                        .position(|s| s.shape.signed_distance(p) < touch)
+                        .position(|s| s.shape.signed_distance(p) < 0.0)
                         .unwrap_or(0);
                     first_overlap = Some((p, hit));
                 }
                 continue;
             }
+            if sd < own {
+                // Within half a spacing of a solid: the solid owns the point.
+                continue;
+            }
             fluid.push(p);
         }
+        let mine: &[V] = &fluid[first..];
+        let extent = mine.first().map(|&p0| {
+            let b = mine.iter().fold(Aabb::new(p0, p0), |b, &q| {
+                Aabb::new(b.min.min(q), b.max.max(q))
+            });
+            b.grown(0.5 * l0)
+        });
+        fluid_reports.push(FluidReport {
+            name: format!("fluid {k}"),
+            particles: mine.len(),
+            extent,
+        });
     }
     if let (FluidOverlap::Reject, Some((p, hit))) = (overlap, first_overlap) {
         let s = &solids[hit];
         if s.obstacle {
             let count = fluids
                 .iter()
-                .flat_map(|f| lattice_points_in(*f, l0, 0.0))
-                .filter(|q| s.shape.signed_distance(*q) < touch)
+                .flat_map(|f| lattice.points_where(*f, 0.0, 0.0))
+                .filter(|q| s.shape.signed_distance(*q) < 0.0)
                 .count();
             return Err(BuildError::ObstacleContainsFluid {
                 name: s.name.clone(),
@@ -170,7 +307,7 @@ pub(crate) fn fill<V: Vector>(
         let mut area = V::ZERO;
         for a in 0..V::DIM {
             for s in [-1.0, 1.0] {
-                if sd_union(p + V::unit(a) * (s * l0)) >= 0.0 {
+                if sd_union(p + V::unit(a) * (s * l0)) >= own {
                     area -= V::unit(a) * (s * face);
                 }
             }
@@ -180,15 +317,39 @@ pub(crate) fn fill<V: Vector>(
         }
     }
 
+    let solid_reports = solids
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let shifts = walls
+                .iter()
+                .filter(|w| w.1 == k)
+                .map(|w| s.shape.signed_distance(w.0) + 0.5 * l0);
+            let surface_shift = shifts.fold(None, |acc: Option<(f64, f64)>, d| {
+                Some(acc.map_or((d, d), |(lo, hi)| (lo.min(d), hi.max(d))))
+            });
+            SolidReport {
+                name: s.name.clone(),
+                wall_particles: walls.iter().filter(|w| w.1 == k).count(),
+                dummy_particles: dummies.iter().filter(|d| d.1 == k).count(),
+                surface_shift,
+            }
+        })
+        .collect();
     let (nf, nw) = (fluid.len(), walls.len());
     let mut positions = fluid;
     positions.extend(walls.into_iter().map(|(p, _)| p));
-    positions.extend(dummies);
+    positions.extend(dummies.into_iter().map(|(p, _)| p));
     Ok(Filled {
         positions,
         fluid: nf,
         wall: nw,
         obstacles,
         removed_fluid: removed,
+        report: SceneReport {
+            lattice,
+            fluids: fluid_reports,
+            solids: solid_reports,
+        },
     })
 }

@@ -17,6 +17,7 @@ use crate::output::{Frame, Output};
 use crate::params::{Outflow, Parameters, TimeStep};
 use crate::penetration::Solids;
 use crate::probe::{Probe, ProbeInput};
+use crate::scene::SceneReport;
 use crate::solver::{LinearSolver, SolveFailure};
 use crate::source::SourceInput;
 use crate::space::Vector;
@@ -136,6 +137,7 @@ pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
     pub(crate) speed_limit: f64,
     /// What the run was made with, for checkpoints (see `checkpoint`).
     pub(crate) fingerprint: String,
+    pub(crate) report: SceneReport<V>,
     pub(crate) obstacles: Vec<Obstacle<V>>,
     pub(crate) solids: Solids<V>,
     /// Depth of each boundary particle below the wetted surface (m), for the no-slip
@@ -847,6 +849,11 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// Fluid particles removed so far for leaving the domain ([`Outflow::Remove`]).
     pub fn left_domain(&self) -> usize {
         self.left_domain
+    }
+    /// Where the scene's shapes landed on the lattice: the water each fluid shape got, and
+    /// how far each wall layer's effective surface stands from its shape's surface.
+    pub fn scene_report(&self) -> &SceneReport<V> {
+        &self.report
     }
     /// The simulation domain.
     pub fn domain(&self) -> Aabb<V> {

@@ -52,7 +52,8 @@ fn user_shape_from_another_crate_fills_walls_and_keeps_fluid_above() {
         .expect("valid scene");
     assert!(sim.wall_count() > 0);
     // Every fluid particle is at least l0/2 above the plane; every wall particle is within
-    // one spacing of it.
+    // one spacing below it or less than l0/2 above it (the solid owns those lattice
+    // points).
     let n = DVec3::new(-0.25, 0.0, 1.0).normalize();
     for (i, p) in sim.positions().iter().enumerate() {
         let d = p.dot(n);
@@ -61,11 +62,14 @@ fn user_shape_from_another_crate_fills_walls_and_keeps_fluid_above() {
                 d >= 0.5 * l0 * (1.0 - 1e-6),
                 "fluid at {p} is {d} from the plane"
             ),
-            ParticleKind::Wall => assert!(
-                (-l0..=0.0).contains(&d),
-                "wall at {p} is {d} from the plane"
-            ),
-            ParticleKind::Dummy => assert!(d < -l0 + 1e-12 && d > -3.0 * l0 - 1e-12),
+            ParticleKind::Wall => {
+                assert!(d > -l0 && d < 0.5 * l0, "wall at {p} is {d} from the plane")
+            }
+            // Behind the wall layer, down to the three layers rₑ = 2.1 l₀ needs (a point
+            // within l₀ of the plane is a dummy when no open lattice point is next to it).
+            ParticleKind::Dummy => {
+                assert!(d < -0.5 * l0 && d > -3.0 * l0 - 1e-12, "dummy at {d}")
+            }
         }
     }
     sim.run_until(0.02).expect("runs");
@@ -137,4 +141,123 @@ fn hydrostatic_force_on_plate_3d() {
     let (f, expected) = plate_force::<DVec3>(0.01, 0.15, 0.1, 0.1, 0.4, 0.8);
     eprintln!("3D plate force {f:.3} N, expected {expected:.3} N");
     assert_relative_eq!(f, expected, max_relative = 0.05);
+}
+
+/// Still water filling a 2D tank whose inner width is 0.3 m + `offset` l₀, so that its
+/// right wall lies anywhere between two lattice planes.
+fn offset_tank(offset: f64) -> mps::SimulationBuilder<DVec2> {
+    let l0 = 0.01;
+    let w = 0.3 + offset * l0;
+    Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, 0.2)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, 0.4), 4.0 * l0))
+        .probe(mps::Probe::pressure("bottom", DVec2::new(0.15, 0.005)))
+}
+
+#[test]
+fn a_wall_anywhere_between_lattice_planes_leaves_no_gap_and_no_guarding() {
+    // Reported: with the wall on a lattice plane (offset 0.5 l0) the lattice point on it
+    // went to neither side, the fluid stood 2 l0 from the wall particles, and the guard
+    // fired 10 168 times in 1 000 steps of still water. Every lattice point now has one
+    // owner (solids own the points within l0/2 of them).
+    let l0 = 0.01;
+    let mut pressures = Vec::new();
+    for k in 0..10 {
+        let offset = f64::from(k) / 10.0;
+        // Water filled up to an off-lattice wall is accepted by the default policy.
+        let mut sim = offset_tank(offset).build().expect("water up to the wall");
+        assert_eq!(sim.removed_fluid(), 0);
+        // 30 × 20 particles: the fluid lattice does not depend on the offset.
+        assert_eq!(sim.fluid_count(), 600, "offset {offset}");
+        // The first wall particle right of the last fluid particle of the bottom row is
+        // one spacing away.
+        let row = |kind: ParticleKind| -> Vec<f64> {
+            (0..sim.particle_count())
+                .filter(|&i| sim.kind(i) == kind && (sim.positions()[i].y - 0.5 * l0).abs() < 1e-9)
+                .map(|i| sim.positions()[i].x)
+                .collect()
+        };
+        let last = row(ParticleKind::Fluid)
+            .into_iter()
+            .fold(f64::MIN, f64::max);
+        let wall = row(ParticleKind::Wall)
+            .into_iter()
+            .filter(|&x| x > last)
+            .fold(f64::MAX, f64::min);
+        assert_relative_eq!(wall - last, l0, max_relative = 1e-9);
+        // The wall layer's effective surface stands 0 to l0 in front of the tank's: the
+        // offset itself at the right wall, 0 at the left wall and the floor (half-way
+        // between lattice planes); a corner particle lies farther from the surface, by up
+        // to (√2 − 1) l0/2.
+        let report = sim.scene_report();
+        let (lo, hi) = report.solids[0].surface_shift.expect("wall particles");
+        let corner = (2f64.sqrt() - 1.0) * 0.5 * l0;
+        assert!(lo >= -corner - 1e-12 && hi < l0, "{lo}..{hi}");
+        assert_relative_eq!(hi, offset * l0, epsilon = 1e-12);
+        assert_relative_eq!(
+            report.fluids[0].extent.expect("filled").size().y,
+            0.2,
+            max_relative = 1e-9
+        );
+        let mut guarded = 0;
+        let mut mean = 0.0;
+        for step in 0..300 {
+            guarded += sim.step().expect("still water").guarded;
+            if step >= 150 {
+                mean += sim.probe_values()[0] / 150.0;
+            }
+        }
+        assert_eq!(guarded, 0, "offset {offset}");
+        pressures.push(mean);
+    }
+    // The same particles give the same bottom pressure; what differs is round-off in the
+    // solver's aggregates, which the jitter of still water amplifies (measured spread
+    // 0.5% over 1 000 steps). 1% allows for it.
+    let (lo, hi) = pressures
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &p| (a.min(p), b.max(p)));
+    assert!(hi / lo - 1.0 < 0.01, "{pressures:?}");
+}
+
+#[test]
+fn a_lattice_origin_moves_the_particles_and_the_report_says_where_the_water_landed() {
+    let l0 = 0.01;
+    // Water 0.195 m deep: its top lands at 0.19 m on the default lattice, and at 0.195 m
+    // with the lattice shifted by half a spacing vertically.
+    let scene = || {
+        Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                ..Parameters::default()
+            })
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.3, 0.195)))
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.3, 0.4), 4.0 * l0))
+    };
+    let plain = scene().build().expect("valid");
+    let top = |s: &Simulation<DVec2>| s.scene_report().fluids[0].extent.expect("water").max.y;
+    assert_relative_eq!(top(&plain), 0.19, max_relative = 1e-9);
+    let shifted = scene()
+        .lattice_origin(DVec2::new(0.0, 0.5 * l0))
+        .build()
+        .expect("valid");
+    assert_relative_eq!(top(&shifted), 0.195, max_relative = 1e-9);
+    assert_relative_eq!(
+        shifted.positions()[0].y - plain.positions()[0].y,
+        0.5 * l0,
+        max_relative = 1e-9
+    );
+    // The floor now lies on a lattice plane: its wall layer stands l0/2 in front of it,
+    // where it stood at the floor's surface before.
+    let shift = |s: &Simulation<DVec2>| s.scene_report().solids[0].surface_shift.expect("walls").1;
+    assert!(shift(&plain).abs() < 1e-12);
+    assert_relative_eq!(shift(&shifted), 0.5 * l0, max_relative = 1e-5);
+    let text = shifted.scene_report().to_string();
+    assert!(
+        text.contains("fluid 0: ") && text.contains("boundary 0: "),
+        "{text}"
+    );
 }
