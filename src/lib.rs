@@ -21,7 +21,7 @@
 //! * [`geometry`] and [`scene`]: shapes, and filling them with fluid, wall and dummy particles.
 //! * [`obstacle`]: named solids and the pressure force on them.
 //! * [`probe`] and [`output`]: opt-in measurements, CSV time series and ParaView frames
-//!   (through vtkio).
+//!   (VTK XML, read back in the tests by the independent `vtkio` reader).
 //! * [`builder`] and [`Simulation`]: the builder and the semi-implicit step.
 //! * [`cases`]: the validation scenes (Koshizuka & Oka dam break, the tsunami column).
 //!
@@ -53,6 +53,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]
+
+/// The vector types of the public API (`DVec2`, `DVec3`), re-exported so that users take
+/// them from the same glam version as this crate.
+pub use glam;
 
 pub mod builder;
 pub mod cases;

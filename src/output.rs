@@ -3,8 +3,9 @@
 //! * `series.csv`: one row per step, a header naming every column with its unit (time,
 //!   each obstacle's force components, each probe's values). Each row is written whole and
 //!   flushed, so an interrupted run leaves a valid file of complete rows.
-//! * `frame_NNNNNN.vtu` (VTK XML unstructured grid, one vertex per particle, written by
-//!   the `vtkio` crate in binary, base64-encoded, full precision) every `frame_interval`
+//! * `frame_NNNNNN.vtu` (VTK XML unstructured grid, one vertex per particle, binary
+//!   base64-encoded arrays, full precision; written here, about a hundred lines, and read
+//!   back in the tests by the independent `vtkio` reader) every `frame_interval`
 //!   seconds, and `frames.pvd`, the collection ParaView opens. Each file is written to a
 //!   temporary name and renamed, so every file present is complete.
 
@@ -241,65 +242,112 @@ fn resume_csv(path: &Path, header: &str, rows: u64) -> io::Result<BufWriter<File
     Ok(w)
 }
 
-/// The frame as a VTK XML unstructured grid of vertex cells, written by vtkio (binary
-/// data, base64-encoded inline).
+/// The frame as a VTK XML unstructured grid of vertex cells (format version 1.0, little
+/// endian, 64-bit headers), every array binary and base64-encoded inline, full precision.
 fn vtu<V: Vector>(f: &Frame<'_, V>) -> io::Result<Vec<u8>> {
-    use vtkio::model::{
-        Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version,
-        VertexNumbers, Vtk,
-    };
     let n = f.positions.len();
-    let xyz = |v: &[V]| -> Vec<f64> {
+    let xyz = |v: &[V]| -> Vec<u8> {
         v.iter()
             .flat_map(|p| (0..3).map(move |k| if k < V::DIM { p.get(k) } else { 0.0 }))
+            .flat_map(f64::to_le_bytes)
             .collect()
     };
-    let kind: Vec<i32> = (0..n)
+    let f64s =
+        |v: &mut dyn Iterator<Item = f64>| -> Vec<u8> { v.flat_map(f64::to_le_bytes).collect() };
+    let kind: Vec<u8> = (0..n)
         .map(|i| {
             if i < f.fluid {
-                0
+                0i32
             } else if i < f.fluid + f.wall {
                 1
             } else {
                 2
             }
         })
+        .flat_map(i32::to_le_bytes)
         .collect();
-    let density: Vec<f64> = (0..n)
-        .map(|i| f.density.get(i).copied().unwrap_or(0.0))
-        .collect();
+    let density = f64s(&mut (0..n).map(|i| f.density.get(i).copied().unwrap_or(0.0)));
     let surface: Vec<u8> = (0..n)
         .map(|i| u8::from(f.surface.get(i).copied().unwrap_or(false)))
         .collect();
-    let piece = UnstructuredGridPiece {
-        points: xyz(f.positions).into(),
-        cells: Cells {
-            cell_verts: VertexNumbers::XML {
-                connectivity: (0..n as u64).collect(),
-                offsets: (1..=n as u64).collect(),
-            },
-            types: vec![CellType::Vertex; n],
-        },
-        data: Attributes {
-            point: vec![
-                Attribute::vectors("velocity").with_data(xyz(f.velocities)),
-                Attribute::scalars("pressure", 1).with_data(f.pressure.to_vec()),
-                Attribute::scalars("number_density", 1).with_data(density),
-                Attribute::scalars("kind", 1).with_data(kind),
-                Attribute::scalars("free_surface", 1).with_data(surface),
-            ],
-            cell: Vec::new(),
-        },
-    };
-    let vtk = Vtk {
-        version: Version::new((1, 0)),
-        title: format!("mps frame at t = {} s", f.time),
-        byte_order: ByteOrder::LittleEndian,
-        file_path: None,
-        data: DataSet::inline(piece),
-    };
-    let mut out = Vec::with_capacity(n * 64);
-    vtk.write_xml(&mut out)
-        .map_err(|e| io::Error::other(e.to_string()))?;
-    Ok(out)
+    let pressure = f64s(&mut f.pressure.iter().copied());
+    let connectivity: Vec<u8> = (0..n as i64).flat_map(i64::to_le_bytes).collect();
+    let offsets: Vec<u8> = (1..=n as i64).flat_map(i64::to_le_bytes).collect();
+    // VTK_VERTEX = 1.
+    let types = vec![1u8; n];
+
+    let mut out = String::with_capacity(n * 120 + 1024);
+    let _ = write!(
+        out,
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<!-- mps frame at t = {} s -->\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n<PointData>\n",
+        f.time
+    );
+    array(&mut out, "Float64", "velocity", 3, &xyz(f.velocities));
+    array(&mut out, "Float64", "pressure", 1, &pressure);
+    array(&mut out, "Float64", "number_density", 1, &density);
+    array(&mut out, "Int32", "kind", 1, &kind);
+    array(&mut out, "UInt8", "free_surface", 1, &surface);
+    out.push_str("</PointData>\n<Points>\n");
+    array(&mut out, "Float64", "positions", 3, &xyz(f.positions));
+    out.push_str("</Points>\n<Cells>\n");
+    array(&mut out, "Int64", "connectivity", 1, &connectivity);
+    array(&mut out, "Int64", "offsets", 1, &offsets);
+    array(&mut out, "UInt8", "types", 1, &types);
+    out.push_str("</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    Ok(out.into_bytes())
+}
+
+/// One inline binary `DataArray`: the byte count as a 64-bit little-endian header, then
+/// the data, base64-encoded together (VTK's layout for uncompressed inline data).
+fn array(out: &mut String, kind: &str, name: &str, components: usize, data: &[u8]) {
+    let _ = write!(
+        out,
+        "<DataArray type=\"{kind}\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"binary\">"
+    );
+    let mut bytes = Vec::with_capacity(8 + data.len());
+    bytes.extend_from_slice(&(data.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(data);
+    base64(&bytes, out);
+    out.push_str("</DataArray>\n");
+}
+
+/// Standard base64 (RFC 4648, with padding).
+fn base64(bytes: &[u8], out: &mut String) {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    out.reserve(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            chunk.get(1).copied().unwrap_or(0),
+            chunk.get(2).copied().unwrap_or(0),
+        ];
+        let v = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ALPHABET[((v >> (18 - 6 * k)) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn base64_matches_rfc_4648_vectors() {
+        for (plain, coded) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            let mut out = String::new();
+            super::base64(plain.as_bytes(), &mut out);
+            assert_eq!(out, coded);
+        }
+    }
 }

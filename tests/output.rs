@@ -66,7 +66,8 @@ fn csv_and_frames_are_written_and_complete() {
             assert!(vtu.contains(&format!("Name=\"{field}\"")), "{field}");
         }
     }
-    // The last frame reads back (vtkio's parser) with the state's exact pressures.
+    // The last frame reads back through an independent reader (vtkio's parser) with the
+    // state's exact positions, velocities, pressures and particle kinds.
     let last = dir.join(format!("frame_{:06}.vtu", frames - 1));
     let vtk = vtkio::Vtk::import(&last).expect("readable frame");
     let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
@@ -76,18 +77,33 @@ fn csv_and_frames_are_written_and_complete() {
         panic!("piece not inline");
     };
     assert_eq!(piece.num_points(), sim.particle_count());
-    let pressure = piece
-        .data
-        .point
-        .iter()
-        .find_map(|a| match a {
-            vtkio::model::Attribute::DataArray(d) if d.name == "pressure" => {
-                d.data.clone().into_vec::<f64>()
-            }
-            _ => None,
-        })
-        .expect("pressure array");
+    let array = |name: &str| {
+        piece
+            .data
+            .point
+            .iter()
+            .find_map(|a| match a {
+                vtkio::model::Attribute::DataArray(d) if d.name == name => Some(d.data.clone()),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("array {name}"))
+    };
+    let pressure = array("pressure").into_vec::<f64>().expect("f64");
     assert_eq!(pressure.as_slice(), sim.pressures());
+    let xyz = |v: &[DVec2]| -> Vec<f64> { v.iter().flat_map(|p| [p.x, p.y, 0.0]).collect() };
+    let points = piece.points.clone().into_vec::<f64>().expect("f64 points");
+    assert_eq!(points, xyz(sim.positions()));
+    let velocity = array("velocity").into_vec::<f64>().expect("f64");
+    assert_eq!(velocity, xyz(sim.velocities()));
+    let kind = array("kind").into_vec::<i32>().expect("i32");
+    let expected: Vec<i32> = (0..sim.particle_count())
+        .map(|i| match sim.kind(i) {
+            mps::ParticleKind::Fluid => 0,
+            mps::ParticleKind::Wall => 1,
+            mps::ParticleKind::Dummy => 2,
+        })
+        .collect();
+    assert_eq!(kind, expected);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
