@@ -4,6 +4,7 @@
 use crate::checkpoint;
 use crate::error::{BuildError, StepError};
 use crate::geometry::{Aabb, Lattice, Shape, ShapeError};
+use crate::hooks::StepHooks;
 use crate::incompressibility::PressureSystem;
 use crate::kernel::{Kernel, StandardKernel};
 use crate::neighbors::{CellGrid, NeighborList};
@@ -39,6 +40,7 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     resume: Option<Resume>,
     solver: Box<dyn LinearSolver>,
     lattice_origin: V,
+    hooks: Box<dyn StepHooks<V>>,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
@@ -72,6 +74,12 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             path: path.into(),
             accept_changes: true,
         });
+        self
+    }
+    /// User hooks into the step: a body force per particle, a callback after each stage
+    /// (see [`StepHooks`]). The default, `()`, has none.
+    pub fn hooks(mut self, hooks: impl StepHooks<V> + 'static) -> Self {
+        self.hooks = Box::new(hooks);
         self
     }
     /// Shifts the lattice the shapes are filled on: particles start at o + (i + ½) l₀
@@ -110,6 +118,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             resume: self.resume,
             solver: self.solver,
             lattice_origin: self.lattice_origin,
+            hooks: self.hooks,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -457,6 +466,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             speed_limit,
             fingerprint,
             report: filled.report,
+            hooks: self.hooks,
+            refresh: false,
             obstacles,
             probes: self.probes,
             probe_values: Vec::new(),
@@ -489,6 +500,7 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             resume: None,
             solver: Box::new(ConjugateGradient::multigrid()),
             lattice_origin: V::ZERO,
+            hooks: Box::new(()),
         }
     }
 }

@@ -66,6 +66,7 @@ pub mod error;
 pub mod free_surface;
 pub mod geometry;
 pub mod gradient;
+pub mod hooks;
 pub mod incompressibility;
 pub mod kernel;
 pub mod laplacian;
@@ -86,6 +87,7 @@ pub mod viscosity;
 
 pub use checkpoint::CheckpointError;
 pub use error::{BuildError, StepError};
+pub use hooks::{Stage, StageView, StepHooks};
 pub use obstacle::Obstacle;
 pub use output::OutputConfig;
 pub use params::{Collision, Outflow, Parameters, Retry, SpeedLimit, TimeStep};

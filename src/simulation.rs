@@ -7,6 +7,7 @@ use crate::geometry::Aabb;
 use crate::gradient::{
     GradientForm, corrected_pressure_gradient, minimum_neighbor_pressure, pressure_gradient,
 };
+use crate::hooks::{Stage, StageView, StepHooks};
 use crate::incompressibility::{NO_ROW, PoissonCoefficients, PressureSystem};
 use crate::kernel::{Kernel, LatticeConstants, StandardKernel};
 use crate::neighbors::{CellGrid, NeighborList};
@@ -138,6 +139,9 @@ pub struct Simulation<V: Vector, K: Kernel = StandardKernel> {
     /// What the run was made with, for checkpoints (see `checkpoint`).
     pub(crate) fingerprint: String,
     pub(crate) report: SceneReport<V>,
+    pub(crate) hooks: Box<dyn StepHooks<V>>,
+    /// Set when the user changed the fluid state: the next step recomputes |u|max.
+    pub(crate) refresh: bool,
     pub(crate) obstacles: Vec<Obstacle<V>>,
     pub(crate) solids: Solids<V>,
     /// Depth of each boundary particle below the wetted surface (m), for the no-slip
@@ -242,6 +246,9 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// [`StepError::Output`] comes after the step itself succeeded: the state has advanced
     /// and only this step's output is missing.
     pub fn step(&mut self) -> Result<StepInfo, StepError> {
+        if self.refresh {
+            self.refresh_fluid_state()?;
+        }
         self.save_start();
         let mut dt = self.next_dt();
         let mut retries = 0;
@@ -267,6 +274,48 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             info.stages.measurement += clock.elapsed().as_secs_f64();
         }
         Ok(info)
+    }
+
+    /// After the user changed the fluid state: every value finite, |u|max recomputed
+    /// for the next Δt.
+    fn refresh_fluid_state(&mut self) -> Result<(), StepError> {
+        let nf = self.fluid;
+        for i in 0..nf {
+            let (r, u) = (self.positions[i], self.velocities[i]);
+            if !(r.is_finite() && u.is_finite()) {
+                return Err(StepError::NonFinite {
+                    step: self.steps + 1,
+                    time: self.time,
+                    particle: i,
+                    quantity: if r.is_finite() {
+                        "velocity"
+                    } else {
+                        "position"
+                    },
+                });
+            }
+        }
+        self.max_speed = self.velocities[..nf]
+            .iter()
+            .map(|u| u.length())
+            .fold(0.0, f64::max);
+        self.refresh = false;
+        Ok(())
+    }
+
+    /// Calls the user's [`StepHooks::after_stage`].
+    fn notify(&mut self, stage: Stage, step: u64, time: f64, dt: f64) {
+        let view = StageView {
+            stage,
+            step,
+            time,
+            dt,
+            positions: &self.positions,
+            velocities: &self.velocities,
+            pressures: &self.pressure,
+            fluid: self.fluid,
+        };
+        self.hooks.after_stage(&view);
     }
 
     /// Copies the state a step overwrites into `self.start`.
@@ -330,16 +379,22 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             });
         }
         let viscous_acc = &acc;
+        let hooks = &*self.hooks;
+        let body = hooks.has_body_force();
         self.velocities[..nf]
             .par_iter_mut()
             .zip(self.positions[..nf].par_iter_mut())
             .enumerate()
             .for_each(|(i, (u, r))| {
-                let a = if viscous { viscous_acc[i] + g } else { g };
+                let mut a = if viscous { viscous_acc[i] + g } else { g };
+                if body {
+                    a += hooks.body_force(time, i, *r);
+                }
                 *u += a * dt;
                 *r += *u * dt;
             });
         self.scratch = acc;
+        self.notify(Stage::Explicit, step, time, dt);
         lap(&mut stages.explicit);
 
         // 2. Number density n* at r* (paper eq. 4), on fresh neighbour lists.
@@ -356,11 +411,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             self.lattice.neighbors,
             &mut self.surface,
         );
+        self.notify(Stage::NumberDensity, step, time, dt);
         lap(&mut stages.density);
 
         // 4. Pressure Poisson equation (paper eq. 11), solved by the scene's linear solver
         //    (multigrid-preconditioned CG by default).
         let (report, assembly) = self.solve_pressure(step, dt)?;
+        self.notify(Stage::Pressure, step, time, dt);
         lap(&mut stages.solve);
         stages.assembly = assembly;
         stages.solve -= assembly;
@@ -413,6 +470,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             &self.start.positions,
             self.params.l0,
         );
+        self.notify(Stage::Correction, step, time, dt);
 
         // 8. Health check: every fluid particle finite and slower than the runaway limit;
         //    |u|max for the next Δt. Then the step commits: time and step count advance
@@ -484,6 +542,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             Outflow::Error => 0,
             Outflow::Remove => self.remove_outside(),
         };
+        self.notify(Stage::Committed, step, self.time, dt);
         lap(&mut stages.measurement);
 
         Ok(StepInfo {
@@ -866,6 +925,37 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// The obstacle named `name`.
     pub fn obstacle(&self, name: &str) -> Option<&Obstacle<V>> {
         self.obstacles.iter().find(|o| o.name == name)
+    }
+    /// The fluid particles' velocities, to set initial conditions (a wave's orbital
+    /// velocity, a current). Wall and dummy particles stand still and are not included.
+    /// The next step checks that every value is finite and takes |u|max from them for
+    /// its Δt.
+    pub fn fluid_velocities_mut(&mut self) -> &mut [V] {
+        self.refresh = true;
+        &mut self.velocities[..self.fluid]
+    }
+    /// The fluid particles' positions, to set initial conditions (a displaced free
+    /// surface). Keep the particles inside the domain (or they leave it at the next step,
+    /// see [`Parameters::outflow`]), out of the solids (the no-penetration guard puts them
+    /// back) and about l₀ apart (the number density of the lattice, n⁰, is the
+    /// incompressibility target): moving them closer makes pressure, farther makes free
+    /// surface. The next step checks that every value is finite.
+    pub fn fluid_positions_mut(&mut self) -> &mut [V] {
+        self.refresh = true;
+        &mut self.positions[..self.fluid]
+    }
+    /// The values of the probe named `name` after the last step (its
+    /// [`Probe::columns`], in order).
+    pub fn probe(&self, name: &str) -> Option<&[f64]> {
+        let mut at = 0;
+        for p in &self.probes {
+            let n = p.columns().len();
+            if p.name == name {
+                return self.probe_values.get(at..at + n);
+            }
+            at += n;
+        }
+        None
     }
     /// The probes of the scene.
     pub fn probes(&self) -> &[Probe<V>] {
