@@ -226,6 +226,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             }
         }
         for pr in &self.probes {
+            pr.validate()?;
             if !names.insert(pr.name.clone()) {
                 return Err(BuildError::DuplicateName {
                     name: pr.name.clone(),

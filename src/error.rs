@@ -110,6 +110,14 @@ pub enum BuildError {
         /// The repeated name.
         name: String,
     },
+    /// A probe's settings are invalid.
+    #[error("invalid probe `{name}`: {reason}")]
+    InvalidProbe {
+        /// The probe's name.
+        name: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// A probe lies outside the domain.
     #[error("probe `{name}` at {position:?} lies outside the domain {lower:?}..{upper:?}")]
     ProbeOutsideDomain {

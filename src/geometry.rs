@@ -507,3 +507,139 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Translated<S, V> {
         self.0.validate()
     }
 }
+
+/// The part common to two shapes.
+#[derive(Clone, Copy, Debug)]
+pub struct Intersection<A, B>(pub A, pub B);
+
+impl<V: Vector, A: Shape<V>, B: Shape<V>> Shape<V> for Intersection<A, B> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.0.signed_distance(p).max(self.1.signed_distance(p))
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.0.wet_distance(p).max(self.1.wet_distance(p))
+    }
+    fn bounds(&self) -> Aabb<V> {
+        let (a, b) = (self.0.bounds(), self.1.bounds());
+        Aabb::new(a.min.max(b.min), a.max.min(b.max))
+    }
+    /// The thinner of the two walls, as for [`Union`].
+    fn thickness(&self) -> Option<f64> {
+        match (self.0.thickness(), self.1.thickness()) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+    /// Both shapes valid, and their bounds overlapping (an empty intersection is
+    /// [`ShapeError::EmptyBounds`]).
+    fn validate(&self) -> Result<(), ShapeError> {
+        self.0.validate()?;
+        self.1.validate()?;
+        let b = self.bounds();
+        if (0..V::DIM).any(|k| b.max.get(k) <= b.min.get(k)) {
+            return Err(ShapeError::EmptyBounds {
+                min: b.min.to_vec(),
+                max: b.max.to_vec(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A shape turned rigidly about the point `center` by the rotation matrix `rotation`
+/// (row-major, acting on the first d components). Build it with [`Rotated::planar`] in
+/// 2D or [`Rotated::about_axis`] in 3D.
+#[derive(Clone, Copy, Debug)]
+pub struct Rotated<S, V> {
+    /// The shape before the turn.
+    pub shape: S,
+    /// The fixed point of the turn.
+    pub center: V,
+    /// The rotation R: a point p of `shape` goes to c + R (p − c).
+    pub rotation: [[f64; 3]; 3],
+}
+
+impl<S> Rotated<S, glam::DVec2> {
+    /// `shape` turned by `angle` (radians, counter-clockwise) about `center`.
+    pub fn planar(shape: S, center: glam::DVec2, angle: f64) -> Self {
+        let (s, c) = angle.sin_cos();
+        Self {
+            shape,
+            center,
+            rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+        }
+    }
+}
+
+impl<S> Rotated<S, glam::DVec3> {
+    /// `shape` turned by `angle` (radians, right-handed) about the axis through `center`
+    /// along `axis` (any non-zero length).
+    pub fn about_axis(shape: S, center: glam::DVec3, axis: glam::DVec3, angle: f64) -> Self {
+        let m = glam::DMat3::from_axis_angle(axis.normalize(), angle);
+        let r = |i: usize| [m.x_axis[i], m.y_axis[i], m.z_axis[i]];
+        Self {
+            shape,
+            center,
+            rotation: [r(0), r(1), r(2)],
+        }
+    }
+}
+
+impl<S, V: Vector> Rotated<S, V> {
+    /// R (p − c) + c, or with `inverse` Rᵀ (p − c) + c.
+    fn turn(&self, p: V, inverse: bool) -> V {
+        let d = p - self.center;
+        let m = &self.rotation;
+        V::from_fn(|i| {
+            (0..V::DIM)
+                .map(|j| d.get(j) * if inverse { m[j][i] } else { m[i][j] })
+                .sum::<f64>()
+        }) + self.center
+    }
+}
+
+impl<V: Vector, S: Shape<V>> Shape<V> for Rotated<S, V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.shape.signed_distance(self.turn(p, true))
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.shape.wet_distance(self.turn(p, true))
+    }
+    /// The box around the turned corners of the shape's bounds.
+    fn bounds(&self) -> Aabb<V> {
+        let b = self.shape.bounds();
+        let corner = |bits: usize| {
+            V::from_fn(|k| {
+                if bits >> k & 1 == 1 {
+                    b.max.get(k)
+                } else {
+                    b.min.get(k)
+                }
+            })
+        };
+        let first = self.turn(corner(0), false);
+        (1..1usize << V::DIM).fold(Aabb::new(first, first), |acc, bits| {
+            let q = self.turn(corner(bits), false);
+            Aabb::new(acc.min.min(q), acc.max.max(q))
+        })
+    }
+    fn thickness(&self) -> Option<f64> {
+        self.shape.thickness()
+    }
+    fn validate(&self) -> Result<(), ShapeError> {
+        if let Some(&value) = self
+            .rotation
+            .iter()
+            .flatten()
+            .chain(&self.center.to_vec())
+            .find(|x| !x.is_finite())
+        {
+            return Err(ShapeError::InvalidField {
+                field: "rotation",
+                value,
+                expected: "finite",
+            });
+        }
+        self.shape.validate()
+    }
+}

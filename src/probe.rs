@@ -29,11 +29,12 @@ pub enum ProbeKind<V: Vector> {
         /// The horizontal position (its vertical component is the floor's height).
         point: V,
     },
-    /// The largest coordinate along `axis` among fluid particles lower than `max_height`,
-    /// plus l₀/2 (m) (the surge front).
+    /// The surge front: the largest distance along `direction` (rⱼ · n̂, n̂ the unit
+    /// vector of `direction`) among fluid particles lower than `max_height`, plus l₀/2
+    /// (m).
     SurgeFront {
-        /// The axis (0 = x).
-        axis: usize,
+        /// The direction the front runs in (any non-zero length).
+        direction: V,
         /// Only particles below this height count (m).
         max_height: f64,
     },
@@ -70,11 +71,58 @@ impl<V: Vector> Probe<V> {
             kind: ProbeKind::WaterLevel { point },
         }
     }
-    /// A surge-front probe along `axis` counting particles below `max_height`.
+    /// A surge-front probe along the coordinate axis `axis` (0 = x) counting particles
+    /// below `max_height`. `build()` rejects an axis beyond the dimension.
     pub fn surge_front(name: impl Into<String>, axis: usize, max_height: f64) -> Self {
+        let direction = if axis < V::DIM {
+            V::unit(axis)
+        } else {
+            V::ZERO
+        };
+        Self::surge_front_along(name, direction, max_height)
+    }
+    /// A surge-front probe along `direction` (a bore running down a diagonal flume, or
+    /// towards −x), counting particles below `max_height`.
+    pub fn surge_front_along(name: impl Into<String>, direction: V, max_height: f64) -> Self {
         Self {
             name: name.into(),
-            kind: ProbeKind::SurgeFront { axis, max_height },
+            kind: ProbeKind::SurgeFront {
+                direction,
+                max_height,
+            },
+        }
+    }
+
+    /// Checks the probe's settings; the error says what is wrong.
+    ///
+    /// # Errors
+    ///
+    /// [`BuildError::InvalidProbe`](crate::BuildError::InvalidProbe) for a non-positive or
+    /// non-finite radius, a zero or non-finite direction, or a non-finite height.
+    pub fn validate(&self) -> Result<(), crate::BuildError> {
+        let bad = |reason: &'static str| crate::BuildError::InvalidProbe {
+            name: self.name.clone(),
+            reason,
+        };
+        match self.kind {
+            ProbeKind::Velocity { radius, .. } if !(radius.is_finite() && radius > 0.0) => {
+                Err(bad("the averaging radius must be finite and > 0"))
+            }
+            ProbeKind::SurgeFront {
+                direction,
+                max_height,
+            } => {
+                if !(direction.is_finite() && direction.length() > 0.0) {
+                    Err(bad(
+                        "the direction must be finite and non-zero (an axis below the dimension)",
+                    ))
+                } else if max_height.is_nan() {
+                    Err(bad("the height must not be NaN"))
+                } else {
+                    Ok(())
+                }
+            }
+            _ => Ok(()),
         }
     }
 
@@ -88,7 +136,7 @@ impl<V: Vector> Probe<V> {
         }
     }
 
-    /// Column names with units, e.g. `ldv_ux (m/s)`.
+    /// Column names with units, e.g. `ldv_ux [m/s]`.
     pub fn columns(&self) -> Vec<String> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         match self.kind {
@@ -164,11 +212,15 @@ impl<V: Vector> Probe<V> {
                 }
                 out.push(level);
             }
-            ProbeKind::SurgeFront { axis, max_height } => {
+            ProbeKind::SurgeFront {
+                direction,
+                max_height,
+            } => {
+                let n = direction * (1.0 / direction.length());
                 let front = fluid
                     .iter()
                     .filter(|p| p.vertical() < max_height)
-                    .map(|p| p.get(axis) + 0.5 * s.l0)
+                    .map(|p| p.dot(n) + 0.5 * s.l0)
                     .fold(f64::NEG_INFINITY, f64::max);
                 out.push(front);
             }

@@ -203,3 +203,85 @@ fn degenerate_shapes_fail_validation() {
     assert!(Tank::new(DVec2::ZERO, DVec2::ONE, 0.0).validate().is_err());
     assert!(BoxShape::new(DVec2::ZERO, DVec2::ONE).validate().is_ok());
 }
+
+#[test]
+fn rotated_and_intersected_shapes_have_exact_distances() {
+    use mps::geometry::{Intersection, Rotated};
+    use std::f64::consts::FRAC_PI_2;
+    // A 0.2 × 0.1 box turned a quarter turn about its centre is the 0.1 × 0.2 box.
+    let flat = BoxShape::new(DVec2::new(-0.1, -0.05), DVec2::new(0.1, 0.05));
+    let turned = Rotated::planar(flat, DVec2::ZERO, FRAC_PI_2);
+    let upright = BoxShape::new(DVec2::new(-0.05, -0.1), DVec2::new(0.05, 0.1));
+    let mut seed = 7u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for _ in 0..200 {
+        let p = DVec2::new(next(), next()) * 0.6;
+        assert_abs_diff_eq!(
+            turned.signed_distance(p),
+            upright.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+    let b = turned.bounds();
+    assert_abs_diff_eq!(b.min.x, -0.05, epsilon = 1e-12);
+    assert_abs_diff_eq!(b.max.y, 0.1, epsilon = 1e-12);
+    // In 3D, about the vertical axis through the centre.
+    let slab = BoxShape::new(DVec3::new(-0.1, -0.05, 0.0), DVec3::new(0.1, 0.05, 0.3));
+    let turned = Rotated::about_axis(slab, DVec3::ZERO, DVec3::Z, FRAC_PI_2);
+    let upright = BoxShape::new(DVec3::new(-0.05, -0.1, 0.0), DVec3::new(0.05, 0.1, 0.3));
+    for _ in 0..200 {
+        let p = DVec3::new(next(), next(), next() + 0.15) * 0.6;
+        assert_abs_diff_eq!(
+            turned.signed_distance(p),
+            upright.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+    // A square turned by 45° reaches √2 × half its side along the axes.
+    let square = BoxShape::new(DVec2::splat(-0.1), DVec2::splat(0.1));
+    let diamond = Rotated::planar(square, DVec2::ZERO, std::f64::consts::FRAC_PI_4);
+    assert_abs_diff_eq!(
+        diamond.signed_distance(DVec2::new(0.1 * 2f64.sqrt(), 0.0)),
+        0.0,
+        epsilon = 1e-12
+    );
+    // The lens of two discs: inside both, the larger distance outside.
+    let lens = Intersection(
+        Ball {
+            center: DVec2::new(-0.05, 0.0),
+            radius: 0.1,
+        },
+        Ball {
+            center: DVec2::new(0.05, 0.0),
+            radius: 0.1,
+        },
+    );
+    assert_abs_diff_eq!(lens.signed_distance(DVec2::ZERO), -0.05, epsilon = 1e-12);
+    assert_abs_diff_eq!(
+        lens.signed_distance(DVec2::new(0.1, 0.0)),
+        0.05,
+        epsilon = 1e-12
+    );
+    assert_abs_diff_eq!(lens.bounds().min.x, -0.05, epsilon = 1e-12);
+    assert_abs_diff_eq!(lens.bounds().max.x, 0.05, epsilon = 1e-12);
+    // Disjoint shapes intersect in nothing: an error, not an empty scene.
+    let apart = Intersection(
+        Ball {
+            center: DVec2::new(-1.0, 0.0),
+            radius: 0.1,
+        },
+        Ball {
+            center: DVec2::new(1.0, 0.0),
+            radius: 0.1,
+        },
+    );
+    assert!(matches!(
+        apart.validate(),
+        Err(mps::geometry::ShapeError::EmptyBounds { .. })
+    ));
+}

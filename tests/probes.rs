@@ -57,3 +57,51 @@ fn probes_read_still_water() {
     assert_abs_diff_eq!(mean[2], w, epsilon = 0.5 * l0);
     assert!(mean[3].hypot(mean[4]) < 0.1);
 }
+
+/// The surge front along any direction: along +x it is the x-probe's reading, along −x
+/// the water's left edge (negated), along the diagonal the largest (x + y)/√2, each plus
+/// l₀/2; a zero direction or an axis beyond the dimension is refused at `build()`.
+#[test]
+fn surge_front_runs_along_any_direction() {
+    let l0 = 0.02;
+    let scene = || {
+        Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                ..Parameters::default()
+            })
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.6, 0.4), 3.0 * l0))
+            .fluid(BoxShape::new(DVec2::new(0.2, 0.0), DVec2::new(0.4, 0.2)))
+    };
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let mut sim = scene()
+        .probe(Probe::surge_front("x", 0, 1.0))
+        .probe(Probe::surge_front_along("east", DVec2::X, 1.0))
+        .probe(Probe::surge_front_along("west", DVec2::new(-2.0, 0.0), 1.0))
+        .probe(Probe::surge_front_along(
+            "diagonal",
+            DVec2::new(1.0, 1.0),
+            1.0,
+        ))
+        .build()
+        .expect("valid");
+    sim.run_until(0.05).expect("runs");
+    let fluid = &sim.positions()[..sim.fluid_count()];
+    let max = |f: &dyn Fn(DVec2) -> f64| fluid.iter().map(|&p| f(p)).fold(f64::MIN, f64::max);
+    let v = sim.probe_values();
+    assert_eq!(v[0], v[1]);
+    assert_abs_diff_eq!(v[0], max(&|p| p.x) + 0.5 * l0, epsilon = 1e-12);
+    assert_abs_diff_eq!(v[2], max(&|p| -p.x) + 0.5 * l0, epsilon = 1e-12);
+    assert_abs_diff_eq!(v[3], max(&|p| s * (p.x + p.y)) + 0.5 * l0, epsilon = 1e-12);
+    for bad in [
+        Probe::surge_front("z", 2, 1.0),
+        Probe::surge_front_along("still", DVec2::ZERO, 1.0),
+        Probe::velocity("u", DVec2::new(0.3, 0.1), 0.0),
+    ] {
+        let r = scene().probe(bad).build();
+        assert!(
+            matches!(r, Err(mps::BuildError::InvalidProbe { .. })),
+            "{r:?}"
+        );
+    }
+}
