@@ -104,3 +104,70 @@ impl<V: Vector> Solids<V> {
             .sum()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Solids;
+    use crate::geometry::{BoxShape, Tank};
+    use glam::DVec2;
+
+    /// A floor y < 0 (a box below the line), l₀ = 0.01 m.
+    fn floor() -> Solids<DVec2> {
+        Solids {
+            shapes: vec![Box::new(BoxShape::new(
+                DVec2::new(-1.0, -0.1),
+                DVec2::new(1.0, 0.0),
+            ))],
+        }
+    }
+
+    #[test]
+    fn a_particle_inside_goes_back_to_the_surface_without_its_inward_velocity() {
+        let (solids, l0) = (floor(), 0.01);
+        let start = [DVec2::new(0.3, 0.002), DVec2::new(0.5, 0.02)];
+        let mut r = [DVec2::new(0.3, -0.004), DVec2::new(0.5, 0.015)];
+        let mut u = [DVec2::new(1.0, -2.0), DVec2::new(0.5, -0.5)];
+        let moved = solids.guard(&mut r, &mut u, &start, l0);
+        assert_eq!(moved, 1);
+        // Put back 1e-3 l₀ above the floor, straight up (along the surface normal).
+        assert!(
+            (r[0] - DVec2::new(0.3, 1e-3 * l0)).length() < 1e-12,
+            "{:?}",
+            r[0]
+        );
+        // The velocity into the floor is gone, the tangential part is kept.
+        assert!((u[0] - DVec2::new(1.0, 0.0)).length() < 1e-9, "{:?}", u[0]);
+        // A particle above the floor is left alone.
+        assert_eq!(
+            (r[1], u[1]),
+            (DVec2::new(0.5, 0.015), DVec2::new(0.5, -0.5))
+        );
+    }
+
+    #[test]
+    fn a_particle_moving_away_keeps_its_velocity() {
+        let (solids, l0) = (floor(), 0.01);
+        let mut r = [DVec2::new(0.3, -0.001)];
+        let mut u = [DVec2::new(0.0, 1.0)];
+        solids.guard(&mut r, &mut u, &[DVec2::new(0.3, -0.001)], l0);
+        assert!(r[0].y > 0.0);
+        assert_eq!(u[0], DVec2::new(0.0, 1.0));
+    }
+
+    #[test]
+    fn a_particle_that_crossed_a_wall_in_one_step_stops_at_its_first_hit() {
+        // A tank wall 0.04 m thick on the right (x from 0.3 to 0.34); a particle that
+        // moved from x = 0.29 to x = 0.36 in one step ended beyond the wall, in the open.
+        let l0 = 0.01;
+        let solids = Solids::<DVec2> {
+            shapes: vec![Box::new(Tank::new(DVec2::ZERO, DVec2::new(0.3, 0.4), 0.04))],
+        };
+        let start = [DVec2::new(0.29, 0.2)];
+        let mut r = [DVec2::new(0.36, 0.2)];
+        let mut u = [DVec2::new(7.0, 0.0)];
+        assert_eq!(solids.guard(&mut r, &mut u, &start, l0), 1);
+        // Back on the wetted side of the wall, the velocity into it removed.
+        assert!(r[0].x < 0.3 && r[0].x > 0.3 - l0, "{:?}", r[0]);
+        assert!(u[0].length() < 1e-9, "{:?}", u[0]);
+    }
+}

@@ -33,7 +33,13 @@ fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f
             sum += sim.probe_values()[0];
             samples += 1;
         }
-        assert!(info.max_speed.is_finite());
+        // Energy bound: no particle of still water can move faster than a fall through
+        // the whole depth, √(2 g H) (the jitter stays near a third of it).
+        assert!(
+            info.max_speed < (2.0 * 9.81 * h).sqrt(),
+            "speed {} m/s in still water",
+            info.max_speed
+        );
     }
     // No particle lost, and none crosses the centre line of the wall layer (½ l0 behind
     // the tank's inner face).

@@ -288,8 +288,10 @@ fn number_density_rate_matches_derivative_of_scaled_lattice() {
     assert_abs_diff_eq!(rate, fd, epsilon = 1e-7 * fd.abs());
 }
 
-/// The provided `Kernel::derivative` (central difference) agrees with the standard
-/// kernel's exact w′ = −rₑ/r² to 1e-6 relative, and is zero outside the support.
+/// The provided `Kernel::derivative` (central difference of a user's kernel) and the
+/// standard kernel's own derivative both agree with a finite difference of the weight
+/// taken here, step 1e-6 (truncation error ~1e-12 r⁻⁴, tolerance 1e-6 relative), and are
+/// zero outside the support.
 #[test]
 fn provided_kernel_derivative_matches_exact_slope() {
     struct Plain;
@@ -300,9 +302,12 @@ fn provided_kernel_derivative_matches_exact_slope() {
     }
     let re = 2.1;
     for r in [0.3, 1.0, 1.5, 2.0] {
+        let h = 1e-6;
+        let slope =
+            (StandardKernel.weight(r + h, re) - StandardKernel.weight(r - h, re)) / (2.0 * h);
         let exact = StandardKernel.derivative(r, re);
-        assert_abs_diff_eq!(exact, -re / (r * r), epsilon = 1e-15);
-        assert_abs_diff_eq!(Plain.derivative(r, re), exact, epsilon = 1e-6 * exact.abs());
+        assert_abs_diff_eq!(exact, slope, epsilon = 1e-6 * slope.abs());
+        assert_abs_diff_eq!(Plain.derivative(r, re), slope, epsilon = 1e-6 * slope.abs());
     }
     assert_eq!(Plain.derivative(2.5, re), 0.0);
     assert_eq!(StandardKernel.derivative(0.0, re), 0.0);
@@ -342,9 +347,16 @@ fn pressure_sources_agree_for_a_uniform_compression() {
     assert_abs_diff_eq!(hs, -rho / (n0 * dt) * rate, epsilon = 1e-9 * hs.abs());
     let gamma = 0.01;
     let mixed = PressureSource::Mixed { relaxation: gamma }.evaluate(&input, i);
-    // On the squeezed lattice the divergence model gives −d c n*/n⁰.
-    let expected_mixed = rho / dt * (-3.0 * c * n[i] / n0) - gamma * rho / (dt * dt) * deviation;
-    assert_abs_diff_eq!(mixed, expected_mixed, epsilon = 1e-9 * mixed.abs());
+    // Its divergence part, (ρ/Δt) ∇·u, against the exact ∇·u = −d c of u = −c r: the
+    // MPS divergence model is exact for a linear field on a full lattice up to the factor
+    // n*/n⁰ = 1 + O(d c Δt) = 1 + 3e-4 (tolerance 1e-3); the relaxation part is γ times
+    // the standard source.
+    let relaxation = gamma * standard;
+    assert_abs_diff_eq!(
+        mixed - relaxation,
+        rho / dt * (-3.0 * c),
+        epsilon = 1e-3 * (rho / dt * 3.0 * c)
+    );
     assert!(
         hs < 0.0,
         "compression gives a negative source (positive pressure)"
@@ -472,4 +484,133 @@ fn collision_reverses_approach_with_restitution() {
     assert_abs_diff_eq!(ua.y, 0.0, epsilon = 1e-12);
     let gap = sim.positions()[1].x - sim.positions()[0].x;
     assert!(gap > 0.0, "they bounced back instead of passing through");
+}
+
+/// Random particle clouds (2D and 3D, uniform in a box, some pairs far closer than l₀):
+/// the cell-grid neighbour list holds exactly the pairs a brute-force search finds within
+/// the larger radius, with both weights, each row in the same order for any rebuild.
+fn neighbour_list_matches_brute_force<V: Vector>(seed: u64) {
+    let mut state = seed;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (side, re, re_lap) = (0.2, 0.021, 0.031);
+    for count in [1usize, 2, 50, 700] {
+        let pts: Vec<V> = (0..count).map(|_| V::from_fn(|_| side * next())).collect();
+        let rows = count - count / 5; // the last fifth owns no row, as dummies
+        let mut grid = CellGrid::new(V::ZERO, V::splat(side), re_lap).expect("small grid");
+        grid.bin(&pts).expect("inside");
+        let mut list = NeighborList::default();
+        list.rebuild(&grid, &pts, rows, &StandardKernel, re, re_lap);
+        assert_eq!(list.rows(), rows);
+        let mut pairs = 0;
+        for i in 0..rows {
+            let mut expected: Vec<usize> = (0..count)
+                .filter(|&j| j != i && (pts[j] - pts[i]).length() < re_lap)
+                .collect();
+            let mut got: Vec<usize> = list.of(i).iter().map(|nb| nb.j as usize).collect();
+            for nb in list.of(i) {
+                let r = (pts[nb.j as usize] - pts[i]).length();
+                assert_eq!(nb.w, StandardKernel.weight(r, re));
+                assert_eq!(nb.w_lap, StandardKernel.weight(r, re_lap));
+            }
+            expected.sort_unstable();
+            got.sort_unstable();
+            assert_eq!(got, expected, "row {i} of {count} ({}D)", V::DIM);
+            pairs += got.len();
+        }
+        assert_eq!(list.pairs(), pairs);
+        let mut again = NeighborList::default();
+        again.rebuild(&grid, &pts, rows, &StandardKernel, re, re_lap);
+        for i in 0..rows {
+            assert_eq!(again.of(i), list.of(i));
+        }
+    }
+}
+
+#[test]
+fn neighbour_list_matches_brute_force_on_random_clouds() {
+    for seed in [1, 2, 3] {
+        neighbour_list_matches_brute_force::<DVec2>(seed);
+        neighbour_list_matches_brute_force::<DVec3>(seed);
+    }
+}
+
+/// Two blocks of water far apart, one sealed (no free-surface particle in reach) and one
+/// with a free surface: the sealed one is labelled, its source balanced to zero sum (the
+/// compatibility condition of a pure Neumann problem), and the gauge shifts its pressure
+/// so that its minimum is zero without changing its differences; the other is untouched.
+#[test]
+fn sealed_cluster_is_found_balanced_and_gauged() {
+    let (l0, re) = (0.01, 0.021);
+    let mut pts: Vec<DVec2> = Vec::new();
+    for offset in [0.0, 1.0] {
+        for a in 0..6 {
+            for b in 0..6 {
+                pts.push(DVec2::new(offset + a as f64 * l0, b as f64 * l0));
+            }
+        }
+    }
+    let mut grid = CellGrid::new(DVec2::splat(-0.1), DVec2::new(1.2, 0.2), re).expect("small grid");
+    grid.bin(&pts).expect("inside");
+    let mut list = NeighborList::default();
+    list.rebuild(&grid, &pts, pts.len(), &StandardKernel, re, re);
+    let c = StandardKernel.lattice_constants::<DVec2>(l0, re);
+    let ctx = OperatorContext {
+        positions: &pts,
+        neighbors: &list,
+        lattice: c,
+        lattice_lap: c,
+        pressure_particles: pts.len(),
+    };
+    // The second block's top row is free surface.
+    let surface: Vec<bool> = pts.iter().map(|p| p.x > 0.5 && p.y > 0.045).collect();
+    let coeffs = PoissonCoefficients {
+        density: 1000.0,
+        dt: 1e-3,
+        compressibility: 4.5e-10,
+        spacing: l0,
+    };
+    let mut system = PressureSystem::default();
+    system.assemble(&ctx, &surface, |i| 1.0 + pts[i].y, &coeffs);
+    let mut label = Vec::new();
+    let sealed = system.sealed_clusters(&mut label);
+    assert_eq!(sealed, 36, "the whole first block and nothing else");
+    let first: Vec<bool> = (0..label.len())
+        .map(|r| pts[system.particle(r)].x < 0.5)
+        .collect();
+    let in_first = |r: usize| first[r];
+    for (r, &l) in label.iter().enumerate() {
+        assert_eq!(l != u32::MAX, in_first(r), "row {r}");
+    }
+    let before: Vec<f64> = system.rhs().to_vec();
+    system.balance_sealed_sources(&label);
+    let sum: f64 = (0..label.len())
+        .filter(|&r| in_first(r))
+        .map(|r| system.rhs()[r])
+        .sum();
+    assert_abs_diff_eq!(
+        sum,
+        0.0,
+        epsilon = 1e-12 * before.iter().map(|b| b.abs()).sum::<f64>()
+    );
+    for r in (0..label.len()).filter(|&r| !in_first(r)) {
+        assert_eq!(system.rhs()[r], before[r]);
+    }
+    let x0: Vec<f64> = (0..label.len()).map(|r| 5.0 + r as f64).collect();
+    let mut x = x0.clone();
+    system.gauge_sealed(&label, &mut x);
+    let sealed_rows: Vec<usize> = (0..label.len()).filter(|&r| in_first(r)).collect();
+    let min = sealed_rows.iter().map(|&r| x[r]).fold(f64::MAX, f64::min);
+    assert_eq!(min, 0.0);
+    let shift = x0[sealed_rows[0]] - x[sealed_rows[0]];
+    for &r in &sealed_rows {
+        assert_abs_diff_eq!(x0[r] - x[r], shift, epsilon = 1e-12);
+    }
+    for r in (0..label.len()).filter(|&r| !in_first(r)) {
+        assert_eq!(x[r], x0[r]);
+    }
 }

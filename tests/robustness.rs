@@ -144,7 +144,17 @@ fn random_parameters_and_scenes_never_panic() {
             let mut sim = match random_case(&mut rng) {
                 Ok(sim) => sim,
                 Err(e) => {
-                    assert!(!e.to_string().is_empty());
+                    // The message names what was rejected.
+                    let message = e.to_string();
+                    match &e {
+                        mps::BuildError::InvalidParameter { field, .. } => {
+                            assert!(message.contains(field), "{message}")
+                        }
+                        mps::BuildError::InvalidShape { name, .. } => {
+                            assert!(message.contains(name.as_str()), "{message}")
+                        }
+                        _ => {}
+                    }
                     if std::env::var("MPS_SHOW_ERRORS").is_ok() {
                         println!("case {case}: {e}");
                     }
@@ -163,7 +173,14 @@ fn random_parameters_and_scenes_never_panic() {
                         assert!(sim.pressures().iter().all(|p| p.is_finite()));
                     }
                     Err(e) => {
-                        assert!(!e.to_string().is_empty());
+                        // The error names the step that failed, and the failed step left
+                        // the state as it was: still the last good step, still finite.
+                        assert_eq!(e.step(), sim.steps() + 1, "{e}");
+                        assert!(e.to_string().contains(&format!("step {}", e.step())), "{e}");
+                        assert_eq!(sim.steps(), ok_steps as u64);
+                        let nf = sim.fluid_count();
+                        assert!(sim.positions()[..nf].iter().all(|p| p.is_finite()));
+                        assert!(sim.velocities()[..nf].iter().all(|u| u.is_finite()));
                         return (true, ok_steps, true);
                     }
                 }

@@ -254,7 +254,7 @@ fn drop_into_pool_splashes_and_merges() {
         &mut sim,
         1.2,
         &cavity_2d(w, h),
-        10.0 * RHO * u * u,
+        water_hammer(u),
     );
     let nf = sim.fluid_count();
     let back = sim.positions()[..nf].iter().filter(|p| p.y < 0.15).count();
