@@ -5,6 +5,8 @@
 //! by the potential energy released. Each prints its margins (largest pressure, smallest
 //! distance to a wall, largest energy ratio) for docs/stability.md:
 //! `cargo test --release --test stability -- --nocapture --test-threads 1`.
+//!
+//! These cases are the release tier: a debug `cargo test` (the fast tier) skips them.
 
 use glam::{DVec2, DVec3};
 use mps::cases::tsunami_column;
@@ -176,6 +178,7 @@ fn cavity_2d(width: f64, height: f64) -> Cavity<DVec2> {
 /// twenty times the initial hydrostatic bottom pressure (impact peaks in MPS reach several
 /// times it).
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn dam_break_2d_long_run_stays_in_the_tank() {
     let l = mps::cases::KO_COLUMN;
     let (w, h) = (4.0 * l, 8.0 * l);
@@ -204,6 +207,7 @@ fn water_hammer(u: f64) -> f64 {
 /// A block of water 0.1 × 0.1 m dropped from 0.55 m onto the floor of a dry tank: it
 /// hits at √(2 g 0.55) = 3.3 m/s. Pressure bound: the water-hammer pressure ρ c U.
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn block_dropped_on_the_floor_at_3_m_per_s() {
     // The side jets of the impact run up the walls past 1 m: a 2 m tank holds them.
     let (w, h, l0) = (0.4, 2.0, 0.005);
@@ -238,6 +242,7 @@ fn block_dropped_on_the_floor_at_3_m_per_s() {
 /// At the end at least 99% of the fluid is back in the pool (below 0.15 m). Pressure
 /// bound: the water-hammer pressure ρ c U at the impact speed √(2 g 0.27).
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn drop_into_pool_splashes_and_merges() {
     let (w, h, l0) = (0.4, 0.8, 0.005);
     let mut sim = tank_2d(l0, w, h)
@@ -266,6 +271,7 @@ fn drop_into_pool_splashes_and_merges() {
 /// return (2.5 s). No particle may enter the column or leave the tank. Pressure bound:
 /// 10 ρ g 0.3 (ten times the reservoir's hydrostatic bottom pressure).
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn tsunami_column_coarse_through_reflected_wave() {
     let l0 = 0.04;
     let mut sim = tsunami_column(l0, 1.5 * l0).build().unwrap();
@@ -303,6 +309,7 @@ fn tsunami_column_coarse_through_reflected_wave() {
 /// lattice relaxes are taken for free surface, re-anchor the pressure at zero there and
 /// distort the profile (docs/stability.md gives the measurements).
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn closed_box_full_of_water_runs() {
     let (w, h, l0) = (0.2, 0.2, 0.01);
     let inner = BoxShape::new(DVec2::ZERO, DVec2::new(w, h));
@@ -345,6 +352,7 @@ fn closed_box_full_of_water_runs() {
 /// with a fixed Δt, uₙ = u₀ + n Δt g and rₙ = r₀ + n Δt u₀ + n(n+1)/2 Δt² g. Tolerance
 /// 1e-9 m (round-off over 300 steps).
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn isolated_particle_and_fragment_fly_ballistically() {
     let (l0, dt) = (0.01, 1e-3);
     let u0 = DVec2::new(1.0, 2.0);
@@ -389,6 +397,7 @@ fn isolated_particle_and_fragment_fly_ballistically() {
 /// the wall: over 100 steps (0.1 s) it stays in the tank's cavity and the run reports no
 /// error.
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn particle_faster_than_a_wall_per_step_stays_in_the_tank() {
     let (l0, dt) = (0.01, 1e-3);
     let u0 = DVec2::new(70.0, 0.0);
@@ -429,6 +438,7 @@ fn particle_faster_than_a_wall_per_step_stays_in_the_tank() {
 /// It must settle without leaving, with speeds below 0.5 √(gH) (the initial lattice
 /// relaxes, see the still-water case) and pressures below 3 ρ g H.
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn fluid_touching_walls_and_corners() {
     let (w, h, l0) = (0.3, 0.15, 0.01);
     let mut sim = tank_2d(l0, w, 0.4)
@@ -512,6 +522,7 @@ fn still_tank(source: PressureSource, time_step: TimeStep, t_end: f64) -> StillT
 /// times the standard source's 0.2/(1e-3)² at the usual step): it holds the tank
 /// still (max speed below 0.02 √(gH)) with the bottom pressure within 2% of ρ g (H − l₀/2).
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn very_small_time_step_mixed_source_holds() {
     let (h, l0, t_end) = (0.2, 0.01, 0.1);
     let dt = TimeStep::Fixed(1e-5);
@@ -533,6 +544,7 @@ fn very_small_time_step_mixed_source_holds() {
 /// below 0.1 √(gH); the bottom pressure over the last 5 s within 3% of ρ g (H − l₀/2),
 /// and no drift: the means over 5–7.5 s and 7.5–10 s within 1% of each other.
 #[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn still_water_ten_seconds() {
     let (h, l0) = (0.2, 0.01);
     let hydro = RHO * G * (h - 0.5 * l0);
