@@ -78,20 +78,21 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
         group.bench_function(BenchmarkId::new("number_density", nf), |b| {
             b.iter(|| number_density(&list, &mut density))
         });
-        let ctx = OperatorContext {
-            positions: &positions,
-            neighbors: &list,
-            lattice: sim.lattice(),
-            lattice_lap: sim.lattice_laplacian(),
-            pressure_particles: rows,
-        };
+        let ctx = OperatorContext::new(
+            &positions,
+            &list,
+            sim.lattice(),
+            sim.lattice_laplacian(),
+            rows,
+        )
+        .expect("consistent context");
         let mut surface = Vec::new();
         free_surface::detect(
             &params.free_surface,
             &density,
             &list,
-            ctx.lattice.n0,
-            ctx.lattice.neighbors,
+            ctx.lattice().n0,
+            ctx.lattice().neighbors,
             &mut surface,
         );
         let dt = sim.next_dt();

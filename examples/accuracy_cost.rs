@@ -12,7 +12,8 @@
 mod plot;
 
 use glam::DVec2;
-use mps::cases::series::{first_crossing, moving_average, peak, read_table, rms_difference};
+#[path = "common/series.rs"]
+mod series;
 use mps::cases::{KO_COLUMN, dam_break_2d, tsunami_column};
 use mps::geometry::{BoxShape, Tank};
 use mps::gradient::GradientForm;
@@ -22,6 +23,7 @@ use mps::solver::{
 };
 use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep, Vector};
 use plot::Series;
+use series::{first_crossing, moving_average, peak, read_table, rms_difference};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -114,7 +116,7 @@ impl Knob {
     /// What the knob changes (for the docs' table).
     fn what(self) -> &'static str {
         match self {
-            Knob::Standard => "the case's defaults (SPEC §3–§4)",
+            Knob::Standard => "the case's defaults (paper eqs. 3–12)",
             Knob::Laplacian31 => "Laplacian radius 3.1 l0",
             Knob::Cmps => "CMPS gradient (Khayyer & Gotoh 2008)",
             Knob::Mixed => "mixed source, γ = 0.05 (Tanaka & Masunaga 2010)",

@@ -4,8 +4,10 @@
 //!
 //! `cargo run --release --example dam_break_2d [-- --l0 <m>]` (default l0 = L/40).
 
-use mps::cases::series::{interpolate, read_table};
+#[path = "common/series.rs"]
+mod series;
 use mps::cases::{KO_COLUMN as L, dam_break_2d};
+use series::{interpolate, read_table};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -66,20 +66,21 @@ fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
     list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);
     let mut density = Vec::new();
     number_density(&list, &mut density);
-    let ctx = OperatorContext {
-        positions: &positions,
-        neighbors: &list,
-        lattice: sim.lattice(),
-        lattice_lap: sim.lattice_laplacian(),
-        pressure_particles: rows,
-    };
+    let ctx = OperatorContext::new(
+        &positions,
+        &list,
+        sim.lattice(),
+        sim.lattice_laplacian(),
+        rows,
+    )
+    .expect("consistent context");
     let mut surface = Vec::new();
     free_surface::detect(
         &params.free_surface,
         &density,
         &list,
-        ctx.lattice.n0,
-        ctx.lattice.neighbors,
+        ctx.lattice().n0,
+        ctx.lattice().neighbors,
         &mut surface,
     );
     let dt = sim.next_dt();

@@ -1,4 +1,4 @@
-//! The flagship case (SPEC §7): a dam-break bore strikes a tall square column; the force
+//! The flagship case (Yeh & Petroff; Arnason 2005): a dam-break bore strikes a tall square column; the force
 //! on the column and the velocity in front of it are compared with the Yeh & Petroff /
 //! Arnason experiment. Uses only the public API.
 //!
@@ -8,11 +8,13 @@
 mod plot;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use mps::cases::series::{first_crossing, moving_average, peak, read_table, rms_difference};
+#[path = "common/series.rs"]
+mod series;
 use mps::cases::{TSUNAMI_PROBE, tsunami_column};
 use mps::solver::{CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid};
 use mps::{OutputConfig, Parameters};
 use plot::Series;
+use series::{first_crossing, moving_average, peak, read_table, rms_difference};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -189,7 +191,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     bar.finish();
     let wall = start.elapsed().as_secs_f64();
 
-    // Comparison with the experiment (SPEC §7): the force is aligned on its onset, the
+    // Comparison with the experiment: the force is aligned on its onset, the
     // velocity on the bore's arrival at the probe.
     let (te, fe) = read_table(include_str!("../tests/data/yeh_petroff_force.txt"));
     let (tv, ue) = read_table(include_str!("../tests/data/yeh_petroff_velocity.txt"));

@@ -1,4 +1,4 @@
-//! Ready-made validation scenes (SPEC §7–§8), as builders the caller can extend.
+//! Ready-made validation scenes (the validation ladder of the repository's docs/validation.md), as builders the caller can extend.
 
 use crate::geometry::{Aabb, BoxShape, Tank};
 use crate::params::{Collision, Outflow, Parameters};
@@ -32,7 +32,7 @@ pub fn dam_break_2d(l0: f64) -> SimulationBuilder<DVec2> {
 /// centreline, 0.026 m above the floor (m).
 pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
 
-/// The dam-break bore on a tall square column (SPEC §7; Yeh & Petroff, Arnason 2005):
+/// The dam-break bore on a tall square column (Yeh & Petroff; Arnason 2005; the paper's §4):
 /// tank 1.6 × 0.61 × 0.75 m; water 0.4 × 0.61 × 0.3 m at the upstream end (the gate at
 /// x = 0.4 m is gone at t = 0); a 0.01 m wet bed downstream (where the lattice has a point
 /// below 0.01 m, i.e. for l₀ < 0.02 m); the column 0.12 × 0.12 m at x = 0.90–1.02 m,
@@ -77,95 +77,4 @@ pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
             DVec3::new(length + 0.5, width + 0.5, 5.0),
         ))
         .probe(Probe::velocity("ldv", TSUNAMI_PROBE, probe_radius))
-}
-
-/// Helpers for comparing time series with experiment.
-pub mod series {
-    /// Centred moving average of `values` sampled at `times` over a window of `width`
-    /// seconds (the MPS pressure force is noisy from step to step; a short window removes
-    /// the noise without moving the peak much).
-    pub fn moving_average(times: &[f64], values: &[f64], width: f64) -> Vec<f64> {
-        let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
-        let mut out = Vec::with_capacity(values.len());
-        for &t in times {
-            while hi < times.len() && times[hi] <= t + 0.5 * width {
-                sum += values[hi];
-                hi += 1;
-            }
-            while times[lo] < t - 0.5 * width {
-                sum -= values[lo];
-                lo += 1;
-            }
-            out.push(sum / (hi - lo) as f64);
-        }
-        out
-    }
-
-    /// The first time at which `values` reaches `threshold`, linearly interpolated.
-    pub fn first_crossing(times: &[f64], values: &[f64], threshold: f64) -> Option<f64> {
-        (1..values.len()).find_map(|k| {
-            (values[k - 1] < threshold && values[k] >= threshold).then(|| {
-                let f = (threshold - values[k - 1]) / (values[k] - values[k - 1]);
-                times[k - 1] + f * (times[k] - times[k - 1])
-            })
-        })
-    }
-
-    /// Linear interpolation of the series (`times` ascending) at `t`, clamped at the ends.
-    pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
-        let k = times.partition_point(|&x| x < t);
-        if k == 0 {
-            return values[0];
-        }
-        if k >= times.len() {
-            return values[values.len() - 1];
-        }
-        let f = (t - times[k - 1]) / (times[k] - times[k - 1]);
-        values[k - 1] + f * (values[k] - values[k - 1])
-    }
-
-    /// The RMS difference between a model series (`times` ascending) and measured points,
-    /// √(mean of (model(tₖ − shift) − vₖ)²) over the measured points (tₖ, vₖ) with tₖ in
-    /// [`from`, `to`], each difference divided by vₖ when `relative`. Returns it with the
-    /// number of points used (NaN when none).
-    pub fn rms_difference(
-        model: (&[f64], &[f64]),
-        measured: (&[f64], &[f64]),
-        shift: f64,
-        (from, to): (f64, f64),
-        relative: bool,
-    ) -> (f64, usize) {
-        let (mut sum, mut count) = (0.0, 0);
-        for (&t, &v) in measured.0.iter().zip(measured.1) {
-            if (from..=to).contains(&t) {
-                let d = interpolate(model.0, model.1, t - shift) - v;
-                sum += if relative { (d / v).powi(2) } else { d * d };
-                count += 1;
-            }
-        }
-        ((sum / count as f64).sqrt(), count)
-    }
-
-    /// The largest value and its time.
-    pub fn peak(times: &[f64], values: &[f64]) -> (f64, f64) {
-        values.iter().zip(times).fold(
-            (f64::NEG_INFINITY, 0.0),
-            |a, (&v, &t)| if v > a.0 { (v, t) } else { a },
-        )
-    }
-
-    /// Reads a two-column numeric table, skipping `#` comments; rows sorted by the first
-    /// column.
-    pub fn read_table(text: &str) -> (Vec<f64>, Vec<f64>) {
-        let mut rows: Vec<(f64, f64)> = text
-            .lines()
-            .filter(|l| !l.trim_start().starts_with('#'))
-            .filter_map(|l| {
-                let mut it = l.split_whitespace().map(|v| v.parse::<f64>().ok());
-                Some((it.next()??, it.next()??))
-            })
-            .collect();
-        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-        rows.into_iter().unzip()
-    }
 }

@@ -1,4 +1,4 @@
-//! Free-surface detection (SPEC §4 stage 3, paper §2.3).
+//! Free-surface detection (stage 3 of the step, paper §2.3).
 //!
 //! A particle whose number density n*ᵢ falls below β n⁰ has lost part of its kernel
 //! support to empty space: it is on the free surface and gets the Dirichlet condition

@@ -1,4 +1,4 @@
-//! Trait-based geometry (SPEC §5): shapes answer a signed distance and a bounding box.
+//! Trait-based geometry: shapes answer a signed distance and a bounding box.
 //!
 //! Fluid, walls and obstacles are all made by filling shapes on the particle lattice
 //! (points (i + ½) l₀ along every axis). Users implement [`Shape`] for their own geometry

@@ -1,4 +1,4 @@
-//! The pressure gradient model (SPEC §3, paper eq. 5).
+//! The pressure gradient model (paper eq. 5).
 //!
 //! ⟨∇P⟩ᵢ = (d/n⁰) Σ_{j≠i} (Pⱼ − P̂ᵢ)(rⱼ − rᵢ) wᵢⱼ / |rⱼ − rᵢ|², summed over the neighbours
 //! that carry a pressure (fluid and wall particles), or its corrected, momentum-conserving
@@ -9,6 +9,7 @@ use crate::space::Vector;
 
 /// Which form of the gradient model the correction stage uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum GradientForm {
     /// P̂ᵢ = min(Pᵢ, minⱼ Pⱼ) over the neighbours (Koshizuka & Oka 1996): every pair term
     /// is repulsive, which keeps particles from clustering. The standard choice.

@@ -1,4 +1,4 @@
-//! The pressure Poisson equation (SPEC §4 stage 4 and §6, paper eq. 11).
+//! The pressure Poisson equation (stage 4 of the step, paper eq. 11).
 //!
 //! ⟨∇²P⟩ᵢⁿ⁺¹ − (α ρ / Δt²) Pᵢⁿ⁺¹ = sᵢ
 //!
@@ -20,7 +20,7 @@ use crate::space::Vector;
 use rayon::prelude::*;
 
 /// Systems smaller than this are multiplied on one thread.
-pub const PARALLEL_ROWS: usize = 16_384;
+pub(crate) const PARALLEL_ROWS: usize = 16_384;
 
 /// Marks a particle that owns no row of the system.
 pub(crate) const NO_ROW: u32 = u32::MAX;
@@ -211,7 +211,7 @@ impl PressureSystem {
         });
     }
 
-    /// y = A x, rows in parallel (sequential below [`PARALLEL_ROWS`] rows, where
+    /// y = A x, rows in parallel (sequential below 16 384 rows, where
     /// spawning tasks costs more than the product).
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         let block = |(b, chunk): (usize, &mut [f64])| {

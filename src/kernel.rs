@@ -1,4 +1,4 @@
-//! The weight function w(r) and the constants of the initial lattice (SPEC §3, paper eq. 3).
+//! The weight function w(r) and the constants of the initial lattice (paper eq. 3).
 
 use crate::space::{Vector, stencil};
 
@@ -20,7 +20,7 @@ use crate::space::{Vector, stencil};
 /// }
 /// let c = Quadratic.lattice_constants::<DVec2>(1.0, 2.1);
 /// assert!(c.n0 > 0.0 && c.lambda > 0.0);
-/// // The standard kernel reproduces SPEC §3: n⁰ = 6.5397 in 2D for rₑ = 2.1 l₀.
+/// // The standard kernel on the square lattice: n⁰ = 6.5397 in 2D for rₑ = 2.1 l₀.
 /// let s = StandardKernel.lattice_constants::<DVec2>(1.0, 2.1);
 /// assert!((s.n0 - 6.5397).abs() < 1e-4);
 /// ```
@@ -90,7 +90,7 @@ impl Kernel for StandardKernel {
     }
 }
 
-/// Constants of the initial lattice for one support radius (SPEC §3).
+/// Constants of the initial lattice for one support radius (paper eqs. 4 and 6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LatticeConstants {
     /// Initial particle number density n⁰ = Σⱼ w(|rⱼ − rᵢ|) of an interior particle.

@@ -1,4 +1,4 @@
-//! The Laplacian model (SPEC §3, paper eq. 6).
+//! The Laplacian model (paper eq. 6).
 //!
 //! ⟨∇²φ⟩ᵢ = (2d / (λ n⁰)) Σ_{j≠i} (φⱼ − φᵢ) wᵢⱼ, with the weights, n⁰ and λ of the
 //! Laplacian radius rₑ,ₗₐₚ. λ makes the increase of variance match the analytic solution

@@ -5,6 +5,12 @@
 //! Kim, Jung, Lee, Hwang & Park (2007). One code path serves 2D (`glam::DVec2`) and 3D
 //! (`glam::DVec3`).
 //!
+//! "Paper eq. n" in these docs is equation n of Kim et al. (2007), the MPS formulation
+//! the crate follows (the standard one of Koshizuka & Oka 1996: number density eq. 4,
+//! gradient eq. 5, Laplacian eq. 6, explicit stage eq. 8, pressure Poisson equation
+//! eq. 11, correction eq. 12); other methods are cited by author and year where they are
+//! used.
+//!
 //! ## A tour
 //!
 //! * [`kernel`]: the weight w(r) = rₑ/r − 1 and the lattice constants n⁰, λ.
@@ -90,7 +96,7 @@ pub use error::{BuildError, StepError};
 pub use hooks::{Stage, StageView, StepHooks};
 pub use obstacle::Obstacle;
 pub use output::OutputConfig;
-pub use params::{Collision, Outflow, Parameters, Retry, SpeedLimit, TimeStep};
+pub use params::{Collision, NonExhaustive, Outflow, Parameters, Retry, SpeedLimit, TimeStep};
 pub use probe::Probe;
 pub use scene::FluidOverlap;
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};

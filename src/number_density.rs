@@ -1,4 +1,4 @@
-//! Particle number density nᵢ = Σ_{j≠i} w(|rⱼ − rᵢ|) (SPEC §3, paper eq. 4).
+//! Particle number density nᵢ = Σ_{j≠i} w(|rⱼ − rᵢ|) (paper eq. 4).
 
 use crate::neighbors::NeighborList;
 use rayon::prelude::*;

@@ -1,4 +1,4 @@
-//! Named obstacles and the pressure force the fluid exerts on them (SPEC §5).
+//! Named obstacles and the pressure force the fluid exerts on them.
 //!
 //! The force is F = Σ_faces P_face A_face over the obstacle's wetted lattice faces: each
 //! wall particle carries, per axis, the area vector of the faces whose next lattice point

@@ -8,10 +8,11 @@ use crate::space::Vector;
 
 /// How the time step Δt is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum TimeStep {
     /// A constant Δt (s).
     Fixed(f64),
-    /// Δt = min(Δt_max, C l₀ / |u|max) (Courant condition, SPEC §4), and Δt ≤ 0.2 l₀²/ν
+    /// Δt = min(Δt_max, C l₀ / |u|max) (Courant condition), and Δt ≤ 0.2 l₀²/ν
     /// when ν > 0.
     Courant {
         /// Courant number C (0 < C ≤ 1; 0.1–0.2 usual).
@@ -43,6 +44,7 @@ impl Default for Collision {
 
 /// What happens to a fluid particle that leaves the simulation domain.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Outflow {
     /// The step fails with [`StepError::ParticleLeftDomain`](crate::StepError::ParticleLeftDomain)
     /// (the state is restored to the start of the step). Right for closed scenes, where a
@@ -60,6 +62,7 @@ pub enum Outflow {
 /// ([`StepError::Runaway`](crate::StepError::Runaway)) instead of shrinking Δt until a
 /// particle leaves the domain.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum SpeedLimit {
     /// `factor` × max(√(2 |g| H), |u₀|max): H is the domain's extent along g, so √(2|g|H)
     /// is the speed of a fall through the whole domain, and |u₀|max the fastest initial
@@ -102,7 +105,12 @@ impl Default for Retry {
     }
 }
 
-/// Every numeric parameter of a run (SPEC §3–§6). `Default` gives the standard MPS of the
+/// A field that only `Default` can fill: structs that carry it gain fields without
+/// breaking the code that builds them with `..Default::default()` (faer's idiom).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NonExhaustive(());
+
+/// Every numeric parameter of a run. `Default` gives the standard MPS of the
 /// seed paper for water at l₀ = 0.01 m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters<V: Vector> {
@@ -146,6 +154,8 @@ pub struct Parameters<V: Vector> {
     /// The retry of a step that failed numerically, if any (off by default: a failed step
     /// is an error).
     pub retry: Option<Retry>,
+    /// Build `Parameters` with `..Parameters::default()`: fields will be added.
+    pub non_exhaustive: NonExhaustive,
 }
 
 impl<V: Vector> Default for Parameters<V> {
@@ -170,6 +180,7 @@ impl<V: Vector> Default for Parameters<V> {
             outflow: Outflow::Error,
             speed_limit: SpeedLimit::default(),
             retry: None,
+            non_exhaustive: NonExhaustive(()),
         }
     }
 }

@@ -1,4 +1,4 @@
-//! The no-penetration condition at solid walls (SPEC §5).
+//! The no-penetration condition at solid walls.
 //!
 //! Wall particles repel the fluid through the pressure gradient, and the collision
 //! correction stops pairs that approach too fast; both act through wall particles that

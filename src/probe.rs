@@ -8,6 +8,7 @@ use crate::space::Vector;
 
 /// What a probe measures.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ProbeKind<V: Vector> {
     /// Mean velocity of the fluid particles within `radius` of `point` (m/s), one column
     /// per component; zero when no particle is there.
@@ -151,7 +152,7 @@ impl<V: Vector> Probe<V> {
 }
 
 /// The particle state a probe reads.
-pub struct ProbeInput<'a, V: Vector, K: Kernel> {
+pub(crate) struct ProbeInput<'a, V: Vector, K: Kernel> {
     /// Positions of all particles.
     pub positions: &'a [V],
     /// Velocities of all particles.
@@ -172,7 +173,7 @@ pub struct ProbeInput<'a, V: Vector, K: Kernel> {
 
 impl<V: Vector> Probe<V> {
     /// Samples the probe, appending its values to `out`.
-    pub fn sample<K: Kernel>(&self, s: &ProbeInput<'_, V, K>, out: &mut Vec<f64>) {
+    pub(crate) fn sample<K: Kernel>(&self, s: &ProbeInput<'_, V, K>, out: &mut Vec<f64>) {
         let fluid = &s.positions[..s.fluid];
         match self.kind {
             ProbeKind::Velocity { point, radius } => {

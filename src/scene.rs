@@ -26,6 +26,7 @@ use std::collections::HashSet;
 
 /// What to do with fluid particles that would overlap a solid.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum FluidOverlap {
     /// Reject the scene with an error naming the solid.
     #[default]

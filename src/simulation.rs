@@ -1,4 +1,5 @@
-//! The simulation: its builder, its state and the semi-implicit time step (SPEC §4).
+//! The simulation: its builder, its state and the semi-implicit time step (Koshizuka &
+//! Oka 1996; paper eqs. 8–12).
 
 use crate::checkpoint::{self, CheckpointError};
 use crate::error::StepError;
@@ -29,6 +30,7 @@ pub use crate::builder::SimulationBuilder;
 
 /// What kind of particle an index is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum ParticleKind {
     /// A fluid particle: moves, carries pressure.
     Fluid,
@@ -40,6 +42,7 @@ pub enum ParticleKind {
 
 /// Wall-clock seconds spent in each stage of one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct StageTimes {
     /// Explicit stage (gravity, viscosity and its neighbour search).
     pub explicit: f64,
@@ -61,6 +64,7 @@ pub struct StageTimes {
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct StepInfo {
     /// Step number (1 for the first).
     pub step: u64,
@@ -215,7 +219,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         Ok(())
     }
 
-    /// The step size for the next step (SPEC §4: Courant and viscous limits).
+    /// The step size for the next step: the Courant limit C l₀ / |u|max capped at Δt_max,
+    /// and the viscous limit 0.2 l₀²/ν when ν > 0.
     pub fn next_dt(&self) -> f64 {
         match self.params.time_step {
             TimeStep::Fixed(dt) => dt,
@@ -232,7 +237,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         }
     }
 
-    /// Advances one time step, the stages of SPEC §4.
+    /// Advances one time step: the stages of the semi-implicit algorithm (paper eqs. 8–12).
     ///
     /// The step is a transaction: when it fails, the particles' positions, velocities,
     /// pressures, number densities and free-surface flags are restored to what they were
@@ -461,7 +466,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             self.collide(c.distance * self.params.l0, c.restitution);
         }
 
-        // 7. No-penetration guard (SPEC §5): a fluid particle inside a solid, or whose path
+        // 7. No-penetration guard (`penetration`): a fluid particle inside a solid, or whose path
         //    from rⁿ crossed one, goes back to its wetted surface, its velocity into the
         //    solid removed.
         let guarded = self.solids.guard(

@@ -1,4 +1,4 @@
-//! The source term of the pressure Poisson equation (SPEC §4 stage 4), with the choices
+//! The source term of the pressure Poisson equation (stage 4 of the step, paper eq. 11), with the choices
 //! the MPS literature offers to buy a smoother, more accurate pressure.
 //!
 //! Every source is the right-hand side sᵢ of ⟨∇²P⟩ᵢ − (α ρ/Δt²) Pᵢ = sᵢ:
@@ -24,6 +24,7 @@ use crate::space::Vector;
 
 /// The source term sᵢ of the pressure equation.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum PressureSource {
     /// The standard number-density deviation, −γ (ρ/Δt²)(n*ᵢ − n⁰)/n⁰.
     NumberDensity {

@@ -1,4 +1,4 @@
-//! The viscous term ν⟨∇²u⟩ᵢ (SPEC §4 stage 1, paper eq. 8) with a no-slip wall.
+//! The viscous term ν⟨∇²u⟩ᵢ (stage 1 of the step, paper eq. 8) with a no-slip wall.
 //!
 //! Fluid neighbours enter the Laplacian model (paper eq. 6) as they are. Boundary (wall
 //! and dummy) particles are fixed, but giving them u = 0 would put the no-slip point at

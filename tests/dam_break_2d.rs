@@ -1,9 +1,11 @@
-//! Validation rung 3 (SPEC §8): the 2D dam break of Koshizuka & Oka (1996). A water column
+//! Validation rung 3 (docs/validation.md): the 2D dam break of Koshizuka & Oka (1996). A water column
 //! L = 0.146 m wide and 2L high collapses in a tank 4L long; the surge front Z = x/L is
 //! compared with the experiment at T = t √(2g/L).
 
-use mps::cases::series::{read_table, rms_difference};
+#[path = "../examples/common/series.rs"]
+mod series;
 use mps::cases::{KO_COLUMN as L, dam_break_2d};
+use series::{read_table, rms_difference};
 
 /// Relative RMS error of the model series against the experiment's points with T in
 /// [0.4, 2.75].

@@ -1,4 +1,4 @@
-//! Validation rung 2 (SPEC §8): still water in a tank keeps the hydrostatic pressure
+//! Validation rung 2 (docs/validation.md): still water in a tank keeps the hydrostatic pressure
 //! p = ρ g (H − z), stays in the tank and stays finite.
 
 use approx::assert_relative_eq;

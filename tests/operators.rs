@@ -1,4 +1,4 @@
-//! Validation rung 1 (SPEC §8): the kernel's lattice constants and the operators on a
+//! Validation rung 1 (docs/validation.md): the kernel's lattice constants and the operators on a
 //! perfect lattice, and the two pressure solvers against each other.
 
 use approx::assert_abs_diff_eq;
@@ -22,7 +22,7 @@ use mps::source::{PressureSource, SourceInput};
 
 #[test]
 fn lattice_constants_match_spec_table() {
-    // SPEC §3: (dimension, rₑ/l₀, neighbours, n⁰, λ/l₀²).
+    // The square lattice: (dimension, rₑ/l₀, neighbours, n⁰, λ/l₀²).
     let cases: [(usize, f64, usize, f64, f64); 4] = [
         (2, 2.1, 12, 6.5397, 1.3884),
         (2, 3.1, 28, 18.9764, 2.4485),
@@ -79,13 +79,7 @@ fn context<'a, V: Vector>(
     re: f64,
 ) -> OperatorContext<'a, V> {
     let c = StandardKernel.lattice_constants::<V>(l0, re);
-    OperatorContext {
-        positions: pts,
-        neighbors: list,
-        lattice: c,
-        lattice_lap: c,
-        pressure_particles: pts.len(),
-    }
+    OperatorContext::new(pts, list, c, c, pts.len()).expect("consistent context")
 }
 
 /// Interior points: at least `re` away from the lattice's edge.
@@ -175,8 +169,8 @@ fn conjugate_gradient_and_cholesky_agree() {
         &crit,
         &n,
         &list,
-        ctx.lattice.n0,
-        ctx.lattice.neighbors,
+        ctx.lattice().n0,
+        ctx.lattice().neighbors,
         &mut surface,
     );
     let coeffs = PoissonCoefficients {
@@ -337,7 +331,7 @@ fn pressure_sources_agree_for_a_uniform_compression() {
         dt,
     };
     let i = squeezed.iter().position(|p| *p == DVec3::ZERO).unwrap();
-    let n0 = ctx.lattice.n0;
+    let n0 = ctx.lattice().n0;
     let deviation = (n[i] - n0) / n0;
     assert!(deviation > 0.0);
     let standard = PressureSource::NumberDensity { relaxation: 1.0 }.evaluate(&input, i);
@@ -414,7 +408,7 @@ fn neighbour_count_criterion_marks_edges_not_interior() {
     let (l0, m, re) = (0.01, 4, 0.021);
     let (pts, list) = lattice::<DVec2>(m, l0, re);
     let ctx = context(&pts, &list, l0, re);
-    let density = vec![ctx.lattice.n0; pts.len()];
+    let density = vec![ctx.lattice().n0; pts.len()];
     let criterion = FreeSurfaceCriterion {
         beta: 0.01,
         neighbor_ratio: Some(0.85),
@@ -424,11 +418,11 @@ fn neighbour_count_criterion_marks_edges_not_interior() {
         &criterion,
         &density,
         &list,
-        ctx.lattice.n0,
-        ctx.lattice.neighbors,
+        ctx.lattice().n0,
+        ctx.lattice().neighbors,
         &mut surface,
     );
-    assert_eq!(ctx.lattice.neighbors, 12);
+    assert_eq!(ctx.lattice().neighbors, 12);
     let find = |x: f64, y: f64| {
         pts.iter()
             .position(|p| (p.x - x).abs() < 1e-12 && (p.y - y).abs() < 1e-12)
@@ -559,13 +553,7 @@ fn sealed_cluster_is_found_balanced_and_gauged() {
     let mut list = NeighborList::default();
     list.rebuild(&grid, &pts, pts.len(), &StandardKernel, re, re);
     let c = StandardKernel.lattice_constants::<DVec2>(l0, re);
-    let ctx = OperatorContext {
-        positions: &pts,
-        neighbors: &list,
-        lattice: c,
-        lattice_lap: c,
-        pressure_particles: pts.len(),
-    };
+    let ctx = OperatorContext::new(&pts, &list, c, c, pts.len()).expect("consistent context");
     // The second block's top row is free surface.
     let surface: Vec<bool> = pts.iter().map(|p| p.x > 0.5 && p.y > 0.045).collect();
     let coeffs = PoissonCoefficients {
@@ -613,4 +601,39 @@ fn sealed_cluster_is_found_balanced_and_gauged() {
     for r in (0..label.len()).filter(|&r| !in_first(r)) {
         assert_eq!(x[r], x0[r]);
     }
+}
+
+/// An inconsistent context is an error, not a later panic inside an operator.
+#[test]
+fn inconsistent_operator_contexts_are_rejected() {
+    use mps::operators::ContextError;
+    let (l0, re) = (0.01, 0.021);
+    let (pts, list) = lattice::<DVec2>(3, l0, re);
+    let c = StandardKernel.lattice_constants::<DVec2>(l0, re);
+    let n = pts.len();
+    assert!(OperatorContext::new(&pts, &list, c, c, n).is_ok());
+    assert!(matches!(
+        OperatorContext::new(&pts, &list, c, c, n + 1),
+        Err(ContextError::PressureParticles { .. })
+    ));
+    // A list with rows for half the particles cannot serve all of them.
+    let mut grid = CellGrid::new(DVec2::splat(-0.05), DVec2::splat(0.05), re).expect("grid");
+    grid.bin(&pts).expect("inside");
+    let mut half = NeighborList::default();
+    half.rebuild(&grid, &pts, n / 2, &StandardKernel, re, re);
+    assert!(matches!(
+        OperatorContext::new(&pts, &half, c, c, n),
+        Err(ContextError::Rows { .. })
+    ));
+    // A list built for these particles, used with fewer positions.
+    assert!(matches!(
+        OperatorContext::new(&pts[..n / 2], &half, c, c, n / 2),
+        Err(ContextError::Neighbor { .. })
+    ));
+    let mut bad = c;
+    bad.lambda = f64::NAN;
+    assert!(matches!(
+        OperatorContext::new(&pts, &list, bad, c, n),
+        Err(ContextError::Lattice { .. })
+    ));
 }

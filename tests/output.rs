@@ -101,6 +101,7 @@ fn csv_and_frames_are_written_and_complete() {
             mps::ParticleKind::Fluid => 0,
             mps::ParticleKind::Wall => 1,
             mps::ParticleKind::Dummy => 2,
+            other => panic!("no {other:?} particle in this scene"),
         })
         .collect();
     assert_eq!(kind, expected);

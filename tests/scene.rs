@@ -70,6 +70,7 @@ fn user_shape_from_another_crate_fills_walls_and_keeps_fluid_above() {
             ParticleKind::Dummy => {
                 assert!(d < -0.5 * l0 && d > -3.0 * l0 - 1e-12, "dummy at {d}")
             }
+            other => panic!("a scene without bodies has no {other:?} particle"),
         }
     }
     sim.run_until(0.02).expect("runs");

@@ -1,4 +1,4 @@
-//! A coarse run of the flagship case (SPEC §7) at l₀ = 0.03 m: 10 particles over the
+//! A coarse run of the flagship case (Yeh & Petroff; Arnason 2005) at l₀ = 0.03 m: 10 particles over the
 //! water depth, so the bore is one to three particles thick. What such a run can honestly
 //! promise:
 //!
@@ -9,8 +9,10 @@
 //!   thin bore under-resolves the impact, so only the order is checked;
 //! * no particle lost, none through the walls or the floor, no NaN.
 
-use mps::cases::series::{first_crossing, moving_average, peak};
+#[path = "../examples/common/series.rs"]
+mod series;
 use mps::cases::tsunami_column;
+use series::{first_crossing, moving_average, peak};
 
 #[test]
 fn coarse_bore_hits_column_on_time_with_force_of_right_order() {

@@ -1,4 +1,4 @@
-//! Solving the pressure system A P = b (SPEC §6).
+//! Solving the pressure system A P = b.
 //!
 //! Two small traits make the solve open to other crates: a [`LinearSolver`] takes the
 //! assembled [`PressureSystem`](crate::incompressibility::PressureSystem) and returns P; a

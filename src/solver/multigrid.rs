@@ -33,6 +33,7 @@ use rayon::prelude::*;
 
 /// The multigrid cycle.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Cycle {
     /// One coarse correction per level.
     V,
