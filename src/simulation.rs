@@ -95,6 +95,28 @@ pub struct StepInfo {
     pub stages: StageTimes,
 }
 
+/// Wall-clock laps of the stages of one step.
+struct StageClock {
+    times: StageTimes,
+    last: std::time::Instant,
+}
+
+impl StageClock {
+    fn start() -> Self {
+        Self {
+            times: StageTimes::default(),
+            last: std::time::Instant::now(),
+        }
+    }
+
+    /// Adds the time since the last lap to the slot `slot` picks.
+    fn lap(&mut self, slot: impl FnOnce(&mut StageTimes) -> &mut f64) {
+        let now = std::time::Instant::now();
+        *slot(&mut self.times) = (now - self.last).as_secs_f64();
+        self.last = now;
+    }
+}
+
 /// What a step overwrites before it can fail: restored on failure, so that a failed step
 /// leaves the simulation as it was (rⁿ also starts the guard's path test).
 #[derive(Clone, Debug, Default)]
@@ -348,22 +370,74 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         self.surface.clone_from(&s.surface);
     }
 
-    /// The stages of one step of size `dt`; the state is committed (time, step count,
-    /// outflow) only when every stage succeeded.
+    /// The stages of one step of size `dt`, numbered as in the paper's algorithm; the
+    /// state is committed (time, step count, outflow) only when every stage succeeded.
     fn advance(&mut self, dt: f64) -> Result<StepInfo, StepError> {
-        let step = self.steps + 1;
-        let time = self.time;
-        let nf = self.fluid;
-        let mut stages = StageTimes::default();
-        let mut clock = std::time::Instant::now();
-        let mut lap = |slot: &mut f64| {
-            let now = std::time::Instant::now();
-            *slot = (now - clock).as_secs_f64();
-            clock = now;
+        let (step, time) = (self.steps + 1, self.time);
+        let mut clock = StageClock::start();
+        // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g + f), r* = rⁿ + Δt u*.
+        self.explicit_stage(step, time, dt)?;
+        self.notify(Stage::Explicit, step, time, dt);
+        clock.lap(|t| &mut t.explicit);
+        // 2. Neighbour lists at r*, then the number density n* (paper eq. 4).
+        self.search_neighbors(step)?;
+        clock.lap(|t| &mut t.neighbors);
+        // 3. Free-surface detection (paper §2.3): n*ᵢ < β n⁰ ⇒ Pᵢ = 0.
+        self.density_and_surface();
+        self.notify(Stage::NumberDensity, step, time, dt);
+        clock.lap(|t| &mut t.density);
+        // 4. Pressure Poisson equation (paper eq. 11), by the scene's linear solver.
+        let (report, assembly) = self.solve_pressure(step, dt)?;
+        self.notify(Stage::Pressure, step, time, dt);
+        clock.lap(|t| &mut t.solve);
+        clock.times.assembly = assembly;
+        clock.times.solve -= assembly;
+        clock.times.solver_setup = report.setup_seconds;
+        // 5. Correction (paper eq. 12): uⁿ⁺¹ = u* − (Δt/ρ)⟨∇P⟩, rⁿ⁺¹ = r* + Δt u'.
+        self.correction_stage(dt);
+        // 6. Collision correction (opt-in, Koshizuka et al. 1998).
+        if let Some(c) = self.params.collision {
+            self.collide(c.distance * self.params.l0, c.restitution);
+        }
+        // 7. No-penetration guard (`penetration`).
+        let guarded = self.guard_stage();
+        self.notify(Stage::Correction, step, time, dt);
+        // 8. Health check (finite, below the runaway limit), then the step commits.
+        let max_speed = self.health_check(step, time)?;
+        self.max_speed = max_speed;
+        self.time += dt;
+        self.steps = step;
+        clock.lap(|t| &mut t.correction);
+        // 9. Measurements the scene asked for, then the outflow.
+        self.measure();
+        let left_domain = match self.params.outflow {
+            Outflow::Error => 0,
+            Outflow::Remove => self.remove_outside(),
         };
+        self.notify(Stage::Committed, step, self.time, dt);
+        clock.lap(|t| &mut t.measurement);
+        Ok(StepInfo {
+            step,
+            time: self.time,
+            dt,
+            iterations: report.iterations,
+            residual: report.residual,
+            unknowns: self.system.unknowns(),
+            nonzeros: self.system.off_diagonals(),
+            free_surface: self.surface.iter().filter(|s| **s).count(),
+            guarded,
+            left_domain,
+            retries: 0,
+            max_speed,
+            stages: clock.times,
+        })
+    }
 
-        // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g), r* = rⁿ + Δt u*.
-        //    The viscous term, and the neighbour search at rⁿ it needs, only when ν > 0.
+    /// Stage 1: u* = uⁿ + Δt (ν∇²uⁿ + g + f), r* = rⁿ + Δt u* (paper eq. 8). The viscous
+    /// term, and the neighbour search at rⁿ it needs, only when ν > 0; the user's body
+    /// force f only when the hooks have one.
+    fn explicit_stage(&mut self, step: u64, time: f64, dt: f64) -> Result<(), StepError> {
+        let nf = self.fluid;
         let g = self.params.gravity;
         let viscous = self.params.viscosity > 0.0;
         let mut acc = std::mem::take(&mut self.scratch);
@@ -399,15 +473,13 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 *r += *u * dt;
             });
         self.scratch = acc;
-        self.notify(Stage::Explicit, step, time, dt);
-        lap(&mut stages.explicit);
+        Ok(())
+    }
 
-        // 2. Number density n* at r* (paper eq. 4), on fresh neighbour lists.
-        self.search_neighbors(step)?;
-        lap(&mut stages.neighbors);
+    /// Stages 2–3: the number density n* (paper eq. 4) on the fresh neighbour lists, and
+    /// the free-surface flags (paper §2.3).
+    fn density_and_surface(&mut self) {
         number_density(&self.neighbors, &mut self.density);
-
-        // 3. Free-surface detection (paper §2.3): n*ᵢ < β n⁰ ⇒ Pᵢ = 0.
         free_surface::detect(
             &self.params.free_surface,
             &self.density,
@@ -416,19 +488,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             self.lattice.neighbors,
             &mut self.surface,
         );
-        self.notify(Stage::NumberDensity, step, time, dt);
-        lap(&mut stages.density);
+    }
 
-        // 4. Pressure Poisson equation (paper eq. 11), solved by the scene's linear solver
-        //    (multigrid-preconditioned CG by default).
-        let (report, assembly) = self.solve_pressure(step, dt)?;
-        self.notify(Stage::Pressure, step, time, dt);
-        lap(&mut stages.solve);
-        stages.assembly = assembly;
-        stages.solve -= assembly;
-        stages.solver_setup = report.setup_seconds;
-
-        // 5. Correction (paper eq. 12): u' = −(Δt/ρ)⟨∇P⟩, uⁿ⁺¹ = u* + u', rⁿ⁺¹ = r* + Δt u'.
+    /// Stage 5: u' = −(Δt/ρ)⟨∇P⟩ᵢ (paper eqs. 5 and 12, in the chosen gradient form),
+    /// uⁿ⁺¹ = u* + u', rⁿ⁺¹ = r* + Δt u'.
+    fn correction_stage(&mut self, dt: f64) {
+        let nf = self.fluid;
         let mut du = std::mem::take(&mut self.scratch);
         du.resize(nf, V::ZERO);
         let mut p_hat = std::mem::take(&mut self.p_hat);
@@ -460,27 +525,24 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             });
         self.p_hat = p_hat;
         self.scratch = du;
+    }
 
-        // 6. Collision correction (opt-in, Koshizuka et al. 1998).
-        if let Some(c) = self.params.collision {
-            self.collide(c.distance * self.params.l0, c.restitution);
-        }
-
-        // 7. No-penetration guard (`penetration`): a fluid particle inside a solid, or whose path
-        //    from rⁿ crossed one, goes back to its wetted surface, its velocity into the
-        //    solid removed.
-        let guarded = self.solids.guard(
+    /// Stage 7: a fluid particle inside a solid, or whose path from rⁿ crossed one, goes
+    /// back to its wetted surface, its velocity into the solid removed. Returns how many.
+    fn guard_stage(&mut self) -> usize {
+        let nf = self.fluid;
+        self.solids.guard(
             &mut self.positions[..nf],
             &mut self.velocities[..nf],
             &self.start.positions,
             self.params.l0,
-        );
-        self.notify(Stage::Correction, step, time, dt);
+        )
+    }
 
-        // 8. Health check: every fluid particle finite and slower than the runaway limit;
-        //    |u|max for the next Δt. Then the step commits: time and step count advance
-        //    (and after the measurements, particles outside the domain leave the run with
-        //    `Outflow::Remove`).
+    /// Stage 8: every fluid particle finite and slower than the runaway limit. Returns
+    /// |u|max, which sets the next Δt.
+    fn health_check(&self, step: u64, time: f64) -> Result<f64, StepError> {
+        let nf = self.fluid;
         let (bad, (vmax, fastest)) = self.velocities[..nf]
             .par_iter()
             .zip(self.positions[..nf].par_iter())
@@ -515,13 +577,15 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 limit: self.speed_limit,
             });
         }
-        self.max_speed = vmax;
-        self.time += dt;
-        self.steps = step;
-        lap(&mut stages.correction);
+        Ok(vmax)
+    }
 
-        // 9. Measurements (only those the scene asked for).
+    /// Stage 9: obstacle forces and probes, only those the scene has (they read this
+    /// step's neighbour lists, so they come before the outflow).
+    fn measure(&mut self) {
         if !self.obstacles.is_empty() {
+            // Built from the fields, not `context()`, so that the obstacles can be borrowed
+            // mutably beside it.
             let ctx = OperatorContext {
                 positions: &self.positions,
                 neighbors: &self.neighbors,
@@ -533,7 +597,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 o.measure(
                     &ctx,
                     &self.pressure,
-                    nf,
+                    self.fluid,
                     self.params.density,
                     self.params.gravity,
                 );
@@ -542,29 +606,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if !self.probes.is_empty() {
             self.sample_probes();
         }
-        // Outflow after the measurements, which read this step's neighbour lists.
-        let left_domain = match self.params.outflow {
-            Outflow::Error => 0,
-            Outflow::Remove => self.remove_outside(),
-        };
-        self.notify(Stage::Committed, step, self.time, dt);
-        lap(&mut stages.measurement);
-
-        Ok(StepInfo {
-            step,
-            time: self.time,
-            dt,
-            iterations: report.iterations,
-            residual: report.residual,
-            unknowns: self.system.unknowns(),
-            nonzeros: self.system.off_diagonals(),
-            free_surface: self.surface.iter().filter(|s| **s).count(),
-            guarded,
-            left_domain,
-            retries: 0,
-            max_speed: vmax,
-            stages,
-        })
     }
 
     /// Removes the fluid particles outside the domain, keeping the order of the others;
