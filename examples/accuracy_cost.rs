@@ -28,17 +28,31 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-const HELP: &str = "accuracy_cost: error against wall time for MPS options
-
-Options:
-  --out <dir>      output folder (default docs/results/accuracy_cost)
-  --cases <list>   comma-separated subset of hydrostatic,dam_break,column (default: all)
-  --quick          one coarse resolution per case and three configurations (a smoke test)
-  --from <csv>     do not run: redo the orders, plots and recommendation from a table
-                   this example wrote
-  --configs <list> comma-separated subset of the configurations (default: all)
-  --append         add the new rows to the output folder's table instead of replacing it
-  -h, --help       this text";
+/// Error against wall time for MPS options: each case at several resolutions, one knob
+/// at a time from its defaults.
+#[derive(clap::Parser)]
+#[command(name = "accuracy_cost")]
+struct Options {
+    /// Output folder.
+    #[arg(long, default_value = "docs/results/accuracy_cost")]
+    out: PathBuf,
+    /// Comma-separated subset of hydrostatic,dam_break,column (default: all).
+    #[arg(long, value_delimiter = ',')]
+    cases: Option<Vec<String>>,
+    /// One coarse resolution per case and three configurations (a smoke test).
+    #[arg(long)]
+    quick: bool,
+    /// Do not run: redo the orders, plots and recommendation from a table this example
+    /// wrote.
+    #[arg(long)]
+    from: Option<PathBuf>,
+    /// Comma-separated subset of the configurations (default: all).
+    #[arg(long)]
+    configs: Option<String>,
+    /// Add the new rows to the output folder's table instead of replacing it.
+    #[arg(long)]
+    append: bool,
+}
 
 /// The knobs the study turns, one at a time from each case's defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -511,34 +525,16 @@ fn order(rows: &[&Row]) -> Option<f64> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut out = PathBuf::from("docs/results/accuracy_cost");
-    let mut cases = vec!["hydrostatic", "dam_break", "column"];
-    let mut quick = false;
-    let mut from: Option<PathBuf> = None;
-    let mut only: Option<String> = None;
-    let mut append = false;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--out" => out = PathBuf::from(args.next().ok_or("--out needs a value")?),
-            "--cases" => {
-                let list = args.next().ok_or("--cases needs a value")?;
-                cases = ["hydrostatic", "dam_break", "column"]
-                    .into_iter()
-                    .filter(|c| list.split(',').any(|x| x == *c))
-                    .collect();
-            }
-            "--quick" => quick = true,
-            "--configs" => only = Some(args.next().ok_or("--configs needs a value")?),
-            "--append" => append = true,
-            "--from" => from = Some(PathBuf::from(args.next().ok_or("--from needs a value")?)),
-            "-h" | "--help" => {
-                println!("{HELP}");
-                return Ok(());
-            }
-            other => return Err(format!("unknown option {other}; see --help").into()),
-        }
-    }
+    let o = <Options as clap::Parser>::parse();
+    let (out, quick, from, only, append) = (o.out, o.quick, o.from, o.configs, o.append);
+    let cases: Vec<&str> = ["hydrostatic", "dam_break", "column"]
+        .into_iter()
+        .filter(|c| {
+            o.cases
+                .as_ref()
+                .is_none_or(|list| list.iter().any(|x| x == c))
+        })
+        .collect();
     std::fs::create_dir_all(&out)?;
     let resolutions = |case: &str| -> Vec<f64> {
         let all = match case {

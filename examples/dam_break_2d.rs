@@ -10,19 +10,16 @@ use mps::cases::{KO_COLUMN as L, dam_break_2d};
 use series::{interpolate, read_table};
 use std::time::Instant;
 
+/// The 2D dam break of Koshizuka & Oka (1996) against their experiment and computation.
+#[derive(clap::Parser)]
+struct Options {
+    /// Particle spacing l0 (m) (default L/40 = 0.00365 m).
+    #[arg(long, default_value_t = L / 40.0)]
+    l0: f64,
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut l0 = L / 40.0;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--l0" => l0 = args.next().ok_or("--l0 needs a value")?.parse()?,
-            "-h" | "--help" => {
-                println!("dam_break_2d [--l0 <particle spacing in m, default L/40 = 0.00365>]");
-                return Ok(());
-            }
-            other => return Err(format!("unknown option {other}").into()),
-        }
-    }
+    let l0 = <Options as clap::Parser>::parse().l0;
     let mut sim = dam_break_2d(l0).build()?;
     println!(
         "fluid particles {}, total {}",

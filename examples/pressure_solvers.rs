@@ -262,29 +262,19 @@ fn study(label: &str, system: &PressureSystem, warm: &[f64], fluid: usize, repea
     }
 }
 
+/// The pressure solvers on the systems of growing scenes: set-up, iterations and time.
+#[derive(clap::Parser)]
+struct Options {
+    /// Scenes as dim:n, comma-separated (n particles along an edge).
+    #[arg(long, value_delimiter = ',', default_values_t = ["3d:22".to_string(), "3d:47".into(), "2d:140".into(), "2d:280".into()])]
+    sizes: Vec<String>,
+    /// Timed repetitions of each solve.
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut sizes = vec![
-        "3d:22".to_string(),
-        "3d:47".into(),
-        "2d:140".into(),
-        "2d:280".into(),
-    ];
-    let mut repeat = 3;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--sizes" => {
-                sizes = args
-                    .next()
-                    .ok_or("--sizes needs a value")?
-                    .split(',')
-                    .map(String::from)
-                    .collect()
-            }
-            "--repeat" => repeat = args.next().ok_or("--repeat needs a value")?.parse()?,
-            other => return Err(format!("unknown option {other}").into()),
-        }
-    }
+    let Options { sizes, repeat } = <Options as clap::Parser>::parse();
     println!("threads: {}", rayon::current_num_threads());
     for s in sizes {
         let (dim, n) = s.split_once(':').ok_or("sizes are dim:n")?;

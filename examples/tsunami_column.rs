@@ -19,97 +19,84 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-const HELP: &str = "tsunami_column: dam-break bore on a square column vs Yeh & Petroff
-
-Options:
-  --l0 <m>          particle spacing (default 0.015: about 25k fluid particles, under
-                    10 minutes on 2 cores; the paper's resolution is 0.01)
-  --end <s>         simulated end time (default 2.5: the impact, the quasi-steady load
-                    and the reflected wave's negative force at about 1.5 s)
-  --out <dir>       output folder (default out/tsunami_column)
-  --frames <s>      write ParaView frames every <s> seconds (default: none)
-  --solver <name>   multigrid (CG with the multigrid preconditioner), jacobi (CG with
-                    diagonal scaling) or cholesky (default multigrid)
-  --tol <x>         CG relative tolerance (default 1e-8)
-  --threads <n>     worker threads (default: all cores)
-  --smooth <s>      moving-average window for the force (default 0.02)
-  --collision <d>   collision distance as a fraction of l0 (default: the case's), 0 = off
-  --courant <C>     Courant number of the time step (default: the case's, 0.2)
-  --dt-max <s>      largest time step (default: the case's, 1e-3)
-  -h, --help        this text
-
-Writes series.csv (t, column force Fx Fy Fz, probe velocity), summary.txt, force.png and
-velocity.png (against the experiment) in the output folder; prints the errors against the
-experiment.";
-
+/// Dam-break bore on a square column vs Yeh & Petroff. Writes series.csv (t, column force
+/// Fx Fy Fz, probe velocity), summary.txt, force.png and velocity.png (against the
+/// experiment) in the output folder, and prints the errors against the experiment.
+#[derive(clap::Parser)]
+#[command(name = "tsunami_column")]
 struct Options {
+    /// Particle spacing l0 (m): 0.015 gives about 25k fluid particles (5–8 minutes on 2
+    /// cores); the paper's resolution is 0.01 (about 35 minutes).
+    #[arg(long, default_value_t = 0.015)]
     l0: f64,
+    /// Simulated end time (s): 2.5 covers the impact, the quasi-steady load and the
+    /// reflected wave's negative force at about 1.5 s.
+    #[arg(long, default_value_t = 2.5)]
     end: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/tsunami_column")]
     out: PathBuf,
+    /// Write ParaView frames every this many seconds (default: none).
+    #[arg(long)]
     frames: Option<f64>,
-    solver: Box<dyn LinearSolver>,
-    solver_name: String,
+    /// The pressure solver.
+    #[arg(long, value_enum, default_value_t = SolverName::Multigrid)]
+    solver: SolverName,
+    /// The conjugate gradient's relative tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    tol: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
     threads: Option<usize>,
+    /// Moving-average window for the force (s).
+    #[arg(long, default_value_t = 0.02)]
     smooth: f64,
+    /// Collision distance as a fraction of l0 (default: the case's); 0 switches it off.
+    #[arg(long)]
     collision: Option<f64>,
+    /// Courant number of the time step (default: the case's, 0.2).
+    #[arg(long)]
     courant: Option<f64>,
+    /// Largest time step (s) (default: the case's, 1e-3).
+    #[arg(long)]
     dt_max: Option<f64>,
 }
 
-fn parse() -> Result<Option<Options>, Box<dyn std::error::Error>> {
-    let mut o = Options {
-        l0: 0.015,
-        end: 2.5,
-        out: PathBuf::from("out/tsunami_column"),
-        frames: None,
-        solver: Box::new(ConjugateGradient::multigrid()),
-        solver_name: "multigrid".into(),
-        threads: None,
-        smooth: 0.02,
-        collision: None,
-        courant: None,
-        dt_max: None,
-    };
-    let mut tol = 1e-8;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = || args.next().ok_or(format!("{a} needs a value"));
-        match a.as_str() {
-            "--l0" => o.l0 = value()?.parse()?,
-            "--end" => o.end = value()?.parse()?,
-            "--out" => o.out = PathBuf::from(value()?),
-            "--frames" => o.frames = Some(value()?.parse()?),
-            "--solver" => o.solver_name = value()?,
-            "--tol" => tol = value()?.parse()?,
-            "--threads" => o.threads = Some(value()?.parse()?),
-            "--smooth" => o.smooth = value()?.parse()?,
-            "--collision" => o.collision = Some(value()?.parse()?),
-            "--courant" => o.courant = Some(value()?.parse()?),
-            "--dt-max" => o.dt_max = Some(value()?.parse()?),
-            "-h" | "--help" => {
-                println!("{HELP}");
-                return Ok(None);
-            }
-            other => return Err(format!("unknown option {other}; see --help").into()),
+/// The pressure solvers the example offers.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum SolverName {
+    /// CG with the multigrid preconditioner (the default solver).
+    Multigrid,
+    /// CG with diagonal scaling.
+    Jacobi,
+    /// faer's sparse Cholesky factorisation.
+    Cholesky,
+}
+
+impl Options {
+    fn solver(&self) -> Box<dyn LinearSolver> {
+        let cg = CgParams {
+            tolerance: self.tol,
+            max_iterations: 5000,
+        };
+        match self.solver {
+            SolverName::Multigrid => Box::new(ConjugateGradient::new(cg, Multigrid::default())),
+            SolverName::Jacobi => Box::new(ConjugateGradient::new(cg, Jacobi::default())),
+            SolverName::Cholesky => Box::new(Cholesky::default()),
         }
     }
-    let cg = CgParams {
-        tolerance: tol,
-        max_iterations: 5000,
-    };
-    o.solver = match o.solver_name.as_str() {
-        "multigrid" => Box::new(ConjugateGradient::new(cg, Multigrid::default())),
-        "jacobi" => Box::new(ConjugateGradient::new(cg, Jacobi::default())),
-        "cholesky" => Box::new(Cholesky::default()),
-        other => {
-            return Err(format!("unknown solver {other} (multigrid, jacobi or cholesky)").into());
+
+    fn solver_name(&self) -> &'static str {
+        match self.solver {
+            SolverName::Multigrid => "multigrid",
+            SolverName::Jacobi => "jacobi",
+            SolverName::Cholesky => "cholesky",
         }
-    };
-    Ok(Some(o))
+    }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let Some(o) = parse()? else { return Ok(()) };
+    let o = <Options as clap::Parser>::parse();
     if let Some(n) = o.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -130,7 +117,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut sim = case
         .parameters(params)
-        .solver(o.solver)
+        .solver(o.solver())
         .output(OutputConfig {
             dir: o.out.clone(),
             time_series: true,
@@ -208,7 +195,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "tsunami_column, l0 = {} m, end time {} s, solver {}, time step {:?}",
         o.l0,
         o.end,
-        o.solver_name,
+        o.solver_name(),
         sim.parameters().time_step
     );
     let _ = writeln!(
