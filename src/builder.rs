@@ -6,7 +6,7 @@ use crate::error::{BuildError, StepError};
 use crate::geometry::{Aabb, Lattice, Shape, ShapeError};
 use crate::hooks::StepHooks;
 use crate::incompressibility::PressureSystem;
-use crate::kernel::{Kernel, StandardKernel};
+use crate::kernel::{Kernel, LatticeConstants, StandardKernel};
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::obstacle::Obstacle;
 use crate::output::{Output, OutputConfig};
@@ -332,19 +332,12 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             .collect();
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
-        for (field, value) in [
-            ("kernel n0", lattice.n0),
-            ("kernel lambda", lattice.lambda),
-            ("kernel n0 (Laplacian radius)", lattice_lap.n0),
-            ("kernel lambda (Laplacian radius)", lattice_lap.lambda),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(BuildError::InvalidParameter {
-                    field,
-                    value,
-                    expected: "finite and > 0 on the initial lattice",
-                });
-            }
+        if let Some((field, value)) = LatticeConstants::first_invalid(&lattice, &lattice_lap) {
+            return Err(BuildError::InvalidParameter {
+                field,
+                value,
+                expected: "finite and > 0 on the initial lattice",
+            });
         }
         let n = filled.positions.len();
         let initial_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);

@@ -100,3 +100,18 @@ pub struct LatticeConstants {
     /// Number of lattice neighbours inside the support (the neighbour count N⁰).
     pub neighbors: usize,
 }
+
+impl LatticeConstants {
+    /// The first of n⁰ and λ of the two radii (rₑ and the Laplacian's) that is not finite
+    /// and positive, as (name, value), or `None` when both sets are usable.
+    pub(crate) fn first_invalid(lattice: &Self, laplacian: &Self) -> Option<(&'static str, f64)> {
+        [
+            ("kernel n0", lattice.n0),
+            ("kernel lambda", lattice.lambda),
+            ("kernel n0 (Laplacian radius)", laplacian.n0),
+            ("kernel lambda (Laplacian radius)", laplacian.lambda),
+        ]
+        .into_iter()
+        .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+    }
+}

@@ -104,15 +104,8 @@ impl<'a, V: Vector> OperatorContext<'a, V> {
                 });
             }
         }
-        for (name, value) in [
-            ("n0", lattice.n0),
-            ("lambda", lattice.lambda),
-            ("n0 (Laplacian)", lattice_lap.n0),
-            ("lambda (Laplacian)", lattice_lap.lambda),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ContextError::Lattice { name, value });
-            }
+        if let Some((name, value)) = LatticeConstants::first_invalid(&lattice, &lattice_lap) {
+            return Err(ContextError::Lattice { name, value });
         }
         Ok(Self {
             positions,

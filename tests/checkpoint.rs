@@ -202,35 +202,29 @@ fn a_resumed_run_continues_its_output_byte_for_byte() {
         straight.keys()
     );
 
-    // Resumed into the same folder, which holds the output up to 2T: what came after T
-    // is rewritten, what came before is kept.
-    let mut sim = scene()
-        .output(output("run"))
-        .resume_from(&path)
-        .build()
-        .expect("resumed");
-    sim.run_until(t2).expect("runs");
-    drop(sim);
-    assert!(
-        files(&base.join("run")) == straight,
-        "output differs after resume"
-    );
-
-    // Stopped at T, then resumed: the same files as the straight run.
+    // Resumes from the checkpoint into `dir`, runs to 2T and compares every file with
+    // the straight run's.
+    let resume_into = |dir: &str| {
+        let mut sim = scene()
+            .output(output(dir))
+            .resume_from(&path)
+            .build()
+            .expect("resumed");
+        sim.run_until(t2).expect("runs");
+        drop(sim);
+        assert!(
+            files(&base.join(dir)) == straight,
+            "output in {dir} differs after resume"
+        );
+    };
+    // Into the same folder, which holds the output up to 2T: what came after T is
+    // rewritten, what came before is kept.
+    resume_into("run");
+    // Into a folder whose run stopped at T.
     let mut sim = scene().output(output("stopped")).build().expect("valid");
     sim.run_until(t1).expect("runs");
     drop(sim);
-    let mut sim = scene()
-        .output(output("stopped"))
-        .resume_from(&path)
-        .build()
-        .expect("resumed");
-    sim.run_until(t2).expect("runs");
-    drop(sim);
-    assert!(
-        files(&base.join("stopped")) == straight,
-        "output differs after resume"
-    );
+    resume_into("stopped");
 
     // A folder whose series ends before the checkpoint does not belong to it.
     let mut sim = scene().output(output("short")).build().expect("valid");
