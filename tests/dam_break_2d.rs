@@ -51,7 +51,7 @@ fn surge_front_matches_koshizuka_oka() {
     );
     assert!(ours_vs_exp <= ours_vs_mps + theirs_vs_exp + 1e-12);
     for (&t, &z) in te.iter().zip(&ze) {
-        if t >= 0.4 && t <= 2.75 {
+        if (0.4..=2.75).contains(&t) {
             let model = series::interpolate(&ts, &zs, t);
             assert!(
                 model > z,
