@@ -372,6 +372,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             (filled.positions, vec![0.0; n], 0.0, 0);
         let mut max_speed = initial_speed;
         let (mut fluid, mut obstacles, mut progress) = (filled.fluid, obstacles, None);
+        let resuming = self.resume.is_some();
         if let Some(resume) = &self.resume {
             let s = checkpoint::load::<V>(&resume.path, filled.fluid, filled.wall, n)?;
             if !resume.accept_changes {
@@ -471,7 +472,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             output,
             row: Vec::new(),
         };
-        sim.write_output(0).map_err(|e| match e {
+        if !sim.probes.is_empty() {
+            sim.sample_probes();
+        }
+        sim.write_output(0, !resuming).map_err(|e| match e {
             StepError::Output { path, source, .. } => BuildError::Output { path, source },
             other => unreachable!("writing output fails only with StepError::Output: {other}"),
         })?;

@@ -297,7 +297,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         info.retries = retries;
         if self.output.is_some() {
             let clock = std::time::Instant::now();
-            self.write_output(info.step)?;
+            self.write_output(info.step, true)?;
             info.stages.measurement += clock.elapsed().as_secs_f64();
         }
         Ok(info)
@@ -788,8 +788,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         self.scratch = du;
     }
 
-    /// Writes the CSV row (after a step) and a frame when one is due.
-    pub(crate) fn write_output(&mut self, step: u64) -> Result<(), StepError> {
+    /// Writes the CSV row (when `row`) and a frame when one is due, after step `step` (0:
+    /// the state at build; a new run writes its t = 0 row, a resumed run, whose rows up
+    /// to the checkpoint are kept, none).
+    pub(crate) fn write_output(&mut self, step: u64, row: bool) -> Result<(), StepError> {
         let Some(out) = self.output.as_mut() else {
             return Ok(());
         };
@@ -798,7 +800,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             path: path.display().to_string(),
             source: std::sync::Arc::new(e),
         };
-        if step > 0 {
+        if row {
             self.row.clear();
             self.row.push(self.time);
             for o in &self.obstacles {
@@ -823,7 +825,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         Ok(())
     }
 
-    fn sample_probes(&mut self) {
+    pub(crate) fn sample_probes(&mut self) {
         let input = ProbeInput {
             positions: &self.positions,
             velocities: &self.velocities,
@@ -1007,8 +1009,9 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     pub fn probes(&self) -> &[Probe<V>] {
         &self.probes
     }
-    /// The values of every probe after the last step, concatenated in probe order (see
-    /// [`Probe::columns`]).
+    /// The values of every probe after the last step (at build: of the initial state, with
+    /// every pressure 0, as no pressure has been solved yet), concatenated in probe order
+    /// (see [`Probe::columns`]).
     pub fn probe_values(&self) -> &[f64] {
         &self.probe_values
     }

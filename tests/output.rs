@@ -45,7 +45,10 @@ fn csv_and_frames_are_written_and_complete() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
         .collect();
-    assert_eq!(rows.len() as u64, sim.steps());
+    // A row for the initial state (t = 0, before any solve: zero force, the probes of
+    // the initial state at rest) and one per step.
+    assert_eq!(rows.len() as u64, sim.steps() + 1);
+    assert_eq!(rows[0], [0.0, 0.0, 0.0, 0.0, 0.0]);
     assert!(rows.iter().all(|r| r.len() == 5));
     assert!((rows.last().expect("rows")[0] - sim.time()).abs() < 1e-12);
     let pvd = std::fs::read_to_string(dir.join("frames.pvd")).expect("pvd");
