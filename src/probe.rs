@@ -3,7 +3,6 @@
 //! A scene with no probe does no probe work. Each probe yields a fixed number of values
 //! (its columns), named with their units for output.
 
-use crate::kernel::Kernel;
 use crate::space::Vector;
 
 /// What a probe measures.
@@ -18,11 +17,16 @@ pub enum ProbeKind<V: Vector> {
         /// Averaging radius (m).
         radius: f64,
     },
-    /// Kernel-weighted mean pressure of the fluid and wall particles within rₑ of `point`
-    /// (Pa): Σ w Pⱼ / Σ w.
+    /// The weighted mean pressure of the fluid and wall particles within `radius` of
+    /// `point` (Pa): Σ wⱼ Pⱼ / Σ wⱼ with the bounded weight wⱼ = (1 − |rⱼ − point| / R)²,
+    /// R the radius (1 at the point, 0 at the radius). Free-surface particles count
+    /// with their P = 0, so a probe within R of the surface reads lower than the
+    /// hydrostatic pressure at its point. 0 when no particle is within R.
     Pressure {
         /// Where.
         point: V,
+        /// The averaging radius R (m); `None` takes rₑ, the gradient's support radius.
+        radius: Option<f64>,
     },
     /// Height of the highest fluid particle within l₀ (horizontally) of `point`, plus
     /// l₀/2 (m); the bottom of the search column is `point`'s height.
@@ -58,11 +62,24 @@ impl<V: Vector> Probe<V> {
             kind: ProbeKind::Velocity { point, radius },
         }
     }
-    /// A pressure probe.
+    /// A pressure probe averaging over rₑ around `point` (see [`ProbeKind::Pressure`]).
     pub fn pressure(name: impl Into<String>, point: V) -> Self {
         Self {
             name: name.into(),
-            kind: ProbeKind::Pressure { point },
+            kind: ProbeKind::Pressure {
+                point,
+                radius: None,
+            },
+        }
+    }
+    /// A pressure probe averaging over `radius` (m) around `point`.
+    pub fn pressure_within(name: impl Into<String>, point: V, radius: f64) -> Self {
+        Self {
+            name: name.into(),
+            kind: ProbeKind::Pressure {
+                point,
+                radius: Some(radius),
+            },
         }
     }
     /// A water-level probe.
@@ -106,7 +123,11 @@ impl<V: Vector> Probe<V> {
             reason,
         };
         match self.kind {
-            ProbeKind::Velocity { radius, .. } if !(radius.is_finite() && radius > 0.0) => {
+            ProbeKind::Velocity { radius, .. }
+            | ProbeKind::Pressure {
+                radius: Some(radius),
+                ..
+            } if !(radius.is_finite() && radius > 0.0) => {
                 Err(bad("the averaging radius must be finite and > 0"))
             }
             ProbeKind::SurgeFront {
@@ -131,7 +152,7 @@ impl<V: Vector> Probe<V> {
     pub fn point(&self) -> Option<V> {
         match self.kind {
             ProbeKind::Velocity { point, .. }
-            | ProbeKind::Pressure { point }
+            | ProbeKind::Pressure { point, .. }
             | ProbeKind::WaterLevel { point } => Some(point),
             ProbeKind::SurgeFront { .. } => None,
         }
@@ -152,7 +173,7 @@ impl<V: Vector> Probe<V> {
 }
 
 /// The particle state a probe reads.
-pub(crate) struct ProbeInput<'a, V: Vector, K: Kernel> {
+pub(crate) struct ProbeInput<'a, V: Vector> {
     /// Positions of all particles.
     pub positions: &'a [V],
     /// Velocities of all particles.
@@ -167,13 +188,11 @@ pub(crate) struct ProbeInput<'a, V: Vector, K: Kernel> {
     pub l0: f64,
     /// rₑ (m).
     pub re: f64,
-    /// The kernel.
-    pub kernel: &'a K,
 }
 
 impl<V: Vector> Probe<V> {
     /// Samples the probe, appending its values to `out`.
-    pub(crate) fn sample<K: Kernel>(&self, s: &ProbeInput<'_, V, K>, out: &mut Vec<f64>) {
+    pub(crate) fn sample(&self, s: &ProbeInput<'_, V>, out: &mut Vec<f64>) {
         let fluid = &s.positions[..s.fluid];
         match self.kind {
             ProbeKind::Velocity { point, radius } => {
@@ -191,12 +210,16 @@ impl<V: Vector> Probe<V> {
                 };
                 out.extend((0..V::DIM).map(|k| mean.get(k)));
             }
-            ProbeKind::Pressure { point } => {
+            ProbeKind::Pressure { point, radius } => {
+                let r_max = radius.unwrap_or(s.re);
                 let (mut wp, mut ws) = (0.0, 0.0);
                 for (i, p) in s.positions[..s.pressure_particles].iter().enumerate() {
-                    let w = s.kernel.weight((*p - point).length(), s.re);
-                    wp += w * s.pressure[i];
-                    ws += w;
+                    let r = (*p - point).length();
+                    if r < r_max {
+                        let w = (1.0 - r / r_max).powi(2);
+                        wp += w * s.pressure[i];
+                        ws += w;
+                    }
                 }
                 out.push(if ws > 0.0 { wp / ws } else { 0.0 });
             }

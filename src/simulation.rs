@@ -834,7 +834,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             pressure_particles: self.pressure_particles(),
             l0: self.params.l0,
             re: self.re,
-            kernel: &self.kernel,
         };
         self.probe_values.clear();
         for p in &self.probes {
