@@ -169,8 +169,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         self
     }
 
-    /// Validates the parameters and the scene and fills the shapes with particles.
-    pub fn build(self) -> Result<Simulation<V, K>, BuildError> {
+    /// Checks the parameters, the solver, every shape and probe, and the walls' thickness
+    /// against the boundary layers; returns the number of layers.
+    fn validate_scene(&self) -> Result<usize, BuildError> {
         let p = self.params;
         p.validate()?;
         self.solver.validate()?;
@@ -233,6 +234,20 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 });
             }
         }
+        Ok(layers)
+    }
+
+    /// Validates the parameters and the scene and fills the shapes with particles.
+    ///
+    /// # Errors
+    ///
+    /// A [`BuildError`] naming the parameter, shape, probe or file that is wrong.
+    pub fn build(self) -> Result<Simulation<V, K>, BuildError> {
+        // 1. Every setting checked before any work.
+        let layers = self.validate_scene()?;
+        let p = self.params;
+        let l0 = p.l0;
+        // 2. The shapes filled on the lattice.
         let shapes: Vec<&dyn Shape<V>> = self.fluids.iter().map(|(s, _)| s.as_ref()).collect();
         let lattice = Lattice {
             spacing: l0,
@@ -275,6 +290,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             }
         }
 
+        // 3. The domain, the neighbour grid and the lattice constants.
         let re = p.radius * l0;
         let re_lap = p.laplacian_radius * l0;
         let rmax = re.max(re_lap);
@@ -339,6 +355,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 expected: "finite and > 0 on the initial lattice",
             });
         }
+        // 4. The fingerprint, and the checkpoint's state when resuming.
         let n = filled.positions.len();
         let initial_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
         let mut header = vec!["time [s]".to_string()];
@@ -365,6 +382,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 domain.min.to_vec(),
                 domain.max.to_vec()
             ),
+            format!("lattice origin = {:?}", self.lattice_origin.to_vec()),
             format!("columns = {}", header.join(", ")),
         ]
         .join("\n");
@@ -392,28 +410,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             progress = Some(s.output);
         }
         let left_domain = filled.fluid - fluid;
-        let speed_limit = match p.speed_limit {
-            SpeedLimit::Off => f64::INFINITY,
-            SpeedLimit::Fixed(v) => v,
-            SpeedLimit::Scene { factor } => {
-                let g = p.gravity.length();
-                let height = if g > 0.0 {
-                    let down = p.gravity * (1.0 / g);
-                    // The domain's extent along g: the sum of |ĝₖ| times its sides.
-                    (0..V::DIM)
-                        .map(|k| down.get(k).abs() * domain.size().get(k))
-                        .sum::<f64>()
-                } else {
-                    0.0
-                };
-                let scale = (2.0 * g * height).sqrt().max(initial_speed);
-                if scale > 0.0 {
-                    factor * scale
-                } else {
-                    f64::INFINITY
-                }
-            }
-        };
+        let speed_limit = speed_limit(&p, &domain, initial_speed);
+        // 5. The output files (continued when resuming), then the simulation.
         let output = match self.output {
             None => None,
             Some(config) => Some(Output::open(config, &header, progress.as_ref()).map_err(
@@ -480,6 +478,33 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             other => unreachable!("writing output fails only with StepError::Output: {other}"),
         })?;
         Ok(sim)
+    }
+}
+
+/// The runaway limit of [`SpeedLimit`] for a scene in `domain` whose fastest initial
+/// velocity is `initial_speed` (m/s).
+fn speed_limit<V: Vector>(p: &Parameters<V>, domain: &Aabb<V>, initial_speed: f64) -> f64 {
+    match p.speed_limit {
+        SpeedLimit::Off => f64::INFINITY,
+        SpeedLimit::Fixed(v) => v,
+        SpeedLimit::Scene { factor } => {
+            let g = p.gravity.length();
+            let height = if g > 0.0 {
+                let down = p.gravity * (1.0 / g);
+                // The domain's extent along g: the sum of |ĝₖ| times its sides.
+                (0..V::DIM)
+                    .map(|k| down.get(k).abs() * domain.size().get(k))
+                    .sum::<f64>()
+            } else {
+                0.0
+            };
+            let scale = (2.0 * g * height).sqrt().max(initial_speed);
+            if scale > 0.0 {
+                factor * scale
+            } else {
+                f64::INFINITY
+            }
+        }
     }
 }
 
