@@ -11,7 +11,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use mps::geometry::{BoxShape, Tank};
 use mps::solver::{ConjugateGradient, LinearSolver};
-use mps::{Parameters, Simulation};
+use mps::{Parameters, Simulation, StageTimes};
 use std::time::Duration;
 
 /// A cube of water of `n`³ particles against the end wall of a tank twice as long.
@@ -62,24 +62,13 @@ fn one(c: &mut Criterion, label: &str, suffix: &str, mut sim: Simulation<DVec3>)
     group.bench_function(BenchmarkId::new(id, sim.fluid_count()), |b| {
         b.iter(|| sim.step().expect("step"))
     });
-    // Per-stage figures from the step's own clock, averaged over 10 steps.
-    let mut totals = [0.0f64; 8];
+    // Per-stage figures from the step's own clock, averaged over 10 steps (sums × 1e3 / 10
+    // for milliseconds).
+    let mut totals = StageTimes::default();
     let (mut iterations, mut unknowns, mut nonzeros) = (0, 0, 0);
     for _ in 0..10 {
         let info = sim.step().expect("step");
-        let s = info.stages;
-        for (t, v) in totals.iter_mut().zip([
-            s.explicit,
-            s.neighbors,
-            s.density,
-            s.assembly,
-            s.solve,
-            s.solver_setup,
-            s.correction,
-            s.measurement,
-        ]) {
-            *t += v / 10.0;
-        }
+        totals += info.stages;
         iterations += info.iterations;
         unknowns = info.unknowns;
         nonzeros = info.nonzeros;
@@ -90,14 +79,14 @@ fn one(c: &mut Criterion, label: &str, suffix: &str, mut sim: Simulation<DVec3>)
          mean CG iterations {:.1}; pressure unknowns {unknowns}, off-diagonal non-zeros {nonzeros}",
         sim.fluid_count(),
         sim.particle_count(),
-        totals[0] * 1e3,
-        totals[1] * 1e3,
-        totals[2] * 1e3,
-        totals[3] * 1e3,
-        totals[4] * 1e3,
-        totals[5] * 1e3,
-        totals[6] * 1e3,
-        totals[7] * 1e3,
+        totals.explicit * 1e2,
+        totals.neighbors * 1e2,
+        totals.density * 1e2,
+        totals.assembly * 1e2,
+        totals.solve * 1e2,
+        totals.solver_setup * 1e2,
+        totals.correction * 1e2,
+        totals.measurement * 1e2,
         iterations as f64 / 10.0
     );
     group.finish();

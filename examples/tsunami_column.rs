@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 mod series;
 use mps::cases::{TSUNAMI_PROBE, tsunami_column};
 use mps::solver::{CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid};
-use mps::{OutputConfig, Parameters};
+use mps::{OutputConfig, Parameters, StageTimes};
 use plot::Series;
 use series::{first_crossing, moving_average, peak, read_table, rms_difference};
 use std::fmt::Write as _;
@@ -140,7 +140,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = Instant::now();
     let (mut t, mut fx, mut u) = (Vec::new(), Vec::new(), Vec::new());
     let mut iterations = 0usize;
-    let mut stages = [0.0f64; 8];
+    let mut stages = StageTimes::default();
     let mut failure = None;
     while sim.time() < o.end {
         // On a failed step the series written so far stays valid and the comparison below
@@ -153,19 +153,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         };
         iterations += info.iterations;
-        let s = info.stages;
-        for (total, v) in stages.iter_mut().zip([
-            s.explicit,
-            s.neighbors,
-            s.density,
-            s.assembly,
-            s.solve,
-            s.solver_setup,
-            s.correction,
-            s.measurement,
-        ]) {
-            *total += v;
-        }
+        stages += info.stages;
         t.push(sim.time());
         fx.push(sim.obstacle("column").ok_or("no column")?.force().x);
         u.push(sim.probe_values()[0]);
@@ -216,7 +204,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let _ = writeln!(
         summary,
         "time in the stages [s]: explicit {:.1}, neighbours {:.1}, density and surface {:.1}, assembly {:.1}, solve {:.1} (of which preconditioner set-up {:.1}), correction {:.1}, measurement {:.1}",
-        stages[0], stages[1], stages[2], stages[3], stages[4], stages[5], stages[6], stages[7]
+        stages.explicit,
+        stages.neighbors,
+        stages.density,
+        stages.assembly,
+        stages.solve,
+        stages.solver_setup,
+        stages.correction,
+        stages.measurement
     );
     let _ = writeln!(
         summary,

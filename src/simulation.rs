@@ -62,6 +62,20 @@ pub struct StageTimes {
     pub measurement: f64,
 }
 
+impl std::ops::AddAssign for StageTimes {
+    /// Adds another step's times, stage by stage (totals over a run).
+    fn add_assign(&mut self, o: Self) {
+        self.explicit += o.explicit;
+        self.neighbors += o.neighbors;
+        self.density += o.density;
+        self.assembly += o.assembly;
+        self.solve += o.solve;
+        self.solver_setup += o.solver_setup;
+        self.correction += o.correction;
+        self.measurement += o.measurement;
+    }
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[non_exhaustive]
