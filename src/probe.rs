@@ -158,6 +158,16 @@ impl<V: Vector> Probe<V> {
         }
     }
 
+    /// The number of values the probe yields (its columns).
+    pub fn column_count(&self) -> usize {
+        match self.kind {
+            ProbeKind::Velocity { .. } => V::DIM,
+            ProbeKind::Pressure { .. }
+            | ProbeKind::WaterLevel { .. }
+            | ProbeKind::SurgeFront { .. } => 1,
+        }
+    }
+
     /// Column names with units, e.g. `ldv_ux [m/s]`.
     pub fn columns(&self) -> Vec<String> {
         const AXES: [&str; 3] = ["x", "y", "z"];

@@ -627,14 +627,15 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     fn remove_outside(&mut self) -> usize {
         let nf = self.fluid;
         let grid = &self.grid;
+        // Nearly every step removes nothing: test before allocating the mask.
+        if self.positions[..nf].par_iter().all(|&p| grid.contains(p)) {
+            return 0;
+        }
         let keep: Vec<bool> = self.positions[..nf]
             .par_iter()
             .map(|&p| grid.contains(p))
             .collect();
         let gone = keep.iter().filter(|k| !**k).count();
-        if gone == 0 {
-            return 0;
-        }
         fn compact<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
             let mut w = 0;
             for r in 0..v.len() {
@@ -1010,7 +1011,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     pub fn probe(&self, name: &str) -> Option<&[f64]> {
         let mut at = 0;
         for p in &self.probes {
-            let n = p.columns().len();
+            let n = p.column_count();
             if p.name == name {
                 return self.probe_values.get(at..at + n);
             }
