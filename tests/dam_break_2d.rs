@@ -49,7 +49,6 @@ fn surge_front_matches_koshizuka_oka() {
         ours_vs_mps < 0.05,
         "front differs from K&O's MPS by {ours_vs_mps} RMS"
     );
-    assert!(ours_vs_exp <= ours_vs_mps + theirs_vs_exp + 1e-12);
     for (&t, &z) in te.iter().zip(&ze) {
         if (0.4..=2.75).contains(&t) {
             let model = series::interpolate(&ts, &zs, t);

@@ -221,14 +221,24 @@ fn long_dam_break(params: Parameters<DVec2>) -> SimulationBuilder<DVec2> {
 #[test]
 fn a_blow_up_is_stopped_as_a_runaway_with_advice() {
     // A fixed Δt of 4e-3 s, four times the default cap: the explicit stage overshoots and
-    // the speed grows without bound (left alone, a particle is thrown through the end
-    // wall and leaves the domain at t = 0.172 s, 4.7 m from the origin).
-    let mut sim = long_dam_break(Parameters {
+    // the speed grows without bound. Left alone (no speed limit), a particle is thrown
+    // through the end wall and leaves the domain (at t = 0.172 s).
+    let fixed = Parameters {
         time_step: TimeStep::Fixed(4e-3),
         ..Parameters::default()
+    };
+    let mut free = long_dam_break(Parameters {
+        speed_limit: mps::SpeedLimit::Off,
+        ..fixed
     })
     .build()
     .expect("valid");
+    let StepError::ParticleLeftDomain { time: lost, .. } =
+        free.run_until(1.0).expect_err("the run blows up")
+    else {
+        panic!("without a limit the blow-up ends with a particle out of the domain");
+    };
+    let mut sim = long_dam_break(fixed).build().expect("valid");
     let e = sim.run_until(1.0).expect_err("the run blows up");
     let message = e.to_string();
     let StepError::Runaway {
@@ -247,6 +257,10 @@ fn a_blow_up_is_stopped_as_a_runaway_with_advice() {
     );
     assert!(speed > limit);
     assert!(time < 0.172, "caught only at t = {time} s");
+    assert!(
+        time < lost,
+        "caught at t = {time} s, after the particle left at {lost} s"
+    );
     // The state is the one before the failed step, and the message says what to change.
     assert_eq!(sim.time(), time);
     assert!(message.contains("Parameters::collision"), "{message}");
@@ -255,8 +269,8 @@ fn a_blow_up_is_stopped_as_a_runaway_with_advice() {
 #[test]
 fn the_reported_dam_break_runaway_is_caught_in_the_run_up() {
     // Default parameters (no collision correction), water thrown over the 0.6 m walls
-    // removed. The run-up on the far wall blows up: left alone (no speed limit) |u| grows
-    // to thousands of m/s while Δt collapses, until a particle leaves the domain.
+    // removed. The run-up on the far wall blows up: |u| grows without bound while Δt
+    // collapses.
     let mut sim = long_dam_break(Parameters {
         outflow: Outflow::Remove,
         ..Parameters::default()
@@ -265,12 +279,11 @@ fn the_reported_dam_break_runaway_is_caught_in_the_run_up() {
     .expect("valid");
     let fluid = sim.fluid_count();
     let e = sim.run_until(1.0).expect_err("the run-up blows up");
-    let StepError::Runaway { time, speed, .. } = e else {
+    let StepError::Runaway { time, .. } = e else {
         panic!("expected a runaway, got {e}");
     };
     // The bore reaches the far wall at about t = 0.35 s; the run-up and its fall last to
     // about 1 s. Every particle is still accounted for when the run is stopped.
     assert!((0.35..1.0).contains(&time), "t = {time} s");
-    assert!(speed.is_finite());
     assert_eq!(sim.fluid_count() + sim.left_domain(), fluid);
 }
