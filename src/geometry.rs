@@ -118,7 +118,11 @@ pub trait Shape<V: Vector>: Send + Sync {
     where
         Self: Sized,
     {
-        lattice_points_in(self, l0, 0.0)
+        Lattice {
+            spacing: l0,
+            origin: V::ZERO,
+        }
+        .points_where(self, 0.0, 0.0)
     }
 }
 
@@ -207,16 +211,6 @@ impl<V: Vector> Lattice<V> {
         }
         out
     }
-}
-
-/// Every point p of the lattice (i + ½) l₀ within the shape's bounds with
-/// sd(p) < −`inset`, in a fixed order.
-pub(crate) fn lattice_points_in<V: Vector>(shape: &dyn Shape<V>, l0: f64, inset: f64) -> Vec<V> {
-    Lattice {
-        spacing: l0,
-        origin: V::ZERO,
-    }
-    .points_where(shape, 0.0, -inset)
 }
 
 impl<V: Vector> Shape<V> for Box<dyn Shape<V>> {
