@@ -7,7 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
-use mps::geometry::{BoxShape, Tank};
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Collision, OutputConfig, Parameters, Probe, Simulation, SimulationBuilder};
 use std::time::Duration;
 

@@ -11,15 +11,15 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
-use mps::free_surface;
-use mps::geometry::{BoxShape, Tank};
-use mps::incompressibility::{PoissonCoefficients, PressureSystem};
-use mps::kernel::StandardKernel;
-use mps::neighbors::{CellGrid, NeighborList};
-use mps::number_density::number_density;
 use mps::operators::OperatorContext;
-use mps::solver::{ConjugateGradient, LinearSolver};
-use mps::source::SourceInput;
+use mps::operators::free_surface;
+use mps::operators::kernel::StandardKernel;
+use mps::operators::neighbors::{CellGrid, NeighborList};
+use mps::operators::number_density::number_density;
+use mps::pressure::incompressibility::{PoissonCoefficients, PressureSystem};
+use mps::pressure::solver::{ConjugateGradient, LinearSolver};
+use mps::pressure::source::SourceInput;
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Simulation, Vector};
 use std::time::Duration;
 

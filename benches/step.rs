@@ -9,8 +9,8 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec3;
-use mps::geometry::{BoxShape, Tank};
-use mps::solver::{ConjugateGradient, LinearSolver};
+use mps::pressure::solver::{ConjugateGradient, LinearSolver};
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Simulation, StageTimes};
 use std::time::Duration;
 

@@ -15,12 +15,12 @@ use glam::DVec2;
 #[path = "common/series.rs"]
 mod series;
 use mps::cases::{KO_COLUMN, dam_break_2d, tsunami_column};
-use mps::geometry::{BoxShape, Tank};
-use mps::gradient::GradientForm;
-use mps::solver::{
+use mps::operators::gradient::GradientForm;
+use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
     MultigridParams, Preconditioner,
 };
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep, Vector};
 use plot::Series;
 use series::{first_crossing, moving_average, peak, read_table, rms_difference};

@@ -16,18 +16,18 @@ use faer::matrix_free::LinOp;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{MatMut, MatRef, Par};
 use glam::{DVec2, DVec3};
-use mps::free_surface;
-use mps::geometry::{BoxShape, Tank};
-use mps::incompressibility::{PoissonCoefficients, PressureSystem};
-use mps::kernel::StandardKernel;
-use mps::neighbors::{CellGrid, NeighborList};
-use mps::number_density::number_density;
 use mps::operators::OperatorContext;
-use mps::solver::{
+use mps::operators::free_surface;
+use mps::operators::kernel::StandardKernel;
+use mps::operators::neighbors::{CellGrid, NeighborList};
+use mps::operators::number_density::number_density;
+use mps::pressure::incompressibility::{PoissonCoefficients, PressureSystem};
+use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Cycle, Jacobi, LinearSolver, Multigrid, MultigridParams,
 };
-use mps::solver::{Preconditioner, SolveFailure};
-use mps::source::SourceInput;
+use mps::pressure::solver::{Preconditioner, SolveFailure};
+use mps::pressure::source::SourceInput;
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Simulation, Vector};
 use std::time::Instant;
 

@@ -11,7 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 #[path = "common/series.rs"]
 mod series;
 use mps::cases::{TSUNAMI_PROBE, tsunami_column};
-use mps::solver::{CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid};
+use mps::pressure::solver::{
+    CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid,
+};
 use mps::{OutputConfig, Parameters, StageTimes};
 use plot::Series;
 use series::{first_crossing, moving_average, peak, read_table, rms_difference};

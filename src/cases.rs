@@ -1,9 +1,9 @@
 //! Ready-made validation scenes (the validation ladder of the repository's docs/validation.md), as builders the caller can extend.
 
-use crate::geometry::{Aabb, BoxShape, Tank};
-use crate::params::{Collision, Outflow, Parameters};
-use crate::probe::Probe;
+use crate::measure::probe::Probe;
 use crate::scene::FluidOverlap;
+use crate::scene::geometry::{Aabb, BoxShape, Tank};
+use crate::simulation::params::{Collision, Outflow, Parameters};
 use crate::simulation::{Simulation, SimulationBuilder};
 use glam::{DVec2, DVec3};
 

@@ -32,7 +32,7 @@ pub enum BuildError {
         name: String,
         /// What is wrong.
         #[source]
-        reason: crate::geometry::ShapeError,
+        reason: crate::scene::geometry::ShapeError,
     },
     /// Fluid particles overlap a solid and the overlap policy is `Reject`.
     #[error(
@@ -150,7 +150,7 @@ pub enum BuildError {
     },
     /// The checkpoint to resume from cannot be used.
     #[error(transparent)]
-    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    Checkpoint(#[from] crate::measure::checkpoint::CheckpointError),
 }
 
 /// A step that failed. The simulation is left as it was before the step (see
@@ -193,7 +193,7 @@ pub enum StepError {
         time: f64,
         /// The solver's reason.
         #[source]
-        source: crate::solver::SolveFailure,
+        source: crate::pressure::solver::SolveFailure,
     },
     /// A cluster of particles without any free-surface particle makes the pressure system
     /// singular; set a compressibility α > 0 (see [`Parameters::compressibility`](crate::Parameters::compressibility)).

@@ -11,31 +11,40 @@
 //! eq. 11, correction eq. 12); other methods are cited by author and year where they are
 //! used.
 //!
-//! ## A tour
+//! ## A tour, from the ground up
 //!
-//! * [`kernel`]: the weight w(r) = rₑ/r − 1 and the lattice constants n⁰, λ.
-//! * [`neighbors`]: the cell grid and the neighbour list shared by every operator.
-//! * [`number_density`], [`gradient`], [`laplacian`]: the particle interaction models
-//!   (the gradient in minimum-pressure, plain or CMPS form).
-//! * [`viscosity`]: ν∇²u with a mirrored no-slip wall (only when ν > 0).
-//! * [`free_surface`]: n* < β n⁰ marks the Dirichlet particles.
-//! * [`incompressibility`], [`source`] and [`solver`]: the pressure Poisson equation, its
-//!   source term (standard, higher-order or mixed) and its solve: a deterministic parallel
-//!   conjugate gradient with a geometric multigrid preconditioner, behind two traits that
-//!   other crates can implement.
-//! * [`divergence`]: the velocity divergence and Dn/Dt the sources are built from.
-//! * [`geometry`] and [`scene`]: shapes, and filling them with fluid, wall and dummy particles.
-//! * [`obstacle`]: named solids and the pressure force on them.
-//! * [`probe`] and [`output`]: opt-in measurements, CSV time series and ParaView frames
-//!   (VTK XML, read back in the tests by the independent `vtkio` reader).
-//! * [`builder`] and [`Simulation`]: the builder and the semi-implicit step.
+//! The modules are layered; each uses only those above it in this list.
+//!
+//! * [`space`]: the [`Vector`] trait over `DVec2` and `DVec3`, one code path for 2D and 3D.
+//! * [`operators`]: the particle interaction models.
+//!   [`kernel`] (w(r) = rₑ/r − 1 and the lattice constants n⁰, λ),
+//!   [`neighbors`] (the cell grid and the neighbour list shared by
+//!   every operator), [`number_density`],
+//!   [`gradient`] (minimum-pressure, plain or CMPS form),
+//!   [`laplacian`], [`divergence`],
+//!   [`free_surface`] (n* < β n⁰ marks the Dirichlet particles) and
+//!   [`viscosity`] (ν∇²u with a mirrored no-slip wall).
+//! * [`pressure`]: the pressure Poisson equation
+//!   ([`incompressibility`]), its
+//!   [`source`] term (standard, higher-order or mixed), and its
+//!   [`solver`]: a deterministic parallel conjugate gradient with a
+//!   geometric multigrid preconditioner, behind two traits that other crates can implement.
+//! * [`scene`]: [`geometry`] (shapes as signed distances), filling them
+//!   with fluid, wall and dummy particles, named [`obstacle`]s and the
+//!   pressure force on them.
+//! * [`measure`]: opt-in [`probe`]s, the [`output`] a user
+//!   asks for (CSV time series and ParaView frames, VTK XML) and
+//!   [`checkpoint`]s.
+//! * [`simulation`]: the [`Parameters`], the [`SimulationBuilder`], the [`Simulation`] and
+//!   its semi-implicit step, and the [`StepHooks`] a user can run inside it.
+//! * [`error`]: what `build()` and `step()` return when they fail.
 //! * [`cases`]: the validation scenes (Koshizuka & Oka dam break, the tsunami column).
 //!
 //! ## Example: a 2D dam break on an obstacle, with probes
 //!
 //! ```
 //! use glam::DVec2;
-//! use mps::geometry::{BoxShape, Cylinder, Tank};
+//! use mps::scene::geometry::{BoxShape, Cylinder, Tank};
 //! use mps::{Parameters, Probe, Simulation};
 //!
 //! let l0 = 0.02;
@@ -64,42 +73,39 @@
 /// them from the same glam version as this crate.
 pub use glam;
 
-pub mod builder;
 pub mod cases;
-pub mod checkpoint;
-pub mod divergence;
 pub mod error;
-pub mod free_surface;
-pub mod geometry;
-pub mod gradient;
-pub mod hooks;
-pub mod incompressibility;
-pub mod kernel;
-pub mod laplacian;
-pub mod neighbors;
-pub mod number_density;
-pub mod obstacle;
+pub mod measure;
 pub mod operators;
-pub mod output;
-pub mod params;
-mod penetration;
-pub mod probe;
+pub mod pressure;
 pub mod scene;
 pub mod simulation;
-pub mod solver;
-pub mod source;
 pub mod space;
-pub mod viscosity;
 
-pub use checkpoint::CheckpointError;
 pub use error::{BuildError, StepError};
-pub use hooks::{Stage, StageView, StepHooks};
-pub use obstacle::Obstacle;
-pub use output::OutputConfig;
-pub use params::{Collision, NonExhaustive, Outflow, Parameters, Retry, SpeedLimit, TimeStep};
-pub use probe::Probe;
+pub use measure::checkpoint::CheckpointError;
+pub use measure::output::OutputConfig;
+pub use measure::probe::Probe;
+pub use pressure::solver::{ConjugateGradient, LinearSolver, Multigrid, Preconditioner};
+pub use pressure::source::PressureSource;
 pub use scene::FluidOverlap;
+pub use scene::obstacle::Obstacle;
+pub use simulation::hooks::{Stage, StageView, StepHooks};
+pub use simulation::params::{
+    Collision, NonExhaustive, Outflow, Parameters, Retry, SpeedLimit, TimeStep,
+};
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
-pub use solver::{ConjugateGradient, LinearSolver, Multigrid, Preconditioner};
-pub use source::PressureSource;
 pub use space::Vector;
+
+/// The module paths of 0.1, before the modules were grouped by layer; they resolve to
+/// the same items and will be removed in a later 0.x release.
+#[doc(hidden)]
+pub use {
+    measure::{checkpoint, output, probe},
+    operators::{
+        divergence, free_surface, gradient, kernel, laplacian, neighbors, number_density, viscosity,
+    },
+    pressure::{incompressibility, solver, source},
+    scene::{geometry, obstacle},
+    simulation::{builder, hooks, params},
+};

@@ -1,12 +1,12 @@
 //! Every `BuildError` and `StepError` variant, provoked.
 
 use glam::DVec2;
-use mps::geometry::{Aabb, BoxShape, Shape, Tank};
-use mps::kernel::Kernel;
-use mps::solver::{
+use mps::operators::kernel::Kernel;
+use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
     MultigridParams,
 };
+use mps::scene::geometry::{Aabb, BoxShape, Shape, Tank};
 use mps::{
     BuildError, FluidOverlap, Parameters, PressureSource, Probe, Simulation, StepError, TimeStep,
 };
@@ -325,7 +325,7 @@ fn boundary_layers_asked_for_must_fit_in_the_walls() {
 
 #[test]
 fn combined_shapes_keep_their_wall_thickness() {
-    use mps::geometry::{Ball, Difference, Union};
+    use mps::scene::geometry::{Ball, Difference, Union};
     let thin = Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 2.0 * L0);
     let post = BoxShape::new(DVec2::new(0.3, 0.0), DVec2::new(0.34, 0.3));
     assert_eq!(Union(thin, post).thickness(), Some(2.0 * L0));
@@ -391,7 +391,7 @@ fn empty_fluid() {
 
 #[test]
 fn degenerate_shapes() {
-    use mps::geometry::ShapeError;
+    use mps::scene::geometry::ShapeError;
     let inverted = BoxShape::new(DVec2::new(0.2, 0.2), DVec2::new(0.1, 0.3));
     let r = scene(inverted, tank()).build();
     assert!(

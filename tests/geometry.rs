@@ -4,7 +4,7 @@
 
 use approx::assert_abs_diff_eq;
 use glam::{DVec2, DVec3};
-use mps::geometry::{Ball, BoxShape, Cylinder, Difference, Shape, Tank, Translated, Union};
+use mps::scene::geometry::{Ball, BoxShape, Cylinder, Difference, Shape, Tank, Translated, Union};
 
 const EPS: f64 = 1e-12;
 
@@ -206,7 +206,7 @@ fn degenerate_shapes_fail_validation() {
 
 #[test]
 fn rotated_and_intersected_shapes_have_exact_distances() {
-    use mps::geometry::{Intersection, Rotated};
+    use mps::scene::geometry::{Intersection, Rotated};
     use std::f64::consts::FRAC_PI_2;
     // A 0.2 × 0.1 box turned a quarter turn about its centre is the 0.1 × 0.2 box.
     let flat = BoxShape::new(DVec2::new(-0.1, -0.05), DVec2::new(0.1, 0.05));
@@ -282,6 +282,6 @@ fn rotated_and_intersected_shapes_have_exact_distances() {
     );
     assert!(matches!(
         apart.validate(),
-        Err(mps::geometry::ShapeError::EmptyBounds { .. })
+        Err(mps::scene::geometry::ShapeError::EmptyBounds { .. })
     ));
 }

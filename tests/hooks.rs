@@ -2,8 +2,8 @@
 //! callback after each stage, fluid state set by hand, probes read by name.
 
 use approx::assert_relative_eq;
-use mps::geometry::{BoxShape, Tank};
 use mps::glam::DVec2;
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Probe, Simulation, Stage, StageView, StepHooks, TimeStep};
 use std::sync::{Arc, Mutex};
 
@@ -19,7 +19,7 @@ fn lone_particle(gravity: DVec2) -> mps::SimulationBuilder<DVec2> {
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::splat(l0)))
-        .domain(mps::geometry::Aabb::new(
+        .domain(mps::scene::geometry::Aabb::new(
             DVec2::splat(-1.0),
             DVec2::splat(1.0),
         ))

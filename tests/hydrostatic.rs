@@ -3,7 +3,7 @@
 
 use approx::assert_relative_eq;
 use glam::{DVec2, DVec3};
-use mps::geometry::{BoxShape, Tank};
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Probe, Simulation, Vector};
 
 /// Runs still water of depth `h` in a tank and returns the time-averaged pressure of a

@@ -4,21 +4,21 @@
 use approx::assert_abs_diff_eq;
 use glam::{DVec2, DVec3};
 use mps::Vector;
-use mps::divergence::{number_density_rate, velocity_divergence};
-use mps::free_surface::{self, FreeSurfaceCriterion};
-use mps::gradient::{
+use mps::operators::OperatorContext;
+use mps::operators::divergence::{number_density_rate, velocity_divergence};
+use mps::operators::free_surface::{self, FreeSurfaceCriterion};
+use mps::operators::gradient::{
     GradientForm, corrected_pressure_gradient, minimum_neighbor_pressure, pressure_gradient,
 };
-use mps::incompressibility::{PoissonCoefficients, PressureSystem};
-use mps::kernel::{Kernel, StandardKernel};
-use mps::laplacian::laplacian_scalar;
-use mps::neighbors::{CellGrid, NeighborList};
-use mps::number_density::number_density;
-use mps::operators::OperatorContext;
-use mps::solver::{
+use mps::operators::kernel::{Kernel, StandardKernel};
+use mps::operators::laplacian::laplacian_scalar;
+use mps::operators::neighbors::{CellGrid, NeighborList};
+use mps::operators::number_density::number_density;
+use mps::pressure::incompressibility::{PoissonCoefficients, PressureSystem};
+use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
 };
-use mps::source::{PressureSource, SourceInput};
+use mps::pressure::source::{PressureSource, SourceInput};
 
 #[test]
 fn lattice_constants_match_spec_table() {
@@ -446,7 +446,7 @@ fn neighbour_count_criterion_marks_edges_not_interior() {
 /// total momentum stays zero, and the kinetic energy falls by e². Tolerance 1e-12.
 #[test]
 fn collision_reverses_approach_with_restitution() {
-    use mps::geometry::{BoxShape, Tank};
+    use mps::scene::geometry::{BoxShape, Tank};
     use mps::{Collision, Parameters, Simulation, TimeStep};
     let (l0, e) = (0.01, 0.2);
     let a = BoxShape::new(DVec2::new(0.5, 0.5), DVec2::new(0.5 + l0, 0.5 + l0));

@@ -1,7 +1,7 @@
 //! Output: the CSV time series, ParaView frames, and output errors.
 
 use glam::DVec2;
-use mps::geometry::{BoxShape, Tank};
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{BuildError, OutputConfig, Parameters, Probe, Simulation, StepError};
 use std::path::PathBuf;
 

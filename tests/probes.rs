@@ -3,7 +3,7 @@
 
 use approx::assert_abs_diff_eq;
 use glam::DVec2;
-use mps::geometry::{BoxShape, Tank};
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Probe, Simulation};
 
 /// Readings averaged over 0.2–0.5 s (the pressure field of standard MPS jitters from step

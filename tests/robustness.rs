@@ -3,8 +3,10 @@
 //! bit-identical whatever the number of threads.
 
 use glam::DVec2;
-use mps::geometry::{Ball, BoxShape, Tank};
-use mps::solver::{CgParams, Cholesky, ConjugateGradient, Identity, LinearSolver, Multigrid};
+use mps::pressure::solver::{
+    CgParams, Cholesky, ConjugateGradient, Identity, LinearSolver, Multigrid,
+};
+use mps::scene::geometry::{Ball, BoxShape, Tank};
 use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 

@@ -3,7 +3,7 @@
 
 use approx::assert_relative_eq;
 use glam::{DVec2, DVec3};
-use mps::geometry::{Aabb, BoxShape, Shape, Tank};
+use mps::scene::geometry::{Aabb, BoxShape, Shape, Tank};
 use mps::{Parameters, ParticleKind, Simulation, Vector};
 
 /// A user's shape: the half-space under an inclined plane z < z0 + x tan θ, clipped to a
@@ -18,7 +18,7 @@ impl Shape<DVec3> for InclinedFloor {
     fn signed_distance(&self, p: DVec3) -> f64 {
         let n = DVec3::new(-self.slope, 0.0, 1.0).normalize();
         let plane = (p - DVec3::new(0.0, 0.0, self.z0)).dot(n);
-        let b = mps::geometry::BoxShape::new(self.bounds.min, self.bounds.max);
+        let b = mps::scene::geometry::BoxShape::new(self.bounds.min, self.bounds.max);
         plane.max(b.signed_distance(p))
     }
     fn bounds(&self) -> Aabb<DVec3> {

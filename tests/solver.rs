@@ -8,12 +8,12 @@
 use approx::assert_abs_diff_eq;
 use glam::{DVec2, DVec3};
 use mps::cases::KO_COLUMN;
-use mps::geometry::{Ball, BoxShape, Difference, Tank};
-use mps::incompressibility::PressureSystem;
-use mps::solver::{
+use mps::pressure::incompressibility::PressureSystem;
+use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Cycle, LinearSolver, Multigrid, MultigridParams,
     Preconditioner, SolveFailure, SolveReport,
 };
+use mps::scene::geometry::{Ball, BoxShape, Difference, Tank};
 use mps::{Collision, Parameters, PressureSource, Simulation, Vector};
 use std::sync::{Arc, Mutex};
 

@@ -10,7 +10,7 @@
 
 use glam::{DVec2, DVec3};
 use mps::cases::tsunami_column;
-use mps::geometry::{Aabb, Ball, BoxShape, Difference, Shape, Tank};
+use mps::scene::geometry::{Aabb, Ball, BoxShape, Difference, Shape, Tank};
 use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep, Vector};
 
 const G: f64 = 9.81;

@@ -3,9 +3,9 @@
 //! runaway flow is stopped with an error that says what to change.
 
 use glam::DVec2;
-use mps::geometry::{BoxShape, Tank};
-use mps::incompressibility::PressureSystem;
-use mps::solver::{LinearSolver, SolveFailure, SolveReport};
+use mps::pressure::incompressibility::PressureSystem;
+use mps::pressure::solver::{LinearSolver, SolveFailure, SolveReport};
+use mps::scene::geometry::{BoxShape, Tank};
 use mps::{
     ConjugateGradient, Outflow, Parameters, Retry, Simulation, SimulationBuilder, StepError,
     TimeStep,
@@ -174,7 +174,7 @@ fn waterfall(outflow: Outflow) -> SimulationBuilder<DVec2> {
             DVec2::new(-4.0 * l0, 0.0),
             DVec2::new(0.0, 0.4),
         ))
-        .domain(mps::geometry::Aabb::new(
+        .domain(mps::scene::geometry::Aabb::new(
             DVec2::new(-0.2, -0.3),
             DVec2::new(1.2, 0.6),
         ))

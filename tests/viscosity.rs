@@ -2,7 +2,7 @@
 //! plates driven by a body force, against the analytic profile.
 
 use glam::DVec2;
-use mps::geometry::BoxShape;
+use mps::scene::geometry::BoxShape;
 use mps::{Parameters, Simulation};
 
 /// Plates at y = 0 and y = H = 0.02 m (l₀ = H/20), a slab of fluid 0.06 m long between

@@ -9,7 +9,7 @@
 //!   seconds, and `frames.pvd`, the collection ParaView opens. Each file is written to a
 //!   temporary name and renamed, so every file present is complete.
 
-use crate::checkpoint::OutputProgress;
+use crate::measure::checkpoint::OutputProgress;
 use crate::space::Vector;
 use std::fmt::Write as _;
 use std::fs::{self, File};

@@ -1,7 +1,7 @@
 //! Solving the pressure system A P = b.
 //!
 //! Two small traits make the solve open to other crates: a [`LinearSolver`] takes the
-//! assembled [`PressureSystem`](crate::incompressibility::PressureSystem) and returns P; a
+//! assembled [`PressureSystem`](crate::pressure::incompressibility::PressureSystem) and returns P; a
 //! [`Preconditioner`] is the M⁻¹ that the built-in [`ConjugateGradient`] applies. Built in:
 //! the deterministic parallel [`ConjugateGradient`] with the [`Multigrid`] (default),
 //! [`Jacobi`] or [`Identity`] preconditioner, and the exact sparse [`Cholesky`] of faer.

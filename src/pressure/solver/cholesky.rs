@@ -1,7 +1,7 @@
 //! The exact solve: supernodal sparse Cholesky factorisation of faer.
 
 use super::interface::{LinearSolver, SolveFailure, SolveReport};
-use crate::incompressibility::PressureSystem;
+use crate::pressure::incompressibility::PressureSystem;
 use faer::prelude::Solve;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{MatMut, Side};

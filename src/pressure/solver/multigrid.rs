@@ -25,7 +25,7 @@
 use super::interface::{Preconditioner, SolveFailure};
 use super::reduction::{BLOCK, PARALLEL, update};
 use crate::error::BuildError;
-use crate::incompressibility::PressureSystem;
+use crate::pressure::incompressibility::PressureSystem;
 use faer::linalg::solvers::Llt;
 use faer::prelude::Solve;
 use faer::{Mat, MatMut, Side};

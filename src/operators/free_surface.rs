@@ -5,8 +5,8 @@
 //! P = 0. Optionally, a particle with fewer than a fraction of the lattice neighbour count
 //! N⁰ is also a surface particle (catches particles that n* alone misses in splashes).
 
-use crate::neighbors::NeighborList;
-use crate::number_density::neighbor_count;
+use crate::operators::neighbors::NeighborList;
+use crate::operators::number_density::neighbor_count;
 use rayon::prelude::*;
 
 /// The surface criterion: n*ᵢ < β n⁰, or (optionally) Nᵢ < β_N N⁰.

@@ -3,7 +3,7 @@
 //! ⟨∇²P⟩ᵢⁿ⁺¹ − (α ρ / Δt²) Pᵢⁿ⁺¹ = sᵢ
 //!
 //! is written for every fluid and wall particle not on the free surface, with the source
-//! sᵢ of [`crate::source`] (standard: sᵢ = −γ (ρ / Δt²) (n*ᵢ − n⁰) / n⁰). Multiplying by
+//! sᵢ of [`crate::pressure::source`] (standard: sᵢ = −γ (ρ / Δt²) (n*ᵢ − n⁰) / n⁰). Multiplying by
 //! −λ n⁰ / (2d) (Laplacian radius) gives the symmetric positive definite system A P = b with
 //!
 //! * Aᵢᵢ = Σⱼ wᵢⱼ + α ρ λ n⁰ / (2d Δt²), the sum over the fluid and wall neighbours,
@@ -14,8 +14,8 @@
 //! Dummy particles are not in the system. The matrix is built straight from the neighbour
 //! lists into compressed rows (diagonal kept apart), in parallel.
 
-use crate::neighbors::{ROW_BLOCK, par_fill_rows};
 use crate::operators::OperatorContext;
+use crate::operators::neighbors::{ROW_BLOCK, par_fill_rows};
 use crate::space::Vector;
 use rayon::prelude::*;
 
@@ -147,8 +147,9 @@ impl PressureSystem {
 
         let row_of = &self.row_of;
         let particle_of = &self.particle_of;
-        let is_coupled =
-            |nb: &crate::neighbors::Neighbor| nb.w_lap != 0.0 && ctx.has_pressure(nb.j as usize);
+        let is_coupled = |nb: &crate::operators::neighbors::Neighbor| {
+            nb.w_lap != 0.0 && ctx.has_pressure(nb.j as usize)
+        };
         self.offsets.resize(rows + 1, 0);
         self.offsets[0] = 0;
         self.diag.resize(rows, 0.0);
@@ -240,7 +241,7 @@ impl PressureSystem {
     /// y = A x as [`PressureSystem::apply`], returning ⟨x, y⟩ summed in fixed blocks of
     /// rows, so that the value does not depend on the number of threads.
     pub fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
-        crate::solver::update_sum(y, |first, chunk| {
+        crate::pressure::solver::update_sum(y, |first, chunk| {
             let mut acc = 0.0;
             for (k, yr) in chunk.iter_mut().enumerate() {
                 let r = first + k;

@@ -1,6 +1,6 @@
 //! Particle number density nᵢ = Σ_{j≠i} w(|rⱼ − rᵢ|) (paper eq. 4).
 
-use crate::neighbors::NeighborList;
+use crate::operators::neighbors::NeighborList;
 use rayon::prelude::*;
 
 /// Writes nᵢ for every row of the neighbour list into `out` (resized to fit). Every

@@ -46,7 +46,7 @@ impl<V: Vector> Aabb<V> {
 /// a bound of the right sign suffices.
 ///
 /// ```
-/// use mps::geometry::{Aabb, Shape};
+/// use mps::scene::geometry::{Aabb, Shape};
 /// use glam::DVec2;
 ///
 /// /// A half-plane below an inclined line through the origin, clipped to a box.

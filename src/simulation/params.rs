@@ -1,9 +1,9 @@
 //! Simulation parameters, with their defaults and their validation in one place.
 
 use crate::error::BuildError;
-use crate::free_surface::FreeSurfaceCriterion;
-use crate::gradient::GradientForm;
-use crate::source::PressureSource;
+use crate::operators::free_surface::FreeSurfaceCriterion;
+use crate::operators::gradient::GradientForm;
+use crate::pressure::source::PressureSource;
 use crate::space::Vector;
 
 /// How the time step Δt is chosen.

@@ -2,7 +2,7 @@
 
 use super::interface::{Preconditioner, SolveFailure};
 use super::reduction::update;
-use crate::incompressibility::PressureSystem;
+use crate::pressure::incompressibility::PressureSystem;
 
 /// No preconditioning, M = I.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -17,9 +17,9 @@
 //!   divergence keeps the pressure smooth, the small density term pulls the number
 //!   density back to n⁰.
 
-use crate::divergence::{number_density_rate, velocity_divergence};
-use crate::kernel::Kernel;
 use crate::operators::OperatorContext;
+use crate::operators::divergence::{number_density_rate, velocity_divergence};
+use crate::operators::kernel::Kernel;
 use crate::space::Vector;
 
 /// The source term sᵢ of the pressure equation.

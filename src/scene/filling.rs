@@ -20,7 +20,7 @@
 //! wall that lies off the lattice) are not an overlap; fluid inside a solid is.
 
 use crate::error::BuildError;
-use crate::geometry::{Aabb, Lattice, Shape};
+use crate::scene::geometry::{Aabb, Lattice, Shape};
 use crate::space::{Vector, stencil};
 use std::collections::HashSet;
 

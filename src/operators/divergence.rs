@@ -1,8 +1,8 @@
 //! The velocity divergence and the rate of change of the number density, the two
-//! kinematic quantities the pressure-equation sources of [`crate::source`] are built from.
+//! kinematic quantities the pressure-equation sources of [`crate::pressure::source`] are built from.
 
-use crate::kernel::Kernel;
 use crate::operators::OperatorContext;
+use crate::operators::kernel::Kernel;
 use crate::space::Vector;
 
 /// ⟨∇·u⟩ᵢ = (d/n⁰) Σ_{j≠i} (uⱼ − uᵢ)·(rⱼ − rᵢ) wᵢⱼ / |rⱼ − rᵢ|² (the divergence model of

@@ -20,7 +20,7 @@
 //! put back, as above. Particles slower than l₀ per step (all of them in an ordinary
 //! run) skip the test.
 
-use crate::geometry::Shape;
+use crate::scene::geometry::Shape;
 use crate::space::Vector;
 use rayon::prelude::*;
 
@@ -108,7 +108,7 @@ impl<V: Vector> Solids<V> {
 #[cfg(test)]
 mod tests {
     use super::Solids;
-    use crate::geometry::{BoxShape, Tank};
+    use crate::scene::geometry::{BoxShape, Tank};
     use glam::DVec2;
 
     /// A floor y < 0 (a box below the line), l₀ = 0.01 m.

@@ -1,8 +1,8 @@
 //! What every particle operator reads: positions, the neighbour list and the lattice
 //! constants, passed as one context.
 
-use crate::kernel::LatticeConstants;
-use crate::neighbors::NeighborList;
+use crate::operators::kernel::LatticeConstants;
+use crate::operators::neighbors::NeighborList;
 use crate::space::Vector;
 
 /// The read-only inputs of the particle operators (paper eqs. 3–7), checked to be

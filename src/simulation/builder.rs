@@ -1,21 +1,21 @@
 //! The simulation builder: parameters, shapes, obstacles, probes and output, validated
 //! and filled with particles by `build()`.
 
-use crate::checkpoint;
 use crate::error::{BuildError, StepError};
-use crate::geometry::{Aabb, Lattice, Shape, ShapeError};
-use crate::hooks::StepHooks;
-use crate::incompressibility::PressureSystem;
-use crate::kernel::{Kernel, LatticeConstants, StandardKernel};
-use crate::neighbors::{CellGrid, NeighborList};
-use crate::obstacle::Obstacle;
-use crate::output::{Output, OutputConfig};
-use crate::params::{Parameters, SpeedLimit};
-use crate::penetration::Solids;
-use crate::probe::Probe;
+use crate::measure::checkpoint;
+use crate::measure::output::{Output, OutputConfig};
+use crate::measure::probe::Probe;
+use crate::operators::kernel::{Kernel, LatticeConstants, StandardKernel};
+use crate::operators::neighbors::{CellGrid, NeighborList};
+use crate::pressure::incompressibility::PressureSystem;
+use crate::pressure::solver::{ConjugateGradient, LinearSolver};
+use crate::scene::geometry::{Aabb, Lattice, Shape, ShapeError};
+use crate::scene::obstacle::Obstacle;
+use crate::scene::penetration::Solids;
 use crate::scene::{FluidOverlap, Solid, fill};
-use crate::simulation::Simulation;
-use crate::solver::{ConjugateGradient, LinearSolver};
+use crate::simulation::hooks::StepHooks;
+use crate::simulation::params::{Parameters, SpeedLimit};
+use crate::simulation::state::{Config, Particles, Scene, Simulation, Workspace};
 use crate::space::Vector;
 
 /// A checkpoint to resume from.
@@ -429,48 +429,56 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             .map(|&q| -solids.wet_distance(q))
             .collect();
         let mut sim = Simulation {
-            solids,
-            boundary_depth,
-            lattice,
-            lattice_lap,
-            kernel: self.kernel,
-            params: p,
-            re,
-            re_lap,
-            positions,
-            velocities,
-            pressure,
-            density: Vec::new(),
-            surface: Vec::new(),
-            fluid,
-            wall: filled.wall,
-            removed_fluid: filled.removed_fluid,
-            domain,
-            grid,
-            neighbors: NeighborList::default(),
-            system: PressureSystem::default(),
+            config: Config {
+                params: p,
+                kernel: self.kernel,
+                re,
+                re_lap,
+                lattice,
+                lattice_lap,
+                speed_limit,
+                fingerprint,
+            },
+            state: Particles {
+                positions,
+                velocities,
+                pressure,
+                density: Vec::new(),
+                surface: Vec::new(),
+                fluid,
+                wall: filled.wall,
+                time,
+                steps,
+                max_speed,
+                removed_fluid: filled.removed_fluid,
+                left_domain,
+                refresh: false,
+            },
+            scene: Scene {
+                domain,
+                obstacles,
+                solids,
+                boundary_depth,
+                probes: self.probes,
+                probe_values: Vec::new(),
+                report: filled.report,
+            },
+            work: Workspace {
+                grid,
+                neighbors: NeighborList::default(),
+                system: PressureSystem::default(),
+                solution: Vec::new(),
+                sealed: Vec::new(),
+                p_hat: Vec::new(),
+                scratch: Vec::new(),
+                start: Default::default(),
+                row: Vec::new(),
+            },
             solver: self.solver,
-            solution: Vec::new(),
-            sealed: Vec::new(),
-            p_hat: Vec::new(),
-            scratch: Vec::new(),
-            start: Default::default(),
-            left_domain,
-            speed_limit,
-            fingerprint,
-            report: filled.report,
             hooks: self.hooks,
-            refresh: false,
-            obstacles,
-            probes: self.probes,
-            probe_values: Vec::new(),
-            time,
-            steps,
-            max_speed,
             output,
-            row: Vec::new(),
         };
-        if !sim.probes.is_empty() {
+        if !sim.scene.probes.is_empty() {
             sim.sample_probes();
         }
         sim.write_output(0, !resuming).map_err(|e| match e {

@@ -1,7 +1,7 @@
 //! The two traits of the pressure solve, and what a solve reports.
 
 use crate::error::BuildError;
-use crate::incompressibility::PressureSystem;
+use crate::pressure::incompressibility::PressureSystem;
 
 /// What a successful solve reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -43,8 +43,8 @@ pub enum SolveFailure {
 /// [`SimulationBuilder::solver`](crate::SimulationBuilder::solver).
 ///
 /// ```
-/// use mps::incompressibility::PressureSystem;
-/// use mps::solver::{Cholesky, LinearSolver, SolveFailure, SolveReport};
+/// use mps::pressure::incompressibility::PressureSystem;
+/// use mps::pressure::solver::{Cholesky, LinearSolver, SolveFailure, SolveReport};
 ///
 /// /// Counts the solves and hands them to faer's sparse Cholesky.
 /// #[derive(Default)]
@@ -94,8 +94,8 @@ pub trait LinearSolver: Send {
 /// and a linear map (the same for every r), for the conjugate gradient to stay valid.
 ///
 /// ```
-/// use mps::incompressibility::PressureSystem;
-/// use mps::solver::{Preconditioner, SolveFailure};
+/// use mps::pressure::incompressibility::PressureSystem;
+/// use mps::pressure::solver::{Preconditioner, SolveFailure};
 ///
 /// /// M = 2 I: half of the residual.
 /// struct Half;

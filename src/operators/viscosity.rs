@@ -10,8 +10,8 @@
 //! fluid particle's distance above it (at least l₀/2, so that a particle pressed against
 //! the wall cannot make the explicit step stiff).
 
-use crate::laplacian::laplacian_factor;
 use crate::operators::OperatorContext;
+use crate::operators::laplacian::laplacian_factor;
 use crate::space::Vector;
 
 /// What the viscous term reads besides the operator context.

@@ -7,7 +7,7 @@
 //! The order of the neighbours of a particle is deterministic (by cell, then by particle
 //! index), whatever the number of threads.
 
-use crate::kernel::Kernel;
+use crate::operators::kernel::Kernel;
 use crate::space::Vector;
 use rayon::prelude::*;
 

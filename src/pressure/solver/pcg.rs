@@ -8,7 +8,7 @@ use super::multigrid::Multigrid;
 use super::preconditioner::{Identity, Jacobi};
 use super::reduction::{BLOCK, PARALLEL, dot, update};
 use crate::error::BuildError;
-use crate::incompressibility::PressureSystem;
+use crate::pressure::incompressibility::PressureSystem;
 use rayon::prelude::*;
 
 /// The stopping rule of the conjugate gradient, validated in one place.

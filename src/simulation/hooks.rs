@@ -51,7 +51,7 @@ pub struct StageView<'a, V: Vector> {
 ///
 /// ```
 /// use mps::glam::DVec2;
-/// use mps::hooks::{Stage, StageView, StepHooks};
+/// use mps::simulation::hooks::{Stage, StageView, StepHooks};
 ///
 /// /// A horizontal body force that ramps up (a tilting tank, seen from the tank), and a
 /// /// count of committed steps.

@@ -8,7 +8,7 @@ use crate::space::{Vector, stencil};
 /// for any kernel from the perfect initial lattice.
 ///
 /// ```
-/// use mps::kernel::{Kernel, StandardKernel};
+/// use mps::operators::kernel::{Kernel, StandardKernel};
 /// use glam::DVec2;
 ///
 /// /// A smoother kernel, w = (1 − r/rₑ)².

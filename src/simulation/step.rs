@@ -1,0 +1,699 @@
+//! The semi-implicit time step (Koshizuka & Oka 1996; paper eqs. 8–12): one method per
+//! stage, called in order by [`Simulation::step`].
+
+use crate::error::StepError;
+use crate::measure::output::Frame;
+use crate::measure::probe::ProbeInput;
+use crate::operators::free_surface;
+use crate::operators::gradient::{
+    GradientForm, corrected_pressure_gradient, minimum_neighbor_pressure, pressure_gradient,
+};
+use crate::operators::kernel::Kernel;
+use crate::operators::number_density::number_density;
+use crate::operators::viscosity::{ViscousInput, viscous_acceleration};
+use crate::pressure::incompressibility::{NO_ROW, PoissonCoefficients};
+use crate::pressure::solver::{SolveFailure, SolveReport};
+use crate::pressure::source::SourceInput;
+use crate::simulation::hooks::{Stage, StageView};
+use crate::simulation::info::{StageTimes, StepInfo};
+use crate::simulation::params::{Outflow, TimeStep};
+use crate::simulation::state::{Simulation, context};
+use crate::space::Vector;
+use rayon::prelude::*;
+
+/// Wall-clock laps of the stages of one step.
+struct StageClock {
+    times: StageTimes,
+    last: std::time::Instant,
+}
+
+impl StageClock {
+    fn start() -> Self {
+        Self {
+            times: StageTimes::default(),
+            last: std::time::Instant::now(),
+        }
+    }
+
+    /// Adds the time since the last lap to the slot `slot` picks.
+    fn lap(&mut self, slot: impl FnOnce(&mut StageTimes) -> &mut f64) {
+        let now = std::time::Instant::now();
+        *slot(&mut self.times) = (now - self.last).as_secs_f64();
+        self.last = now;
+    }
+}
+
+impl<V: Vector, K: Kernel> Simulation<V, K> {
+    /// Bins the particles and rebuilds the neighbour lists at the current positions.
+    fn search_neighbors(&mut self, step: u64) -> Result<(), StepError> {
+        let result = match self.config.params.outflow {
+            Outflow::Error => self.work.grid.bin(&self.state.positions),
+            // Particles outside are left out of the grid; non-finite ones still fail.
+            Outflow::Remove => match self.work.grid.bin_inside(&self.state.positions) {
+                0 => Ok(()),
+                _ => match self.state.positions.iter().position(|p| !p.is_finite()) {
+                    Some(i) => Err(i),
+                    None => Ok(()),
+                },
+            },
+        };
+        if let Err(i) = result {
+            let position = self.state.positions[i];
+            return Err(if position.is_finite() {
+                StepError::ParticleLeftDomain {
+                    step,
+                    time: self.state.time,
+                    particle: i,
+                    position: position.to_vec(),
+                }
+            } else {
+                StepError::NonFinite {
+                    step,
+                    time: self.state.time,
+                    particle: i,
+                    quantity: "position",
+                }
+            });
+        }
+        let rows = self.state.pressure_particles();
+        self.work.neighbors.rebuild(
+            &self.work.grid,
+            &self.state.positions,
+            rows,
+            &self.config.kernel,
+            self.config.re,
+            self.config.re_lap,
+        );
+        Ok(())
+    }
+
+    /// The step size for the next step: the Courant limit C l₀ / |u|max capped at Δt_max,
+    /// and the viscous limit 0.2 l₀²/ν when ν > 0.
+    pub fn next_dt(&self) -> f64 {
+        match self.config.params.time_step {
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Courant { courant, max } => {
+                let mut dt = max;
+                if self.state.max_speed > 0.0 {
+                    dt = dt.min(courant * self.config.params.l0 / self.state.max_speed);
+                }
+                if self.config.params.viscosity > 0.0 {
+                    dt = dt.min(
+                        0.2 * self.config.params.l0 * self.config.params.l0
+                            / self.config.params.viscosity,
+                    );
+                }
+                dt
+            }
+        }
+    }
+
+    /// Advances one time step: the stages of the semi-implicit algorithm (paper eqs. 8–12).
+    ///
+    /// The step is a transaction: when it fails, the particles' positions, velocities,
+    /// pressures, number densities and free-surface flags are restored to what they were
+    /// before it, so the simulation can be saved, changed or stepped again. With
+    /// [`Parameters::retry`](crate::Parameters::retry) a numerical failure ([`StepError::is_numerical`]) is retried with
+    /// a smaller Δt, a bounded number of times.
+    ///
+    /// # Errors
+    ///
+    /// A [`StepError`] naming the step, the time and, where there is one, the particle.
+    /// [`StepError::Output`] comes after the step itself succeeded: the state has advanced
+    /// and only this step's output is missing.
+    pub fn step(&mut self) -> Result<StepInfo, StepError> {
+        if self.state.refresh {
+            self.refresh_fluid_state()?;
+        }
+        self.save_start();
+        let mut dt = self.next_dt();
+        let mut retries = 0;
+        let mut info = loop {
+            match self.advance(dt) {
+                Ok(info) => break info,
+                Err(e) => {
+                    self.restore_start();
+                    match self.config.params.retry {
+                        Some(r) if e.is_numerical() && retries < r.attempts => {
+                            retries += 1;
+                            dt *= r.factor;
+                        }
+                        _ => return Err(e),
+                    }
+                }
+            }
+        };
+        info.retries = retries;
+        if self.output.is_some() {
+            let clock = std::time::Instant::now();
+            self.write_output(info.step, true)?;
+            info.stages.measurement += clock.elapsed().as_secs_f64();
+        }
+        Ok(info)
+    }
+
+    /// After the user changed the fluid state: every value finite, |u|max recomputed
+    /// for the next Δt.
+    fn refresh_fluid_state(&mut self) -> Result<(), StepError> {
+        let nf = self.state.fluid;
+        for i in 0..nf {
+            let (r, u) = (self.state.positions[i], self.state.velocities[i]);
+            if !(r.is_finite() && u.is_finite()) {
+                return Err(StepError::NonFinite {
+                    step: self.state.steps + 1,
+                    time: self.state.time,
+                    particle: i,
+                    quantity: if r.is_finite() {
+                        "velocity"
+                    } else {
+                        "position"
+                    },
+                });
+            }
+        }
+        self.state.max_speed = self.state.velocities[..nf]
+            .iter()
+            .map(|u| u.length())
+            .fold(0.0, f64::max);
+        self.state.refresh = false;
+        Ok(())
+    }
+
+    /// Calls the user's [`StepHooks::after_stage`].
+    fn notify(&mut self, stage: Stage, step: u64, time: f64, dt: f64) {
+        let view = StageView {
+            stage,
+            step,
+            time,
+            dt,
+            positions: &self.state.positions,
+            velocities: &self.state.velocities,
+            pressures: &self.state.pressure,
+            fluid: self.state.fluid,
+        };
+        self.hooks.after_stage(&view);
+    }
+
+    /// Copies the state a step overwrites into `self.work.start`.
+    fn save_start(&mut self) {
+        let nf = self.state.fluid;
+        let s = &mut self.work.start;
+        s.positions.clear();
+        s.positions.extend_from_slice(&self.state.positions[..nf]);
+        s.velocities.clear();
+        s.velocities.extend_from_slice(&self.state.velocities[..nf]);
+        s.pressure.clone_from(&self.state.pressure);
+        s.density.clone_from(&self.state.density);
+        s.surface.clone_from(&self.state.surface);
+    }
+
+    /// Puts back the state saved by `save_start` (a failed step removes no particle, so
+    /// the counts still match).
+    fn restore_start(&mut self) {
+        let nf = self.state.fluid;
+        let s = &self.work.start;
+        self.state.positions[..nf].copy_from_slice(&s.positions);
+        self.state.velocities[..nf].copy_from_slice(&s.velocities);
+        self.state.pressure.clone_from(&s.pressure);
+        self.state.density.clone_from(&s.density);
+        self.state.surface.clone_from(&s.surface);
+    }
+
+    /// The stages of one step of size `dt`, numbered as in the paper's algorithm; the
+    /// state is committed (time, step count, outflow) only when every stage succeeded.
+    fn advance(&mut self, dt: f64) -> Result<StepInfo, StepError> {
+        let (step, time) = (self.state.steps + 1, self.state.time);
+        let mut clock = StageClock::start();
+        // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g + f), r* = rⁿ + Δt u*.
+        self.explicit_stage(step, time, dt)?;
+        self.notify(Stage::Explicit, step, time, dt);
+        clock.lap(|t| &mut t.explicit);
+        // 2. Neighbour lists at r*, then the number density n* (paper eq. 4).
+        self.search_neighbors(step)?;
+        clock.lap(|t| &mut t.neighbors);
+        // 3. Free-surface detection (paper §2.3): n*ᵢ < β n⁰ ⇒ Pᵢ = 0.
+        self.density_and_surface();
+        self.notify(Stage::NumberDensity, step, time, dt);
+        clock.lap(|t| &mut t.density);
+        // 4. Pressure Poisson equation (paper eq. 11), by the scene's linear solver.
+        let (report, assembly) = self.solve_pressure(step, dt)?;
+        self.notify(Stage::Pressure, step, time, dt);
+        clock.lap(|t| &mut t.solve);
+        clock.times.assembly = assembly;
+        clock.times.solve -= assembly;
+        clock.times.solver_setup = report.setup_seconds;
+        // 5. Correction (paper eq. 12): uⁿ⁺¹ = u* − (Δt/ρ)⟨∇P⟩, rⁿ⁺¹ = r* + Δt u'.
+        self.correction_stage(dt);
+        // 6. Collision correction (opt-in, Koshizuka et al. 1998).
+        if let Some(c) = self.config.params.collision {
+            self.collide(c.distance * self.config.params.l0, c.restitution);
+        }
+        // 7. No-penetration guard (`penetration`).
+        let guarded = self.guard_stage();
+        self.notify(Stage::Correction, step, time, dt);
+        // 8. Health check (finite, below the runaway limit), then the step commits.
+        let max_speed = self.health_check(step, time)?;
+        self.state.max_speed = max_speed;
+        self.state.time += dt;
+        self.state.steps = step;
+        clock.lap(|t| &mut t.correction);
+        // 9. Measurements the scene asked for, then the outflow.
+        self.measure();
+        let left_domain = match self.config.params.outflow {
+            Outflow::Error => 0,
+            Outflow::Remove => self.remove_outside(),
+        };
+        self.notify(Stage::Committed, step, self.state.time, dt);
+        clock.lap(|t| &mut t.measurement);
+        Ok(StepInfo {
+            step,
+            time: self.state.time,
+            dt,
+            iterations: report.iterations,
+            residual: report.residual,
+            unknowns: self.work.system.unknowns(),
+            nonzeros: self.work.system.off_diagonals(),
+            free_surface: self.state.surface.iter().filter(|s| **s).count(),
+            guarded,
+            left_domain,
+            retries: 0,
+            max_speed,
+            stages: clock.times,
+        })
+    }
+
+    /// Stage 1: u* = uⁿ + Δt (ν∇²uⁿ + g + f), r* = rⁿ + Δt u* (paper eq. 8). The viscous
+    /// term, and the neighbour search at rⁿ it needs, only when ν > 0; the user's body
+    /// force f only when the hooks have one.
+    fn explicit_stage(&mut self, step: u64, time: f64, dt: f64) -> Result<(), StepError> {
+        let nf = self.state.fluid;
+        let g = self.config.params.gravity;
+        let viscous = self.config.params.viscosity > 0.0;
+        if viscous {
+            self.search_neighbors(step)?;
+        }
+        let acc = &mut self.work.scratch;
+        if viscous {
+            acc.resize(nf, V::ZERO);
+            let input = ViscousInput {
+                ctx: context(&self.config, &self.state, &self.work.neighbors),
+                velocities: &self.state.velocities,
+                fluid: nf,
+                boundary_depth: &self.scene.boundary_depth,
+                viscosity: self.config.params.viscosity,
+                l0: self.config.params.l0,
+            };
+            let (solids, positions) = (&self.scene.solids, &self.state.positions);
+            acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+                *a = viscous_acceleration(&input, i, || solids.wet_distance(positions[i]));
+            });
+        }
+        let viscous_acc = &*acc;
+        let hooks = &*self.hooks;
+        let body = hooks.has_body_force();
+        self.state.velocities[..nf]
+            .par_iter_mut()
+            .zip(self.state.positions[..nf].par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (u, r))| {
+                let mut a = if viscous { viscous_acc[i] + g } else { g };
+                if body {
+                    a += hooks.body_force(time, i, *r);
+                }
+                *u += a * dt;
+                *r += *u * dt;
+            });
+        Ok(())
+    }
+
+    /// Stages 2–3: the number density n* (paper eq. 4) on the fresh neighbour lists, and
+    /// the free-surface flags (paper §2.3).
+    fn density_and_surface(&mut self) {
+        number_density(&self.work.neighbors, &mut self.state.density);
+        free_surface::detect(
+            &self.config.params.free_surface,
+            &self.state.density,
+            &self.work.neighbors,
+            self.config.lattice.n0,
+            self.config.lattice.neighbors,
+            &mut self.state.surface,
+        );
+    }
+
+    /// Stage 5: u' = −(Δt/ρ)⟨∇P⟩ᵢ (paper eqs. 5 and 12, in the chosen gradient form),
+    /// uⁿ⁺¹ = u* + u', rⁿ⁺¹ = r* + Δt u'.
+    fn correction_stage(&mut self, dt: f64) {
+        let nf = self.state.fluid;
+        let du = &mut self.work.scratch;
+        du.resize(nf, V::ZERO);
+        let p_hat = &mut self.work.p_hat;
+        let ctx = context(&self.config, &self.state, &self.work.neighbors);
+        let form = self.config.params.gradient;
+        let scale = -dt / self.config.params.density;
+        if form == GradientForm::Corrected {
+            // CMPS needs P̂ of every pressure particle first.
+            p_hat.resize(self.state.fluid + self.state.wall, 0.0);
+            p_hat
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, h)| *h = minimum_neighbor_pressure(&ctx, &self.state.pressure, i));
+            du.par_iter_mut().enumerate().for_each(|(i, d)| {
+                *d = corrected_pressure_gradient(&ctx, &self.state.pressure, p_hat, i) * scale
+            });
+        } else {
+            du.par_iter_mut().enumerate().for_each(|(i, d)| {
+                *d = pressure_gradient(&ctx, &self.state.pressure, form, i) * scale
+            });
+        }
+        self.state.velocities[..nf]
+            .par_iter_mut()
+            .zip(self.state.positions[..nf].par_iter_mut())
+            .zip(du.par_iter())
+            .for_each(|((u, r), d)| {
+                *u += *d;
+                *r += *d * dt;
+            });
+    }
+
+    /// Stage 7: a fluid particle inside a solid, or whose path from rⁿ crossed one, goes
+    /// back to its wetted surface, its velocity into the solid removed. Returns how many.
+    fn guard_stage(&mut self) -> usize {
+        let nf = self.state.fluid;
+        self.scene.solids.guard(
+            &mut self.state.positions[..nf],
+            &mut self.state.velocities[..nf],
+            &self.work.start.positions,
+            self.config.params.l0,
+        )
+    }
+
+    /// Stage 8: every fluid particle finite and slower than the runaway limit. Returns
+    /// |u|max, which sets the next Δt.
+    fn health_check(&self, step: u64, time: f64) -> Result<f64, StepError> {
+        let nf = self.state.fluid;
+        let (bad, (vmax, fastest)) = self.state.velocities[..nf]
+            .par_iter()
+            .zip(self.state.positions[..nf].par_iter())
+            .enumerate()
+            .map(|(i, (u, r))| {
+                let ok = u.is_finite() && r.is_finite();
+                (if ok { usize::MAX } else { i }, (u.length(), i))
+            })
+            .reduce(
+                || (usize::MAX, (0.0, 0)),
+                |a, b| (a.0.min(b.0), if b.1.0 > a.1.0 { b.1 } else { a.1 }),
+            );
+        if bad != usize::MAX {
+            let quantity = if self.state.positions[bad].is_finite() {
+                "velocity"
+            } else {
+                "position"
+            };
+            return Err(StepError::NonFinite {
+                step,
+                time,
+                particle: bad,
+                quantity,
+            });
+        }
+        if vmax > self.config.speed_limit {
+            return Err(StepError::Runaway {
+                step,
+                time,
+                particle: fastest,
+                speed: vmax,
+                limit: self.config.speed_limit,
+            });
+        }
+        Ok(vmax)
+    }
+
+    /// Stage 9: obstacle forces and probes, only those the scene has (they read this
+    /// step's neighbour lists, so they come before the outflow).
+    fn measure(&mut self) {
+        if !self.scene.obstacles.is_empty() {
+            let ctx = context(&self.config, &self.state, &self.work.neighbors);
+            for o in &mut self.scene.obstacles {
+                o.measure(
+                    &ctx,
+                    &self.state.pressure,
+                    self.state.fluid,
+                    self.config.params.density,
+                    self.config.params.gravity,
+                );
+            }
+        }
+        if !self.scene.probes.is_empty() {
+            self.sample_probes();
+        }
+    }
+
+    /// Removes the fluid particles outside the domain, keeping the order of the others;
+    /// returns how many left.
+    fn remove_outside(&mut self) -> usize {
+        let nf = self.state.fluid;
+        let grid = &self.work.grid;
+        // Nearly every step removes nothing: test before allocating the mask.
+        if self.state.positions[..nf]
+            .par_iter()
+            .all(|&p| grid.contains(p))
+        {
+            return 0;
+        }
+        let keep: Vec<bool> = self.state.positions[..nf]
+            .par_iter()
+            .map(|&p| grid.contains(p))
+            .collect();
+        let gone = keep.iter().filter(|k| !**k).count();
+        fn compact<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut w = 0;
+            for r in 0..v.len() {
+                if keep.get(r).copied().unwrap_or(true) {
+                    v[w] = v[r];
+                    w += 1;
+                }
+            }
+            v.truncate(w);
+        }
+        compact(&mut self.state.positions, &keep);
+        compact(&mut self.state.velocities, &keep);
+        compact(&mut self.state.pressure, &keep);
+        compact(&mut self.state.density, &keep);
+        compact(&mut self.state.surface, &keep);
+        self.state.fluid -= gone;
+        self.state.left_domain += gone;
+        for o in &mut self.scene.obstacles {
+            o.particles.shift(gone);
+        }
+        gone
+    }
+
+    /// Stage 4: assembles and solves the pressure system, then sets Pᵢ for every pressure
+    /// particle (0 on the free surface, negative values clamped to 0).
+    /// Returns the solver's report and the seconds spent assembling.
+    fn solve_pressure(&mut self, step: u64, dt: f64) -> Result<(SolveReport, f64), StepError> {
+        let time = self.state.time;
+        let start = std::time::Instant::now();
+        let coeffs = PoissonCoefficients {
+            density: self.config.params.density,
+            dt,
+            compressibility: self.config.params.compressibility,
+            spacing: self.config.params.l0,
+        };
+        let system = &mut self.work.system;
+        let input = SourceInput {
+            ctx: context(&self.config, &self.state, &self.work.neighbors),
+            kernel: &self.config.kernel,
+            re: self.config.re,
+            velocities: &self.state.velocities,
+            n_star: &self.state.density,
+            density: self.config.params.density,
+            dt,
+        };
+        let source = self.config.params.source;
+        system.assemble(
+            &input.ctx,
+            &self.state.surface,
+            |i| source.evaluate(&input, i),
+            &coeffs,
+        );
+        // Sealed water (no free-surface particle in reach): with α = 0 its block of A is
+        // singular, an error; with α > 0 its source is balanced to zero mean and its
+        // pressure fixed to a minimum of zero after the solve (see `Parameters`).
+        let sealed = system.sealed_clusters(&mut self.work.sealed);
+        if sealed > 0 {
+            if self.config.params.compressibility == 0.0 {
+                let r = self
+                    .work
+                    .sealed
+                    .iter()
+                    .position(|&l| l != NO_ROW)
+                    .unwrap_or(0);
+                let particle = system.particle(r);
+                return Err(StepError::SingularPressureSystem {
+                    step,
+                    time,
+                    particle,
+                });
+            }
+            system.balance_sealed_sources(&self.work.sealed);
+        }
+        let assembly = start.elapsed().as_secs_f64();
+        // Warm start from the previous pressure.
+        let rows = system.unknowns();
+        self.work.solution.resize(rows, 0.0);
+        for (x, &i) in self.work.solution.iter_mut().zip(&system.particle_of) {
+            *x = self.state.pressure[i as usize];
+        }
+        let result = self.solver.solve(system, &mut self.work.solution);
+        let report = match result {
+            Ok(r) => r,
+            Err(SolveFailure::NoConvergence {
+                iterations,
+                residual,
+            }) => {
+                return Err(StepError::PressureNotConverged {
+                    step,
+                    time,
+                    iterations,
+                    residual,
+                });
+            }
+            Err(e) => {
+                return Err(StepError::PressureSolveFailed {
+                    step,
+                    time,
+                    source: e,
+                });
+            }
+        };
+        if sealed > 0 {
+            system.gauge_sealed(&self.work.sealed, &mut self.work.solution);
+        }
+        if let Some(r) = self.work.solution.iter().position(|x| !x.is_finite()) {
+            let particle = system.particle(r);
+            return Err(StepError::NonFinite {
+                step,
+                time,
+                particle,
+                quantity: "pressure",
+            });
+        }
+        let np = self.state.pressure_particles();
+        let solution = &self.work.solution;
+        let row_of = &system.row_of;
+        self.state.pressure[..np]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, p)| {
+                let r = row_of[i];
+                *p = if r == NO_ROW {
+                    0.0
+                } else {
+                    solution[r as usize].max(0.0)
+                };
+            });
+        Ok((report, assembly))
+    }
+
+    /// Stage 6: pairs closer than `dist` that approach each other exchange momentum as
+    /// in an inelastic collision with restitution `e`: fluid–fluid pairs with equal
+    /// masses, fluid–boundary pairs against a fixed particle of infinite mass.
+    fn collide(&mut self, dist: f64, e: f64) {
+        let nf = self.state.fluid;
+        let d2 = dist * dist;
+        let du = &mut self.work.scratch;
+        du.resize(nf, V::ZERO);
+        let (pos, vel, nbs) = (
+            &self.state.positions,
+            &self.state.velocities,
+            &self.work.neighbors,
+        );
+        du.par_iter_mut().enumerate().for_each(|(i, d)| {
+            let mut acc = V::ZERO;
+            for nb in nbs.of(i) {
+                let j = nb.j as usize;
+                let r = pos[j] - pos[i];
+                let r2 = r.length_squared();
+                if r2 < d2 && r2 > 0.0 {
+                    let approach = (vel[j] - vel[i]).dot(r);
+                    if approach < 0.0 {
+                        let share = if j < nf { 0.5 } else { 1.0 };
+                        acc += r * (share * (1.0 + e) * approach / r2);
+                    }
+                }
+            }
+            *d = acc;
+        });
+        self.state.velocities[..nf]
+            .par_iter_mut()
+            .zip(du.par_iter())
+            .for_each(|(u, d)| *u += *d);
+    }
+
+    /// Writes the CSV row (when `row`) and a frame when one is due, after step `step` (0:
+    /// the state at build; a new run writes its t = 0 row, a resumed run, whose rows up
+    /// to the checkpoint are kept, none).
+    pub(crate) fn write_output(&mut self, step: u64, row: bool) -> Result<(), StepError> {
+        let Some(out) = self.output.as_mut() else {
+            return Ok(());
+        };
+        let fail = |(path, e): (std::path::PathBuf, std::io::Error)| StepError::Output {
+            step,
+            path: path.display().to_string(),
+            source: std::sync::Arc::new(e),
+        };
+        if row {
+            self.work.row.clear();
+            self.work.row.push(self.state.time);
+            for o in &self.scene.obstacles {
+                self.work.row.extend((0..V::DIM).map(|k| o.force.get(k)));
+            }
+            self.work.row.extend_from_slice(&self.scene.probe_values);
+            out.row(&self.work.row).map_err(fail)?;
+        }
+        if out.frame_due(self.state.time) {
+            out.frame(&Frame {
+                time: self.state.time,
+                positions: &self.state.positions,
+                velocities: &self.state.velocities,
+                pressure: &self.state.pressure,
+                density: &self.state.density,
+                surface: &self.state.surface,
+                fluid: self.state.fluid,
+                wall: self.state.wall,
+            })
+            .map_err(fail)?;
+        }
+        Ok(())
+    }
+
+    pub(crate) fn sample_probes(&mut self) {
+        let input = ProbeInput {
+            positions: &self.state.positions,
+            velocities: &self.state.velocities,
+            pressure: &self.state.pressure,
+            fluid: self.state.fluid,
+            pressure_particles: self.state.pressure_particles(),
+            l0: self.config.params.l0,
+            re: self.config.re,
+        };
+        self.scene.probe_values.clear();
+        for p in &self.scene.probes {
+            p.sample(&input, &mut self.scene.probe_values);
+        }
+    }
+
+    /// Steps until the simulated time reaches `t_end`; returns the last step's info (the
+    /// default info if no step was needed).
+    pub fn run_until(&mut self, t_end: f64) -> Result<StepInfo, StepError> {
+        let mut last = StepInfo {
+            time: self.state.time,
+            ..StepInfo::default()
+        };
+        while self.state.time < t_end {
+            last = self.step()?;
+        }
+        Ok(last)
+    }
+}
