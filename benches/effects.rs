@@ -7,6 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
+use mps::dynamics::Kinematics;
 use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Collision, OutputConfig, Parameters, Probe, Simulation, SimulationBuilder};
 use std::time::Duration;
@@ -72,6 +73,18 @@ fn benches(c: &mut Criterion) {
         ),
         ("probes", probes(scene(base).boundary(plate()))),
         ("obstacle_force", scene(base).obstacle("plate", plate())),
+        (
+            // The plate as a moving boundary, swaying ±l₀ along x at 1 Hz: what one
+            // moving body costs (placing its particles every step).
+            "moving_plate",
+            scene(base).moving_boundary(plate(), |t: f64| {
+                let w = std::f64::consts::TAU;
+                Kinematics::translation(
+                    DVec3::new(L0 * (w * t).sin(), 0.0, 0.0),
+                    DVec3::new(L0 * w * (w * t).cos(), 0.0, 0.0),
+                )
+            }),
+        ),
         (
             "csv_output",
             scene(base).boundary(plate()).output(OutputConfig {

@@ -78,3 +78,62 @@ pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
         ))
         .probe(Probe::velocity("ldv", TSUNAMI_PROBE, probe_radius))
 }
+
+/// The piston wave flume of [`solitary_wave_2d`]: still water of depth `depth` from the
+/// paddle's face at x = 0 to the far wall at x = `length`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolitaryFlume {
+    /// Still-water depth h (m).
+    pub depth: f64,
+    /// Wave amplitude A (m).
+    pub amplitude: f64,
+    /// Water length from the paddle to the far wall (m).
+    pub length: f64,
+    /// Particle spacing l₀ (m).
+    pub l0: f64,
+}
+
+/// A 2D piston wave flume: still water of depth h in a tank, its left end a paddle (the
+/// moving obstacle `paddle`, 4 l₀ thick and 2h high, its face at x = 0) driven by the
+/// [`SolitaryPiston`](crate::dynamics::SolitaryPiston) path of Goring (1978) for
+/// amplitude A. The tank reaches from behind the paddle's stroke to x = `length`, its
+/// walls 2h high; the domain holds the paddle's path. Add gauges with
+/// [`Probe::water_level`] at `(x, 0)`.
+///
+/// # Errors
+///
+/// [`MotionError`](crate::dynamics::MotionError) when the piston cannot be made (a depth
+/// that is not positive, an amplitude outside (0, 0.78 h]).
+pub fn solitary_wave_2d(
+    flume: SolitaryFlume,
+) -> Result<SimulationBuilder<DVec2>, crate::dynamics::MotionError> {
+    let SolitaryFlume {
+        depth: h,
+        amplitude,
+        length,
+        l0,
+    } = flume;
+    let piston = crate::dynamics::SolitaryPiston::new(amplitude, h, 9.81)?;
+    let wall = 4.0 * l0;
+    let behind = wall + 2.0 * l0;
+    Ok(Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(length, h)))
+        .boundary(Tank::new(
+            DVec2::new(-behind, 0.0),
+            DVec2::new(length, 2.0 * h),
+            wall,
+        ))
+        .moving_obstacle(
+            "paddle",
+            BoxShape::new(DVec2::new(-wall, 0.0), DVec2::new(0.0, 2.0 * h)),
+            piston,
+        )
+        .domain(Aabb::new(
+            DVec2::new(-behind - 2.0 * wall, -2.0 * wall),
+            DVec2::new(length + 2.0 * wall, 4.0 * h),
+        )))
+}

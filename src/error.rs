@@ -170,6 +170,50 @@ pub enum StepError {
         /// "position", "velocity" or "pressure".
         quantity: &'static str,
     },
+    /// A moving body's particle left the domain: give the builder a domain that holds
+    /// the body's whole path.
+    #[error(
+        "moving body '{body}' left the domain at step {step}, t = {time} s: a particle at {position:?}; give the builder a domain that holds the body's path"
+    )]
+    BodyLeftDomain {
+        /// Step number.
+        step: u64,
+        /// The time the body was placed at (s).
+        time: f64,
+        /// The body's name.
+        body: String,
+        /// Where its particle would be.
+        position: Vec<f64>,
+    },
+    /// A moving body moved more than l₀ in one step: it could pass through fluid
+    /// particles between two neighbour searches. Use a smaller (or a Courant) time step.
+    #[error(
+        "moving body '{body}' moves {speed} m/s at step {step}, t = {time} s: {distance} m in one step of {dt} s, more than l0; use a smaller or a Courant time step"
+    )]
+    BodyTooFast {
+        /// Step number.
+        step: u64,
+        /// Simulated time at the start of the step (s).
+        time: f64,
+        /// The body's name.
+        body: String,
+        /// Its fastest particle's speed (m/s).
+        speed: f64,
+        /// The step Δt (s).
+        dt: f64,
+        /// speed · Δt (m).
+        distance: f64,
+    },
+    /// A moving body's motion gave a position or velocity that is not finite.
+    #[error("the motion of body '{body}' is not finite at t = {time} s (step {step})")]
+    InvalidMotion {
+        /// Step number.
+        step: u64,
+        /// The time the motion was asked for (s).
+        time: f64,
+        /// The body's name.
+        body: String,
+    },
     /// The conjugate gradient reached its iteration cap.
     #[error(
         "pressure solve did not converge at step {step}, t = {time} s: {iterations} iterations, relative residual {residual:e}"
@@ -277,6 +321,9 @@ impl StepError {
             | Self::SingularPressureSystem { step, .. }
             | Self::Runaway { step, .. }
             | Self::ParticleLeftDomain { step, .. }
+            | Self::BodyLeftDomain { step, .. }
+            | Self::InvalidMotion { step, .. }
+            | Self::BodyTooFast { step, .. }
             | Self::Output { step, .. } => *step,
         }
     }

@@ -74,6 +74,7 @@
 pub use glam;
 
 pub mod cases;
+pub mod dynamics;
 pub mod error;
 pub mod measure;
 pub mod operators;

@@ -8,7 +8,9 @@
 //! (1997, eq. 29), uⱼ = −(dⱼ/dᵢ) uᵢ, the linear extrapolation of uᵢ through zero at the
 //! wetted surface, with dⱼ the boundary particle's depth below the surface and dᵢ the
 //! fluid particle's distance above it (at least l₀/2, so that a particle pressed against
-//! the wall cannot make the explicit step stiff).
+//! the wall cannot make the explicit step stiff). A moving wall (see
+//! [`dynamics`](crate::dynamics)) mirrors the velocity relative to its own,
+//! uⱼ = u_w − (dⱼ/dᵢ)(uᵢ − u_w), with u_w the velocity its particle carries.
 
 use crate::operators::OperatorContext;
 use crate::operators::laplacian::laplacian_factor;
@@ -42,6 +44,8 @@ pub fn viscous_acceleration<V: Vector>(
     let ui = u[i];
     let mut fluid_sum = V::ZERO;
     let (mut boundary_weight, mut mirror_weight) = (0.0, 0.0);
+    // Σ w uⱼ and Σ w dⱼ uⱼ over boundary neighbours: zero for walls at rest.
+    let (mut wall_velocity, mut mirror_velocity) = (V::ZERO, V::ZERO);
     for nb in input.ctx.neighbors.of(i) {
         let j = nb.j as usize;
         if nb.w_lap == 0.0 {
@@ -50,15 +54,24 @@ pub fn viscous_acceleration<V: Vector>(
         if j < input.fluid {
             fluid_sum += (u[j] - ui) * nb.w_lap;
         } else {
-            // (uⱼ − uᵢ) with uⱼ = −(dⱼ/dᵢ) uᵢ: −(1 + dⱼ/dᵢ) uᵢ, gathered as weights.
+            // (uⱼ − uᵢ) with the mirrored uⱼ = u_w − (dⱼ/dᵢ)(uᵢ − u_w), u_w the wall's own
+            // velocity: −(1 + dⱼ/dᵢ)(uᵢ − u_w), gathered as weights.
+            let d = input.boundary_depth[j - input.fluid];
             boundary_weight += nb.w_lap;
-            mirror_weight += nb.w_lap * input.boundary_depth[j - input.fluid];
+            mirror_weight += nb.w_lap * d;
+            if u[j] != V::ZERO {
+                wall_velocity += u[j] * nb.w_lap;
+                mirror_velocity += u[j] * (nb.w_lap * d);
+            }
         }
     }
     let mut s = fluid_sum;
     if boundary_weight != 0.0 {
         let di = distance().max(0.5 * input.l0);
         s -= ui * (boundary_weight + mirror_weight / di);
+        if wall_velocity != V::ZERO {
+            s += wall_velocity + mirror_velocity * (1.0 / di);
+        }
     }
     s * (laplacian_factor(&input.ctx) * input.viscosity)
 }

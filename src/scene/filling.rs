@@ -19,6 +19,8 @@
 //! Fluid points owned by a solid only for being within l₀/2 of it (water filled up to a
 //! wall that lies off the lattice) are not an overlap; fluid inside a solid is.
 
+use crate::dynamics::Kinematics;
+use crate::dynamics::motion::SharedMotion;
 use crate::error::BuildError;
 use crate::scene::geometry::{Aabb, Lattice, Shape};
 use crate::space::{Vector, stencil};
@@ -36,11 +38,66 @@ pub enum FluidOverlap {
     Remove,
 }
 
-/// A solid of the scene: an unnamed boundary or a named obstacle.
+/// A solid of the scene: an unnamed boundary or a named obstacle, fixed or moving.
 pub(crate) struct Solid<V: Vector> {
     pub name: String,
+    /// The shape as built (for a moving solid: before its motion places it).
     pub shape: Box<dyn Shape<V>>,
     pub obstacle: bool,
+    /// The prescribed motion of a moving solid.
+    pub motion: Option<SharedMotion<V>>,
+}
+
+impl<V: Vector> Solid<V> {
+    /// The solid where it is at t = 0, where the scene is filled.
+    pub fn placed(&self) -> Placed<'_, V> {
+        Placed {
+            shape: self.shape.as_ref(),
+            pose: self.motion.as_ref().map(|m| m.kinematics(0.0)),
+        }
+    }
+}
+
+/// A shape where a rigid pose puts it (the shape itself when there is none).
+pub(crate) struct Placed<'a, V: Vector> {
+    shape: &'a dyn Shape<V>,
+    pose: Option<Kinematics<V>>,
+}
+
+impl<V: Vector> Placed<'_, V> {
+    fn local(&self, p: V) -> V {
+        self.pose.as_ref().map_or(p, |k| k.locate(p))
+    }
+}
+
+impl<V: Vector> Shape<V> for Placed<'_, V> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.shape.signed_distance(self.local(p))
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.shape.wet_distance(self.local(p))
+    }
+    /// The box around the placed corners of the shape's bounds.
+    fn bounds(&self) -> Aabb<V> {
+        let b = self.shape.bounds();
+        let Some(k) = &self.pose else {
+            return b;
+        };
+        let corner = |bits: usize| {
+            k.place(V::from_fn(|a| {
+                if bits >> a & 1 == 1 {
+                    b.max.get(a)
+                } else {
+                    b.min.get(a)
+                }
+            }))
+        };
+        let first = corner(0);
+        (1..1usize << V::DIM).fold(Aabb::new(first, first), |acc, bits| {
+            let q = corner(bits);
+            Aabb::new(acc.min.min(q), acc.max.max(q))
+        })
+    }
 }
 
 /// The wall particles of one obstacle and the outward lattice faces they carry.
@@ -69,6 +126,9 @@ pub(crate) struct Filled<V: Vector> {
     pub wall: usize,
     pub obstacles: Vec<ObstacleParticles<V>>,
     pub removed_fluid: usize,
+    /// The solid each boundary particle belongs to (index `fluid + k` owned by
+    /// `owners[k]`).
+    pub owners: Vec<usize>,
     /// The report of where the shapes landed on the lattice.
     pub report: SceneReport<V>,
 }
@@ -180,13 +240,13 @@ pub(crate) fn fill<V: Vector>(
     let sd_union = |p: V| {
         solids
             .iter()
-            .map(|s| s.shape.signed_distance(p))
+            .map(|s| s.placed().signed_distance(p))
             .fold(f64::INFINITY, f64::min)
     };
     let wet_union = |p: V| {
         solids
             .iter()
-            .map(|s| s.shape.wet_distance(p))
+            .map(|s| s.placed().wet_distance(p))
             .fold(f64::INFINITY, f64::min)
     };
 
@@ -209,7 +269,7 @@ pub(crate) fn fill<V: Vector>(
     let mut seen = HashSet::new();
     let (mut walls, mut dummies) = (Vec::new(), Vec::new());
     for (owner, s) in solids.iter().enumerate() {
-        for p in lattice.points_where(s.shape.as_ref(), l0, own) {
+        for p in lattice.points_where(&s.placed(), l0, own) {
             let wet = wet_union(p);
             if wet <= -depth || !seen.insert(lattice.index(p)) {
                 continue;
@@ -240,7 +300,7 @@ pub(crate) fn fill<V: Vector>(
                 if first_overlap.is_none() {
                     let hit = solids
                         .iter()
-                        .position(|s| s.shape.signed_distance(p) < 0.0)
+                        .position(|s| s.placed().signed_distance(p) < 0.0)
                         .unwrap_or(0);
                     first_overlap = Some((p, hit));
                 }
@@ -271,7 +331,7 @@ pub(crate) fn fill<V: Vector>(
             let count = fluids
                 .iter()
                 .flat_map(|f| lattice.points_where(*f, 0.0, 0.0))
-                .filter(|q| s.shape.signed_distance(*q) < 0.0)
+                .filter(|q| s.placed().signed_distance(*q) < 0.0)
                 .count();
             return Err(BuildError::ObstacleContainsFluid {
                 name: s.name.clone(),
@@ -325,7 +385,7 @@ pub(crate) fn fill<V: Vector>(
             let shifts = walls
                 .iter()
                 .filter(|w| w.1 == k)
-                .map(|w| s.shape.signed_distance(w.0) + 0.5 * l0);
+                .map(|w| s.placed().signed_distance(w.0) + 0.5 * l0);
             let surface_shift = shifts.fold(None, |acc: Option<(f64, f64)>, d| {
                 Some(acc.map_or((d, d), |(lo, hi)| (lo.min(d), hi.max(d))))
             });
@@ -338,6 +398,7 @@ pub(crate) fn fill<V: Vector>(
         })
         .collect();
     let (nf, nw) = (fluid.len(), walls.len());
+    let owners = walls.iter().chain(&dummies).map(|w| w.1).collect();
     let mut positions = fluid;
     positions.extend(walls.into_iter().map(|(p, _)| p));
     positions.extend(dummies.into_iter().map(|(p, _)| p));
@@ -347,6 +408,7 @@ pub(crate) fn fill<V: Vector>(
         wall: nw,
         obstacles,
         removed_fluid: removed,
+        owners,
         report: SceneReport {
             lattice,
             fluids: fluid_reports,

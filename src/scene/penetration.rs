@@ -20,6 +20,7 @@
 //! put back, as above. Particles slower than l₀ per step (all of them in an ordinary
 //! run) skip the test.
 
+use crate::dynamics::Kinematics;
 use crate::scene::geometry::Shape;
 use crate::space::Vector;
 use rayon::prelude::*;
@@ -27,15 +28,42 @@ use rayon::prelude::*;
 /// The solids of a scene, for the no-penetration guard.
 pub(crate) struct Solids<V: Vector> {
     pub shapes: Vec<Box<dyn Shape<V>>>,
+    /// Where each moving solid is now (`None` for a fixed one): its shape is evaluated at
+    /// the point of the body as built that is now at p.
+    pub poses: Vec<Option<Kinematics<V>>>,
 }
 
 impl<V: Vector> Solids<V> {
+    /// Fixed solids.
+    pub fn fixed(shapes: Vec<Box<dyn Shape<V>>>) -> Self {
+        let poses = vec![None; shapes.len()];
+        Self { shapes, poses }
+    }
+
+    /// The point of solid `k` as built that is now at `p`.
+    #[inline]
+    fn local(&self, k: usize, p: V) -> V {
+        match &self.poses[k] {
+            None => p,
+            Some(kin) => kin.locate(p),
+        }
+    }
+
+    /// Signed distance from `p` to solid `k`, where it is now.
+    fn signed_distance_to(&self, k: usize, p: V) -> f64 {
+        self.shapes[k].signed_distance(self.local(k, p))
+    }
+
+    /// Wet distance from `p` to solid `k`, where it is now.
+    fn wet_distance_to(&self, k: usize, p: V) -> f64 {
+        self.shapes[k].wet_distance(self.local(k, p))
+    }
+
     /// The signed distance from `p` to the nearest wetted surface (positive on the fluid
     /// side); infinite when the scene has no solid.
     pub fn wet_distance(&self, p: V) -> f64 {
-        self.shapes
-            .iter()
-            .map(|s| s.wet_distance(p))
+        (0..self.shapes.len())
+            .map(|k| self.wet_distance_to(k, p))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -50,12 +78,13 @@ impl<V: Vector> Solids<V> {
         let samples = (length / (0.5 * l0)).ceil() as usize;
         (1..=samples)
             .map(|k| from + d * (k as f64 / samples as f64))
-            .find(|&p| self.shapes.iter().any(|s| s.signed_distance(p) < 0.0))
+            .find(|&p| (0..self.shapes.len()).any(|k| self.signed_distance_to(k, p) < 0.0))
     }
 
     /// Puts every fluid particle that is inside a solid, or whose path from `previous`
     /// (rⁿ) crossed one, back on the wetted surface and removes its velocity into the
-    /// solid; returns how many were moved.
+    /// solid (relative to the solid's own velocity where it moves); returns how many were
+    /// moved.
     pub fn guard(
         &self,
         positions: &mut [V],
@@ -78,14 +107,14 @@ impl<V: Vector> Solids<V> {
                 if let Some(hit) = self.first_hit(start, *r, l0) {
                     *r = hit;
                 }
-                for s in &self.shapes {
-                    if s.signed_distance(*r) >= 0.0 {
+                for k in 0..self.shapes.len() {
+                    if self.signed_distance_to(k, *r) >= 0.0 {
                         continue;
                     }
-                    let wet = s.wet_distance(*r);
+                    let wet = self.wet_distance_to(k, *r);
                     let normal = V::from_fn(|a| {
                         let e = V::unit(a) * h;
-                        s.wet_distance(*r + e) - s.wet_distance(*r - e)
+                        self.wet_distance_to(k, *r + e) - self.wet_distance_to(k, *r - e)
                     });
                     let len = normal.length();
                     if wet >= 0.0 || len.is_nan() || len == 0.0 {
@@ -93,7 +122,11 @@ impl<V: Vector> Solids<V> {
                     }
                     let n = normal * (1.0 / len);
                     *r -= n * (wet - margin);
-                    let un = u.dot(n);
+                    let wall = match &self.poses[k] {
+                        None => V::ZERO,
+                        Some(kin) => kin.velocity_at(*r),
+                    };
+                    let un = (*u - wall).dot(n);
                     if un < 0.0 {
                         *u -= n * un;
                     }
@@ -113,12 +146,10 @@ mod tests {
 
     /// A floor y < 0 (a box below the line), l₀ = 0.01 m.
     fn floor() -> Solids<DVec2> {
-        Solids {
-            shapes: vec![Box::new(BoxShape::new(
-                DVec2::new(-1.0, -0.1),
-                DVec2::new(1.0, 0.0),
-            ))],
-        }
+        Solids::fixed(vec![Box::new(BoxShape::new(
+            DVec2::new(-1.0, -0.1),
+            DVec2::new(1.0, 0.0),
+        ))])
     }
 
     #[test]
@@ -159,9 +190,11 @@ mod tests {
         // A tank wall 0.04 m thick on the right (x from 0.3 to 0.34); a particle that
         // moved from x = 0.29 to x = 0.36 in one step ended beyond the wall, in the open.
         let l0 = 0.01;
-        let solids = Solids::<DVec2> {
-            shapes: vec![Box::new(Tank::new(DVec2::ZERO, DVec2::new(0.3, 0.4), 0.04))],
-        };
+        let solids = Solids::<DVec2>::fixed(vec![Box::new(Tank::new(
+            DVec2::ZERO,
+            DVec2::new(0.3, 0.4),
+            0.04,
+        ))]);
         let start = [DVec2::new(0.29, 0.2)];
         let mut r = [DVec2::new(0.36, 0.2)];
         let mut u = [DVec2::new(7.0, 0.0)];

@@ -1,6 +1,7 @@
 //! The simulation builder: parameters, shapes, obstacles, probes and output, validated
 //! and filled with particles by `build()`.
 
+use crate::dynamics::{Bodies, Kinematics, Motion, MovingBody};
 use crate::error::{BuildError, StepError};
 use crate::measure::checkpoint;
 use crate::measure::output::{Output, OutputConfig};
@@ -140,6 +141,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             name,
             shape: Box::new(shape),
             obstacle: false,
+            motion: None,
         });
         self
     }
@@ -149,6 +151,49 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             name: name.into(),
             shape: Box::new(shape),
             obstacle: true,
+            motion: None,
+        });
+        self
+    }
+    /// Adds a boundary solid that moves as `motion` prescribes (a piston wave maker, a
+    /// gate). `shape` is the solid as built; at time t its particles are where
+    /// [`Motion::kinematics`] puts them, and they carry its velocity into the viscous
+    /// wall, the collision correction, the source term and the no-penetration guard.
+    /// The scene is filled with the solid at its place at t = 0. Give the builder a
+    /// [`domain`](Self::domain) that holds the solid's whole path: a solid particle that
+    /// leaves the domain is [`StepError::BodyLeftDomain`]. The body's speed enters the
+    /// Courant limit of Δt.
+    pub fn moving_boundary(
+        mut self,
+        shape: impl Shape<V> + 'static,
+        motion: impl Motion<V> + 'static,
+    ) -> Self {
+        let name = format!(
+            "boundary {}",
+            self.solids.iter().filter(|s| !s.obstacle).count()
+        );
+        self.solids.push(Solid {
+            name,
+            shape: Box::new(shape),
+            obstacle: false,
+            motion: Some(std::sync::Arc::new(motion)),
+        });
+        self
+    }
+    /// Adds a named obstacle that moves as `motion` prescribes, its pressure force
+    /// measured every step (see [`moving_boundary`](Self::moving_boundary) for how a
+    /// solid moves).
+    pub fn moving_obstacle(
+        mut self,
+        name: impl Into<String>,
+        shape: impl Shape<V> + 'static,
+        motion: impl Motion<V> + 'static,
+    ) -> Self {
+        self.solids.push(Solid {
+            name: name.into(),
+            shape: Box::new(shape),
+            obstacle: true,
+            motion: Some(std::sync::Arc::new(motion)),
         });
         self
     }
@@ -203,6 +248,20 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                     name: s.name.clone(),
                     reason,
                 })?;
+            if let Some(value) = s
+                .motion
+                .as_ref()
+                .and_then(|m| m.kinematics(0.0).first_non_finite())
+            {
+                return Err(BuildError::InvalidShape {
+                    name: s.name.clone(),
+                    reason: ShapeError::InvalidField {
+                        field: "motion at t = 0",
+                        value,
+                        expected: "finite",
+                    },
+                });
+            }
             if s.obstacle && !names.insert(s.name.clone()) {
                 return Err(BuildError::DuplicateName {
                     name: s.name.clone(),
@@ -272,7 +331,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         if !boundaries.is_empty() {
             let walls = boundaries
                 .iter()
-                .map(|s| s.shape.bounds())
+                .map(|s| s.placed().bounds())
                 .reduce(|a, b| a.union(&b))
                 .expect("non-empty");
             if let Some(q) = fluid_pos.iter().find(|q| !walls.contains(**q)) {
@@ -346,6 +405,13 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 force: V::ZERO,
             })
             .collect();
+        let mut bodies = moving_bodies(
+            &self.solids,
+            &filled.owners,
+            filled.fluid,
+            &filled.positions,
+            &obstacles,
+        );
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
         if let Some((field, value)) = LatticeConstants::first_invalid(&lattice, &lattice_lap) {
@@ -383,6 +449,14 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 domain.max.to_vec()
             ),
             format!("lattice origin = {:?}", self.lattice_origin.to_vec()),
+            format!(
+                "moving solids = {:?}",
+                self.solids
+                    .iter()
+                    .filter(|s| s.motion.is_some())
+                    .map(|s| &s.name)
+                    .collect::<Vec<_>>()
+            ),
             format!("columns = {}", header.join(", ")),
         ]
         .join("\n");
@@ -407,6 +481,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             for o in &mut obstacles {
                 o.particles.shift(gone);
             }
+            bodies.shift(gone);
             progress = Some(s.output);
         }
         let left_domain = filled.fluid - fluid;
@@ -421,9 +496,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 },
             )?),
         };
-        let solids = Solids {
-            shapes: self.solids.into_iter().map(|s| s.shape).collect(),
-        };
+        let solids = Solids::fixed(self.solids.into_iter().map(|s| s.shape).collect());
         let boundary_depth = positions[fluid..]
             .iter()
             .map(|&q| -solids.wet_distance(q))
@@ -462,6 +535,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 probes: self.probes,
                 probe_values: Vec::new(),
                 report: filled.report,
+                bodies,
             },
             work: Workspace {
                 grid,
@@ -478,6 +552,26 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             hooks: self.hooks,
             output,
         };
+        if !sim.scene.bodies.is_empty() {
+            // The bodies where they are at the start (at the checkpoint's time when
+            // resuming), with their velocities.
+            // (At t = 0 both hold by construction; a resumed run's time is checked.)
+            sim.place_bodies(steps, time).map_err(|e| {
+                let (name, expected) = match e {
+                    StepError::BodyLeftDomain { body, .. } => (body, "inside the domain"),
+                    StepError::InvalidMotion { body, .. } => (body, "finite"),
+                    other => unreachable!("placing bodies fails only so: {other}"),
+                };
+                BuildError::InvalidShape {
+                    name,
+                    reason: ShapeError::InvalidField {
+                        field: "motion at the start time",
+                        value: time,
+                        expected,
+                    },
+                }
+            })?;
+        }
         if !sim.scene.probes.is_empty() {
             sim.sample_probes();
         }
@@ -487,6 +581,68 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         })?;
         Ok(sim)
     }
+}
+
+/// The moving bodies of the scene: each moving solid's particles (by `owners`, the
+/// solid of each boundary particle, which follow `fluid` fluid particles in
+/// `positions`), where they are on the body as built, and its obstacle faces.
+fn moving_bodies<V: Vector>(
+    solids: &[Solid<V>],
+    owners: &[usize],
+    fluid: usize,
+    positions: &[V],
+    obstacles: &[Obstacle<V>],
+) -> Bodies<V> {
+    let mut list = Vec::new();
+    let mut slot = 0;
+    for (k, s) in solids.iter().enumerate() {
+        let obstacle = s.obstacle.then(|| {
+            slot += 1;
+            slot - 1
+        });
+        let Some(motion) = &s.motion else {
+            continue;
+        };
+        let start = motion.kinematics(0.0);
+        let particles: Vec<u32> = (0..owners.len())
+            .filter(|&b| owners[b] == k)
+            .map(|b| (fluid + b) as u32)
+            .collect();
+        let reference = particles
+            .iter()
+            .map(|&i| start.locate(positions[i as usize]))
+            .collect();
+        let faces = obstacle.map_or_else(Vec::new, |o| {
+            let back = Kinematics {
+                rotation: transpose(start.rotation),
+                ..Kinematics::at_rest()
+            };
+            obstacles[o]
+                .particles
+                .faces
+                .iter()
+                .map(|f| back.rotate(f.1))
+                .collect()
+        });
+        list.push(MovingBody {
+            name: s.name.clone(),
+            solid: k,
+            obstacle,
+            motion: motion.clone(),
+            particles,
+            reference,
+            faces,
+        });
+    }
+    Bodies {
+        list,
+        max_speed: 0.0,
+        fastest: 0,
+    }
+}
+
+fn transpose(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
 }
 
 /// The runaway limit of [`SpeedLimit`] for a scene in `domain` whose fastest initial

@@ -2,6 +2,7 @@
 //! fixed at build, the particles, the scene around them and the reusable workspace of
 //! the step (see [`step`](super::step) for the stages that change them).
 
+use crate::dynamics::Bodies;
 use crate::measure::checkpoint::{self, CheckpointError};
 use crate::measure::output::Output;
 use crate::measure::probe::Probe;
@@ -90,6 +91,8 @@ pub(crate) struct Scene<V: Vector> {
     pub(crate) probes: Vec<Probe<V>>,
     pub(crate) probe_values: Vec<f64>,
     pub(crate) report: SceneReport<V>,
+    /// The solids that move (none in most scenes: then no stage touches them).
+    pub(crate) bodies: Bodies<V>,
 }
 
 /// Buffers the step reuses from one step to the next, so that a step allocates nothing
@@ -253,6 +256,17 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// The obstacles, with their last measured force.
     pub fn obstacles(&self) -> &[Obstacle<V>] {
         &self.scene.obstacles
+    }
+    /// The indices of the particles (wall and dummy) that the moving solid named `name`
+    /// carries, or `None` when no moving solid has that name. Moving boundaries are named
+    /// `boundary k` like fixed ones, in the order boundaries were added.
+    pub fn body_particles(&self, name: &str) -> Option<&[u32]> {
+        self.scene
+            .bodies
+            .list
+            .iter()
+            .find(|b| b.name == name)
+            .map(|b| b.particles.as_slice())
     }
     /// The obstacle named `name`.
     pub fn obstacle(&self, name: &str) -> Option<&Obstacle<V>> {

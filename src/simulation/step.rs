@@ -1,6 +1,7 @@
 //! The semi-implicit time step (Koshizuka & Oka 1996; paper eqs. 8–12): one method per
 //! stage, called in order by [`Simulation::step`].
 
+use crate::dynamics::body::PlaceError;
 use crate::error::StepError;
 use crate::measure::output::Frame;
 use crate::measure::probe::ProbeInput;
@@ -94,8 +95,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             TimeStep::Fixed(dt) => dt,
             TimeStep::Courant { courant, max } => {
                 let mut dt = max;
-                if self.state.max_speed > 0.0 {
-                    dt = dt.min(courant * self.config.params.l0 / self.state.max_speed);
+                // The fluid's and the moving bodies' fastest particle.
+                let speed = self.state.max_speed.max(self.scene.bodies.max_speed);
+                if speed > 0.0 {
+                    dt = dt.min(courant * self.config.params.l0 / speed);
                 }
                 if self.config.params.viscosity > 0.0 {
                     dt = dt.min(
@@ -217,6 +220,39 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         self.state.pressure.clone_from(&s.pressure);
         self.state.density.clone_from(&s.density);
         self.state.surface.clone_from(&s.surface);
+        if !self.scene.bodies.is_empty() {
+            // Where they were at the start of the step, which succeeded then.
+            let _ = self.place_bodies(self.state.steps, self.state.time);
+        }
+    }
+
+    /// Stage 0: every moving body's particles where its motion puts them at `t`, with
+    /// its velocity (only in scenes with moving bodies).
+    pub(crate) fn place_bodies(&mut self, step: u64, t: f64) -> Result<(), StepError> {
+        let grid = &self.work.grid;
+        self.scene
+            .bodies
+            .place(
+                t,
+                &mut self.state.positions,
+                &mut self.state.velocities,
+                &mut self.scene.solids,
+                &mut self.scene.obstacles,
+                |q| grid.contains(q),
+            )
+            .map_err(|e| match e {
+                PlaceError::NonFinite { body } => StepError::InvalidMotion {
+                    step,
+                    time: t,
+                    body,
+                },
+                PlaceError::LeftDomain { body, position } => StepError::BodyLeftDomain {
+                    step,
+                    time: t,
+                    body,
+                    position,
+                },
+            })
     }
 
     /// The stages of one step of size `dt`, numbered as in the paper's algorithm; the
@@ -224,6 +260,25 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     fn advance(&mut self, dt: f64) -> Result<StepInfo, StepError> {
         let (step, time) = (self.state.steps + 1, self.state.time);
         let mut clock = StageClock::start();
+        // 0. Moving bodies to tⁿ⁺¹ (prescribed motion), so that the pressure sees the
+        // walls where they will be; none may cross more than l₀ in the step.
+        if !self.scene.bodies.is_empty() {
+            self.place_bodies(step, time + dt)?;
+            let (speed, l0) = (self.scene.bodies.max_speed, self.config.params.l0);
+            if speed * dt > l0 {
+                let body = self.scene.bodies.list[self.scene.bodies.fastest]
+                    .name
+                    .clone();
+                return Err(StepError::BodyTooFast {
+                    step,
+                    time,
+                    body,
+                    speed,
+                    dt,
+                    distance: speed * dt,
+                });
+            }
+        }
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g + f), r* = rⁿ + Δt u*.
         self.explicit_stage(step, time, dt)?;
         self.notify(Stage::Explicit, step, time, dt);
@@ -485,6 +540,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         for o in &mut self.scene.obstacles {
             o.particles.shift(gone);
         }
+        self.scene.bodies.shift(gone);
         gone
     }
 

@@ -1,0 +1,185 @@
+//! A solitary wave made by a piston wave maker (Goring 1978) in a 2D flume: the crest
+//! amplitude and celerity at three gauges against A and c = √(g (h + A)), and the
+//! free-surface profile at one gauge against A sech²(k (x − c t)). Uses only the public API.
+//!
+//! `cargo run --release --example solitary_wave -- --help` lists the options.
+
+use mps::cases::{SolitaryFlume, solitary_wave_2d};
+use mps::dynamics::SolitaryPiston;
+use mps::glam::DVec2;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Piston-generated solitary wave in a 2D flume. Writes gauges.csv (t and the water level
+/// at each gauge) and summary.txt in the output folder.
+#[derive(clap::Parser)]
+#[command(name = "solitary_wave")]
+struct Options {
+    /// Still-water depth h (m).
+    #[arg(long, default_value_t = 0.1)]
+    depth: f64,
+    /// Amplitudes A/h to run, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.2,0.3")]
+    ratios: Vec<f64>,
+    /// Particle spacing as a fraction of h (l0 = h / layers).
+    #[arg(long, default_value_t = 20.0)]
+    layers: f64,
+    /// Gauge positions from the paddle, in units of h, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "10,20,30")]
+    gauges: Vec<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "out/solitary_wave")]
+    out: PathBuf,
+}
+
+/// What one gauge saw: the crest's height above still water and when it passed.
+struct Crest {
+    x: f64,
+    height: f64,
+    time: f64,
+}
+
+/// The water level at `x`: the area of the fluid particles within h/4 of `x` (l₀² each)
+/// over the column's width h/2. A volume gauge, like a capacitance wire it averages
+/// over a short stretch (here h/2, which lowers a crest by under 1% for A/h ≤ 0.3), and
+/// unlike the highest particle it is not lifted by one particle riding up.
+fn level(fluid: &[DVec2], x: f64, h: f64, l0: f64) -> f64 {
+    let half = 0.25 * h;
+    let count = fluid.iter().filter(|p| (p.x - x).abs() < half).count();
+    count as f64 * l0 * l0 / (2.0 * half)
+}
+
+/// The crest at gauge `k`: its height is the highest level seen; its time the centroid
+/// of the level's excess over half that height, which is steadier than the time of the
+/// highest sample (the level moves in steps of l₀ as particles pass).
+fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
+    let height = rows
+        .iter()
+        .map(|(_, v)| v[k] - h)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (mut sw, mut swt) = (0.0, 0.0);
+    for (t, v) in rows {
+        let w = v[k] - h - 0.5 * height;
+        if w > 0.0 {
+            sw += w;
+            swt += w * t;
+        }
+    }
+    Crest {
+        x,
+        height,
+        time: swt / sw,
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let o = <Options as clap::Parser>::parse();
+    std::fs::create_dir_all(&o.out)?;
+    let h = o.depth;
+    let l0 = h / o.layers;
+    let xs: Vec<f64> = o.gauges.iter().map(|g| g * h).collect();
+    let length = xs.iter().fold(0.0_f64, |a, &b| a.max(b)) + 10.0 * h;
+    let mut summary = String::new();
+    writeln!(
+        summary,
+        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m",
+        o.layers
+    )?;
+    writeln!(
+        summary,
+        "{:>5} {:>8} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8} {:>9} {:>8}",
+        "A/h",
+        "gauge x",
+        "crest A",
+        "theory A",
+        "err A",
+        "c meas",
+        "c theory",
+        "err c",
+        "prof rms",
+        "wall s"
+    )?;
+    for &ratio in &o.ratios {
+        let amplitude = ratio * h;
+        let flume = SolitaryFlume {
+            depth: h,
+            amplitude,
+            length,
+            l0,
+        };
+        let piston = SolitaryPiston::new(amplitude, h, 9.81)?;
+        let c = piston.celerity();
+        let mut sim = solitary_wave_2d(flume)?.build()?;
+        let last = xs.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let t_end = piston.peak_time() + last / c + 4.0 / (piston.wave_number() * c);
+        let clock = Instant::now();
+        let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+        while sim.time() < t_end {
+            sim.step()?;
+            let fluid = &sim.positions()[..sim.fluid_count()];
+            rows.push((
+                sim.time(),
+                xs.iter().map(|&x| level(fluid, x, h, l0)).collect(),
+            ));
+        }
+        let wall = clock.elapsed().as_secs_f64();
+        let mut csv = String::from("time [s]");
+        for x in &xs {
+            write!(csv, ",eta at x = {x} m [m]")?;
+        }
+        csv.push('\n');
+        for (t, v) in &rows {
+            write!(csv, "{t}")?;
+            for level in v {
+                write!(csv, ",{}", level - h)?;
+            }
+            csv.push('\n');
+        }
+        std::fs::write(o.out.join(format!("gauges_A{ratio}.csv")), csv)?;
+        let crests: Vec<Crest> = xs
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| crest(&rows, k, x, h))
+            .collect();
+        // The profile at the first gauge, against A sech²(k (x − c (t − t_crest))) about
+        // the measured crest time, over the wave's body (η > A/10 in theory).
+        let k = piston.wave_number();
+        let g0 = &crests[0];
+        let (mut sum, mut n) = (0.0, 0);
+        for (t, v) in &rows {
+            let theory = amplitude / (k * c * (t - g0.time)).cosh().powi(2);
+            if theory > 0.1 * amplitude {
+                sum += (v[0] - h - theory).powi(2);
+                n += 1;
+            }
+        }
+        let profile_rms = (sum / n.max(1) as f64).sqrt() / amplitude;
+        for (i, cr) in crests.iter().enumerate() {
+            let measured_c = if i == 0 {
+                f64::NAN
+            } else {
+                (cr.x - crests[i - 1].x) / (cr.time - crests[i - 1].time)
+            };
+            writeln!(
+                summary,
+                "{ratio:5.2} {:8.3} {:9.4} {:9.4} {:+7.1}% {:9.3} {:9.3} {:+7.1}% {:9.3} {wall:8.1}",
+                cr.x,
+                cr.height,
+                amplitude,
+                100.0 * (cr.height - amplitude) / amplitude,
+                measured_c,
+                c,
+                100.0 * (measured_c - c) / c,
+                if i == 0 { profile_rms } else { f64::NAN },
+            )?;
+        }
+    }
+    writeln!(
+        summary,
+        "c meas: gauge distance over crest-time difference from the previous gauge; prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A"
+    )?;
+    print!("{summary}");
+    std::fs::write(o.out.join("summary.txt"), summary)?;
+    Ok(())
+}

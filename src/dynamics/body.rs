@@ -1,0 +1,110 @@
+//! The moving bodies of a run: which particles each one carries, and where they are at
+//! a given time.
+
+use crate::dynamics::motion::{Kinematics, SharedMotion};
+use crate::scene::obstacle::Obstacle;
+use crate::scene::penetration::Solids;
+use crate::space::Vector;
+
+/// One solid with a prescribed motion: its wall and dummy particles move rigidly with it.
+pub(crate) struct MovingBody<V: Vector> {
+    pub name: String,
+    /// Its index among the scene's solids (for the guard's signed distance).
+    pub solid: usize,
+    /// Its index among the obstacles, when its force is measured.
+    pub obstacle: Option<usize>,
+    pub motion: SharedMotion<V>,
+    /// Its particles' indices (wall and dummy particles; they follow the fluid).
+    pub particles: Vec<u32>,
+    /// Where each of them is on the body as built.
+    pub reference: Vec<V>,
+    /// Each obstacle face's area vector on the body as built (turned with the body).
+    pub faces: Vec<V>,
+}
+
+/// Why the bodies could not be placed at a time: the body's name and what went wrong.
+pub(crate) enum PlaceError {
+    /// The motion gave a value that is not finite.
+    NonFinite { body: String },
+    /// A particle of the body left the domain.
+    LeftDomain { body: String, position: Vec<f64> },
+}
+
+/// The moving bodies of a scene (empty when every solid stands still).
+#[derive(Default)]
+pub(crate) struct Bodies<V: Vector> {
+    pub list: Vec<MovingBody<V>>,
+    /// The fastest body particle at the last placement (m/s), for the Courant limit.
+    pub max_speed: f64,
+    /// Which body that was.
+    pub fastest: usize,
+}
+
+impl<V: Vector> Bodies<V> {
+    /// Whether the scene has no moving body (then nothing here runs).
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+
+    /// Puts every body's particles where its motion says at time `t`, with the body's
+    /// velocity at each; updates the guard's pose of each body and the obstacle faces of
+    /// turning bodies. `inside` tells whether a point is in the domain.
+    pub fn place(
+        &mut self,
+        t: f64,
+        positions: &mut [V],
+        velocities: &mut [V],
+        solids: &mut Solids<V>,
+        obstacles: &mut [Obstacle<V>],
+        inside: impl Fn(V) -> bool,
+    ) -> Result<(), PlaceError> {
+        let mut vmax: f64 = 0.0;
+        self.fastest = 0;
+        for (k, b) in self.list.iter().enumerate() {
+            let kin: Kinematics<V> = b.motion.kinematics(t);
+            if kin.first_non_finite().is_some() {
+                return Err(PlaceError::NonFinite {
+                    body: b.name.clone(),
+                });
+            }
+            let mut speed: f64 = 0.0;
+            for (&i, &p) in b.particles.iter().zip(&b.reference) {
+                let q = kin.place(p);
+                if !inside(q) {
+                    return Err(PlaceError::LeftDomain {
+                        body: b.name.clone(),
+                        position: q.to_vec(),
+                    });
+                }
+                let u = kin.velocity_at(q);
+                speed = speed.max(u.length());
+                positions[i as usize] = q;
+                velocities[i as usize] = u;
+            }
+            if speed > vmax {
+                vmax = speed;
+                self.fastest = k;
+            }
+            solids.poses[b.solid] = Some(kin);
+            if let Some(o) = b.obstacle
+                && kin.rotates()
+            {
+                for (face, &area) in obstacles[o].particles.faces.iter_mut().zip(&b.faces) {
+                    face.1 = kin.rotate(area);
+                }
+            }
+        }
+        self.max_speed = vmax;
+        Ok(())
+    }
+
+    /// Renumbers the particles after `removed` fluid particles (which precede every wall
+    /// particle) left the run.
+    pub fn shift(&mut self, removed: usize) {
+        for b in &mut self.list {
+            for i in &mut b.particles {
+                *i -= removed as u32;
+            }
+        }
+    }
+}

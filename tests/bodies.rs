@@ -1,0 +1,208 @@
+//! Moving solids through the public API: their particles follow the prescribed motion,
+//! carry its velocity, a body at rest changes nothing, a body that leaves the domain or
+//! crosses more than l₀ in a step is a typed error, and a piston makes a solitary wave
+//! with the right celerity.
+
+use approx::assert_relative_eq;
+use mps::cases::{SolitaryFlume, solitary_wave_2d};
+use mps::dynamics::{Kinematics, SolitaryPiston, Table};
+use mps::glam::DVec2;
+use mps::scene::geometry::{Aabb, BoxShape, Tank};
+use mps::{Parameters, Simulation, SimulationBuilder, StepError, TimeStep};
+
+const L0: f64 = 0.02;
+
+/// Still water 0.4 × 0.2 m in a tank 0.8 m long, and a plate 0.08 m wide standing in the
+/// dry part, which `with_plate` adds.
+fn tank(
+    with_plate: impl FnOnce(SimulationBuilder<DVec2>, BoxShape<DVec2>) -> SimulationBuilder<DVec2>,
+) -> SimulationBuilder<DVec2> {
+    let b = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0: L0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.4, 0.2)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.8, 0.4), 4.0 * L0))
+        .domain(Aabb::new(DVec2::new(-0.2, -0.2), DVec2::new(1.0, 0.8)));
+    with_plate(
+        b,
+        BoxShape::new(DVec2::new(0.6, 0.1), DVec2::new(0.68, 0.3)),
+    )
+}
+
+#[test]
+fn a_moving_plate_carries_its_particles_and_their_velocity() {
+    let v = DVec2::new(0.0, 0.2);
+    let mut sim = tank(|b, plate| {
+        b.moving_obstacle("plate", plate, move |t: f64| {
+            Kinematics::translation(v * t, v)
+        })
+    })
+    .build()
+    .unwrap();
+    let ids: Vec<usize> = sim
+        .body_particles("plate")
+        .unwrap()
+        .iter()
+        .map(|&i| i as usize)
+        .collect();
+    assert!(!ids.is_empty());
+    let start: Vec<DVec2> = ids.iter().map(|&i| sim.positions()[i]).collect();
+    sim.run_until(0.1).unwrap();
+    let t = sim.time();
+    for (k, &i) in ids.iter().enumerate() {
+        let moved = sim.positions()[i] - start[k];
+        assert_relative_eq!(moved.x, 0.0, epsilon = 1e-12);
+        assert_relative_eq!(moved.y, v.y * t, epsilon = 1e-12);
+        assert_eq!(sim.velocities()[i], v);
+    }
+    assert!(sim.body_particles("nothing").is_none());
+}
+
+#[test]
+fn a_body_at_rest_changes_no_bit() {
+    let mut fixed = tank(|b, plate| b.obstacle("plate", plate)).build().unwrap();
+    let mut moving =
+        tank(|b, plate| b.moving_obstacle("plate", plate, |_: f64| Kinematics::<DVec2>::at_rest()))
+            .build()
+            .unwrap();
+    for _ in 0..20 {
+        let (a, b) = (fixed.step().unwrap(), moving.step().unwrap());
+        assert_eq!(a.dt, b.dt);
+    }
+    assert_eq!(fixed.positions(), moving.positions());
+    assert_eq!(fixed.pressures(), moving.pressures());
+}
+
+#[test]
+fn a_body_that_leaves_the_domain_is_a_typed_error() {
+    // Up at 4 m/s: the plate's top (0.3 m) reaches the domain's top (0.8 m) at 0.125 s.
+    let table = Table::new([(0.0, DVec2::ZERO), (1.0, DVec2::new(0.0, 4.0))]).unwrap();
+    let mut sim = tank(|b, plate| b.moving_obstacle("lift", plate, table))
+        .build()
+        .unwrap();
+    let err = sim.run_until(0.5).unwrap_err();
+    match &err {
+        StepError::BodyLeftDomain { body, time, .. } => {
+            assert_eq!(body, "lift");
+            assert!((0.1..0.2).contains(time), "{err}");
+        }
+        other => panic!("expected BodyLeftDomain, got {other}"),
+    }
+    // The failed step left the state as it was: stepping again fails the same way.
+    assert!(matches!(sim.step(), Err(StepError::BodyLeftDomain { .. })));
+}
+
+#[test]
+fn a_body_faster_than_a_spacing_per_fixed_step_is_a_typed_error() {
+    let v = DVec2::new(-30.0, 0.0);
+    let mut sim = tank(|b, plate| {
+        b.moving_boundary(plate, move |t: f64| {
+            Kinematics::translation(v * t.min(1e-3), v)
+        })
+    })
+    .parameters(Parameters {
+        l0: L0,
+        time_step: TimeStep::Fixed(1e-3),
+        ..Parameters::default()
+    })
+    .build()
+    .unwrap();
+    match sim.step() {
+        Err(StepError::BodyTooFast { body, distance, .. }) => {
+            assert_eq!(body, "boundary 1");
+            assert!(distance > L0);
+        }
+        other => panic!("expected BodyTooFast, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_courant_step_follows_a_fast_body() {
+    // A plate moving at 2 m/s in the dry part: Δt ≤ C l₀ / 2 m/s = 0.002 s at C = 0.2,
+    // below the cap of 1e-3 s only if C l₀/|u| is; take a faster plate to see it.
+    let v = DVec2::new(0.0, 8.0);
+    let mut sim = tank(|b, plate| {
+        b.moving_obstacle("plate", plate, move |t: f64| {
+            Kinematics::translation(v * t, v)
+        })
+    })
+    .build()
+    .unwrap();
+    sim.step().unwrap();
+    let TimeStep::Courant { courant, .. } = sim.parameters().time_step else {
+        panic!("the default time step is Courant");
+    };
+    let info = sim.step().unwrap();
+    assert_relative_eq!(info.dt, courant * L0 / v.y, max_relative = 1e-12);
+}
+
+/// The lag τ (s) that maximises Σ η₀(t) η₁(t + τ) over (t, η₀, η₁) samples, both
+/// resampled linearly on a 1 ms grid.
+fn travel_time(series: &[(f64, f64, f64)]) -> f64 {
+    let dt = 1e-3;
+    let (t0, t1) = (series[0].0, series[series.len() - 1].0);
+    let n = ((t1 - t0) / dt) as usize;
+    let at = |t: f64, pick: fn(&(f64, f64, f64)) -> f64| {
+        let k = series
+            .partition_point(|s| s.0 <= t)
+            .clamp(1, series.len() - 1);
+        let (a, b) = (&series[k - 1], &series[k]);
+        let w = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+        pick(a) * (1.0 - w) + pick(b) * w
+    };
+    let g0: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, |s| s.1)).collect();
+    let g1: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, |s| s.2)).collect();
+    let score = |lag: usize| (0..n - lag).map(|i| g0[i] * g1[i + lag]).sum::<f64>();
+    let best = (0..n / 2)
+        .max_by(|&a, &b| score(a).total_cmp(&score(b)))
+        .unwrap();
+    best as f64 * dt
+}
+
+/// A solitary wave of A/h = 0.2 in water h = 0.1 m at the coarse l₀ = h/10, in a flume
+/// long enough (1.5 m beyond the last gauge) that the far wall's reflection arrives
+/// after the crest has passed: its crest
+/// runs between gauges 0.5 m apart at c = √(g (h + A)) within 5%. The crest time at each
+/// gauge pair's travel time is the lag of the largest cross-correlation of their water
+/// levels; the level is the fluid area in a column h/2 wide. At h/10 the wave is resolved by two particles in
+/// height, so its amplitude is not asserted here (see docs/validation.md for the runs at
+/// h/20).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 3 s run: release tier")]
+fn a_piston_makes_a_solitary_wave_at_its_celerity() {
+    let (h, a) = (0.1, 0.02);
+    let l0 = h / 10.0;
+    let flume = SolitaryFlume {
+        depth: h,
+        amplitude: a,
+        length: 3.0,
+        l0,
+    };
+    let piston = SolitaryPiston::new(a, h, 9.81).unwrap();
+    let c = piston.celerity();
+    let mut sim = solitary_wave_2d(flume).unwrap().build().unwrap();
+    let gauges = [1.0, 1.5];
+    let t_end = piston.peak_time() + 1.5 / c + 3.0 / (piston.wave_number() * c);
+    let mut rows: Vec<(f64, [f64; 2])> = Vec::new();
+    while sim.time() < t_end {
+        sim.step().unwrap();
+        let fluid = &sim.positions()[..sim.fluid_count()];
+        let level = |x: f64| {
+            let n = fluid.iter().filter(|p| (p.x - x).abs() < 0.25 * h).count();
+            n as f64 * l0 * l0 / (0.5 * h)
+        };
+        rows.push((sim.time(), [level(gauges[0]), level(gauges[1])]));
+    }
+    for k in 0..2 {
+        let peak = rows.iter().map(|r| r.1[k] - h).fold(f64::MIN, f64::max);
+        assert!(peak > 0.5 * a, "gauge {k}: crest {peak} m for A = {a} m");
+    }
+    // The travel time between the gauges: the lag τ that maximises the cross-correlation
+    // Σ η₀(t) η₁(t + τ), on a 1 ms grid (the level moves in steps of l₀²/(h/2), a tenth of
+    // A here, so one sample is noisy; the whole wave is not).
+    let series: Vec<(f64, f64, f64)> = rows.iter().map(|(t, v)| (*t, v[0] - h, v[1] - h)).collect();
+    let measured = (gauges[1] - gauges[0]) / travel_time(&series);
+    assert_relative_eq!(measured, c, max_relative = 0.05);
+}
