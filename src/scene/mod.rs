@@ -3,6 +3,7 @@
 
 mod filling;
 pub mod geometry;
+pub mod mesh;
 pub mod obstacle;
 pub(crate) mod penetration;
 

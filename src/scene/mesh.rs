@@ -1,0 +1,541 @@
+//! Shapes from closed triangle meshes (STL, binary or ASCII, and OBJ): structures and
+//! bathymetry as they come from CAD.
+//!
+//! The signed distance is the distance to the nearest triangle, found with a bounding
+//! volume hierarchy, with the sign of the angle-weighted pseudo-normal of the nearest
+//! feature (face, edge or vertex) of that triangle (Bærentzen & Aanæs 2005): robust at
+//! edges and corners, where the face normal alone gives the wrong sign. The mesh must be
+//! closed and consistently oriented (every edge shared by exactly two triangles, which
+//! run it in opposite directions) and have no degenerate triangle; an inside-out mesh
+//! (negative volume) is turned outside-out.
+
+use crate::scene::geometry::{Aabb, Shape};
+use glam::DVec3;
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Why a triangle mesh cannot be a shape.
+#[derive(Clone, Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// The file could not be read.
+    #[error("cannot read mesh file {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The cause.
+        #[source]
+        source: Arc<std::io::Error>,
+    },
+    /// A line of an OBJ file is not a vertex or face the reader understands.
+    #[error("OBJ line {line}: {reason}")]
+    Parse {
+        /// Line number (1 for the first).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The mesh has no triangle.
+    #[error("the mesh has no triangle")]
+    Empty,
+    /// A triangle refers to a vertex that does not exist.
+    #[error("triangle {triangle} refers to vertex {vertex}, of {vertices}")]
+    MissingVertex {
+        /// The triangle's index.
+        triangle: usize,
+        /// The vertex index it names.
+        vertex: usize,
+        /// Vertices in the mesh.
+        vertices: usize,
+    },
+    /// A vertex is not finite.
+    #[error("vertex {vertex} is not finite: {position:?}")]
+    NonFinite {
+        /// The vertex's index.
+        vertex: usize,
+        /// Its coordinates.
+        position: [f64; 3],
+    },
+    /// A triangle has (next to) no area: its signed distance has no normal.
+    #[error("triangle {triangle} is degenerate: area {area} m² (corners {corners:?})")]
+    Degenerate {
+        /// The triangle's index.
+        triangle: usize,
+        /// Its area (m²).
+        area: f64,
+        /// Its corners.
+        corners: [[f64; 3]; 3],
+    },
+    /// An edge belongs to one triangle only: the mesh has a hole there, so it has no
+    /// inside.
+    #[error(
+        "the mesh is not closed: {open} edges have one triangle, the first from {from:?} to {to:?}"
+    )]
+    Open {
+        /// Edges with one triangle.
+        open: usize,
+        /// The first such edge's ends.
+        from: [f64; 3],
+        /// Its other end.
+        to: [f64; 3],
+    },
+    /// An edge is run in the same direction by two triangles (their orientations
+    /// disagree), or is shared by more than two.
+    #[error(
+        "the mesh is not a consistently oriented manifold: the edge from {from:?} to {to:?} is run the same way by {count} triangles"
+    )]
+    NotManifold {
+        /// The edge's ends.
+        from: [f64; 3],
+        /// Its other end.
+        to: [f64; 3],
+        /// Triangles that run it the same way.
+        count: usize,
+    },
+}
+
+/// The feature of a triangle nearest to a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Feature {
+    Face,
+    /// Edge k runs from corner k to corner (k + 1) mod 3.
+    Edge(usize),
+    Vertex(usize),
+}
+
+/// A node of the bounding volume hierarchy: its box, and either two children (`first` is
+/// the left child, the right one follows it in `right`) or a run of `count` triangles of
+/// `order` from `first`.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: DVec3,
+    max: DVec3,
+    first: u32,
+    count: u32,
+    right: u32,
+}
+
+/// A closed triangle mesh as a [`Shape`] (3D).
+///
+/// ```
+/// use mps::glam::DVec3;
+/// use mps::scene::geometry::Shape;
+/// use mps::scene::mesh::TriangleMesh;
+///
+/// // A unit tetrahedron, its triangles counter-clockwise seen from outside.
+/// let v = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+/// let tetra = TriangleMesh::new(v, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])?;
+/// assert!(tetra.signed_distance(DVec3::splat(0.1)) < 0.0);
+/// assert!((tetra.signed_distance(DVec3::new(-0.5, 0.2, 0.2)) - 0.5).abs() < 1e-12);
+/// # Ok::<(), mps::scene::mesh::MeshError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct TriangleMesh {
+    vertices: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    /// Unit face normals, outward.
+    face_normals: Vec<DVec3>,
+    /// Per triangle, the pseudo-normal of each edge (the sum of its two faces' normals).
+    edge_normals: Vec<[DVec3; 3]>,
+    /// Angle-weighted pseudo-normal of each vertex.
+    vertex_normals: Vec<DVec3>,
+    nodes: Vec<Node>,
+    /// Triangle indices in the order of the hierarchy's leaves.
+    order: Vec<u32>,
+}
+
+impl TriangleMesh {
+    /// A mesh from its vertices and triangles (corner indices, counter-clockwise seen from
+    /// outside; an inside-out mesh is turned).
+    ///
+    /// # Errors
+    ///
+    /// A [`MeshError`] naming the problem: no triangle, a missing or non-finite vertex, a
+    /// degenerate triangle, an open edge, or an edge run the same way twice.
+    pub fn new(vertices: Vec<DVec3>, mut triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
+        if triangles.is_empty() {
+            return Err(MeshError::Empty);
+        }
+        if let Some((vertex, p)) = vertices.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            return Err(MeshError::NonFinite {
+                vertex,
+                position: p.to_array(),
+            });
+        }
+        for (triangle, t) in triangles.iter().enumerate() {
+            if let Some(&v) = t.iter().find(|&&v| v as usize >= vertices.len()) {
+                return Err(MeshError::MissingVertex {
+                    triangle,
+                    vertex: v as usize,
+                    vertices: vertices.len(),
+                });
+            }
+        }
+        let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
+        let (lo, hi) = vertices
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), &p| {
+                (a.min(p), b.max(p))
+            });
+        let scale = (hi - lo).length_squared();
+        for (triangle, t) in triangles.iter().enumerate() {
+            let (a, b, c) = (corner(t, 0), corner(t, 1), corner(t, 2));
+            let area = 0.5 * (b - a).cross(c - a).length();
+            if area.is_nan() || area <= 1e-12 * scale {
+                return Err(MeshError::Degenerate {
+                    triangle,
+                    area,
+                    corners: [a.to_array(), b.to_array(), c.to_array()],
+                });
+            }
+        }
+        // Closed and consistently oriented: each directed edge once, its reverse once.
+        let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+        for t in &triangles {
+            for k in 0..3 {
+                *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+            }
+        }
+        let at = |v: u32| vertices[v as usize].to_array();
+        let mut edges: Vec<_> = directed.iter().map(|(&e, &n)| (e, n)).collect();
+        edges.sort_unstable();
+        if let Some(&((a, b), count)) = edges.iter().find(|(_, n)| *n > 1) {
+            return Err(MeshError::NotManifold {
+                from: at(a),
+                to: at(b),
+                count,
+            });
+        }
+        let open: Vec<_> = edges
+            .iter()
+            .filter(|((a, b), _)| !directed.contains_key(&(*b, *a)))
+            .collect();
+        if let Some(&&((a, b), _)) = open.first() {
+            return Err(MeshError::Open {
+                open: open.len(),
+                from: at(a),
+                to: at(b),
+            });
+        }
+        // Outward: the signed volume Σ a · (b × c) / 6 is positive.
+        let volume: f64 = triangles
+            .iter()
+            .map(|t| corner(t, 0).dot(corner(t, 1).cross(corner(t, 2))))
+            .sum();
+        if volume < 0.0 {
+            for t in &mut triangles {
+                t.swap(1, 2);
+            }
+        }
+        let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
+        let face_normals: Vec<DVec3> = triangles
+            .iter()
+            .map(|t| {
+                (corner(t, 1) - corner(t, 0))
+                    .cross(corner(t, 2) - corner(t, 0))
+                    .normalize()
+            })
+            .collect();
+        let mut edge_sum: HashMap<(u32, u32), DVec3> = HashMap::new();
+        let mut vertex_normals = vec![DVec3::ZERO; vertices.len()];
+        for (t, n) in triangles.iter().zip(&face_normals) {
+            for k in 0..3 {
+                let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                *edge_sum.entry((a, b)).or_default() += *n;
+                let p = corner(t, k);
+                let e1 = (corner(t, (k + 1) % 3) - p).normalize();
+                let e2 = (corner(t, (k + 2) % 3) - p).normalize();
+                vertex_normals[t[k] as usize] += *n * e1.dot(e2).clamp(-1.0, 1.0).acos();
+            }
+        }
+        let edge_normals = triangles
+            .iter()
+            .map(|t| {
+                std::array::from_fn(|k| {
+                    let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                    edge_sum[&(a, b)]
+                })
+            })
+            .collect();
+        let mut mesh = Self {
+            vertices,
+            triangles,
+            face_normals,
+            edge_normals,
+            vertex_normals,
+            nodes: Vec::new(),
+            order: Vec::new(),
+        };
+        mesh.build_hierarchy();
+        Ok(mesh)
+    }
+
+    /// A mesh from an STL file, binary or ASCII (vertices with identical coordinates are
+    /// merged, as STL repeats them per facet).
+    ///
+    /// # Errors
+    ///
+    /// [`MeshError::Read`] when the file cannot be read or is not STL, else as
+    /// [`TriangleMesh::new`].
+    pub fn from_stl(path: impl AsRef<Path>) -> Result<Self, MeshError> {
+        let path = path.as_ref();
+        let read = |e: std::io::Error| MeshError::Read {
+            path: path.display().to_string(),
+            source: Arc::new(e),
+        };
+        let mut file = std::fs::File::open(path).map_err(read)?;
+        let mesh = stl_io::read_stl(&mut file).map_err(read)?;
+        let vertices = mesh
+            .vertices
+            .iter()
+            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+            .collect();
+        let triangles = mesh
+            .faces
+            .iter()
+            .map(|f| f.vertices.map(|v| v as u32))
+            .collect();
+        Self::new(vertices, triangles)
+    }
+
+    /// A mesh from an OBJ file: its `v x y z` vertices and `f` faces (polygons are split
+    /// into fans; `v/vt/vn` corners and negative indices are accepted; other lines are
+    /// ignored).
+    ///
+    /// # Errors
+    ///
+    /// [`MeshError::Read`] when the file cannot be read, [`MeshError::Parse`] for a line
+    /// it cannot read, else as [`TriangleMesh::new`].
+    pub fn from_obj(path: impl AsRef<Path>) -> Result<Self, MeshError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| MeshError::Read {
+            path: path.display().to_string(),
+            source: Arc::new(e),
+        })?;
+        Self::from_obj_str(&text)
+    }
+
+    /// A mesh from the text of an OBJ file (see [`TriangleMesh::from_obj`]).
+    ///
+    /// # Errors
+    ///
+    /// [`MeshError::Parse`] for a line it cannot read, else as [`TriangleMesh::new`].
+    pub fn from_obj_str(text: &str) -> Result<Self, MeshError> {
+        let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+        for (n, line) in text.lines().enumerate() {
+            let fail = |reason: String| MeshError::Parse {
+                line: n + 1,
+                reason,
+            };
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("v") => {
+                    let c: Vec<f64> = words
+                        .take(3)
+                        .map(|w| w.parse().map_err(|_| fail(format!("bad coordinate {w:?}"))))
+                        .collect::<Result<_, _>>()?;
+                    if c.len() < 3 {
+                        return Err(fail("a vertex needs three coordinates".into()));
+                    }
+                    vertices.push(DVec3::new(c[0], c[1], c[2]));
+                }
+                Some("f") => {
+                    let corners: Vec<u32> = words
+                        .map(|w| {
+                            let first = w.split('/').next().unwrap_or("");
+                            let i: i64 = first
+                                .parse()
+                                .map_err(|_| fail(format!("bad face corner {w:?}")))?;
+                            let index = if i < 0 {
+                                vertices.len() as i64 + i
+                            } else {
+                                i - 1
+                            };
+                            u32::try_from(index)
+                                .map_err(|_| fail(format!("face corner {i} out of range")))
+                        })
+                        .collect::<Result<_, _>>()?;
+                    if corners.len() < 3 {
+                        return Err(fail("a face needs three corners".into()));
+                    }
+                    for k in 1..corners.len() - 1 {
+                        triangles.push([corners[0], corners[k], corners[k + 1]]);
+                    }
+                }
+                _ => {}
+            }
+        }
+        Self::new(vertices, triangles)
+    }
+
+    /// The mesh's triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The enclosed volume (m³).
+    pub fn volume(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| self.vertices[v as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// Builds the hierarchy: median splits along the longest axis of the centroids' box,
+    /// down to four triangles per leaf.
+    fn build_hierarchy(&mut self) {
+        let centroids: Vec<DVec3> = self
+            .triangles
+            .iter()
+            .map(|t| t.iter().map(|&v| self.vertices[v as usize]).sum::<DVec3>() / 3.0)
+            .collect();
+        self.order = (0..self.triangles.len() as u32).collect();
+        self.nodes.clear();
+        self.split(0, self.order.len(), &centroids);
+    }
+
+    /// Makes the node over `order[first..first + count]`; returns its index.
+    fn split(&mut self, first: usize, count: usize, centroids: &[DVec3]) -> u32 {
+        let (mut min, mut max) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        let (mut cmin, mut cmax) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        for &t in &self.order[first..first + count] {
+            for &v in &self.triangles[t as usize] {
+                min = min.min(self.vertices[v as usize]);
+                max = max.max(self.vertices[v as usize]);
+            }
+            cmin = cmin.min(centroids[t as usize]);
+            cmax = cmax.max(centroids[t as usize]);
+        }
+        let index = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            min,
+            max,
+            first: first as u32,
+            count: count as u32,
+            right: 0,
+        });
+        if count <= 4 {
+            return index;
+        }
+        let extent = cmax - cmin;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let half = count / 2;
+        self.order[first..first + count].select_nth_unstable_by(half, |&a, &b| {
+            centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
+        });
+        let left = self.split(first, half, centroids);
+        let right = self.split(first + half, count - half, centroids);
+        let node = &mut self.nodes[index as usize];
+        node.first = left;
+        node.count = 0;
+        node.right = right;
+        index
+    }
+
+    /// The nearest triangle to `p`: its squared distance, closest point and feature.
+    fn nearest(&self, p: DVec3) -> (f64, DVec3, usize, Feature) {
+        let mut best = (f64::INFINITY, p, 0, Feature::Face);
+        let mut stack = vec![0u32];
+        let box_d2 = |n: &Node| {
+            let d = (n.min - p).max(p - n.max).max(DVec3::ZERO);
+            d.length_squared()
+        };
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            if box_d2(n) >= best.0 {
+                continue;
+            }
+            if n.count > 0 {
+                for &t in &self.order[n.first as usize..(n.first + n.count) as usize] {
+                    let [a, b, c] = self.triangles[t as usize].map(|v| self.vertices[v as usize]);
+                    let (q, feature) = closest_on_triangle(p, a, b, c);
+                    let d2 = (p - q).length_squared();
+                    if d2 < best.0 {
+                        best = (d2, q, t as usize, feature);
+                    }
+                }
+            } else {
+                let (l, r) = (n.first, n.right);
+                let (dl, dr) = (
+                    box_d2(&self.nodes[l as usize]),
+                    box_d2(&self.nodes[r as usize]),
+                );
+                // Visit the nearer child first (pushed last).
+                if dl < dr {
+                    stack.push(r);
+                    stack.push(l);
+                } else {
+                    stack.push(l);
+                    stack.push(r);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The point of triangle abc nearest to p, and which feature it lies on (Ericson 2005,
+/// Real-Time Collision Detection, §5.1.5).
+fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, Feature) {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (a, Feature::Vertex(0));
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return (b, Feature::Vertex(1));
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return (a + ab * (d1 / (d1 - d3)), Feature::Edge(0));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return (c, Feature::Vertex(2));
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return (a + ac * (d2 / (d2 - d6)), Feature::Edge(2));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w, Feature::Edge(1));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    (a + ab * v + ac * w, Feature::Face)
+}
+
+impl Shape<DVec3> for TriangleMesh {
+    /// The distance to the nearest triangle, negative where the pseudo-normal of its
+    /// nearest feature points away from the point.
+    fn signed_distance(&self, p: DVec3) -> f64 {
+        let (d2, q, t, feature) = self.nearest(p);
+        let normal = match feature {
+            Feature::Face => self.face_normals[t],
+            Feature::Edge(k) => self.edge_normals[t][k],
+            Feature::Vertex(k) => self.vertex_normals[self.triangles[t][k] as usize],
+        };
+        let d = d2.sqrt();
+        if (p - q).dot(normal) < 0.0 { -d } else { d }
+    }
+
+    fn bounds(&self) -> Aabb<DVec3> {
+        let root = &self.nodes[0];
+        Aabb::new(root.min, root.max)
+    }
+}

@@ -1,0 +1,262 @@
+//! Shapes from triangle meshes: the signed distance against closed forms, the particle
+//! filling against the built-in shapes, STL and OBJ reading, and typed errors for meshes
+//! that have no inside.
+
+use approx::assert_relative_eq;
+use mps::glam::DVec3;
+use mps::scene::geometry::{Ball, BoxShape, Shape};
+use mps::scene::mesh::{MeshError, TriangleMesh};
+use std::collections::HashSet;
+
+#[path = "../examples/common/shapes.rs"]
+mod shapes;
+use shapes::{cube, icosphere};
+
+/// A deterministic cloud of points around [lo, hi] (a linear congruential sequence).
+fn points(lo: DVec3, hi: DVec3, n: usize) -> Vec<DVec3> {
+    let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        s = s
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| {
+            DVec3::new(
+                lo.x + (hi.x - lo.x) * next(),
+                lo.y + (hi.y - lo.y) * next(),
+                lo.z + (hi.z - lo.z) * next(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn cube_mesh_distance_is_the_box_distance_at_faces_edges_and_corners() {
+    let (lo, hi) = (DVec3::new(0.1, -0.2, 0.0), DVec3::new(0.4, 0.1, 0.5));
+    let (v, t) = cube(lo, hi);
+    let mesh = TriangleMesh::new(v, t).unwrap();
+    let boxed = BoxShape::new(lo, hi);
+    // Points inside, beyond faces, beyond edges and beyond corners: the box's signed
+    // distance is exact there, and so is the mesh's up to round-off.
+    for p in points(lo - DVec3::splat(0.3), hi + DVec3::splat(0.3), 20_000) {
+        assert_relative_eq!(
+            mesh.signed_distance(p),
+            boxed.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+    assert_relative_eq!(mesh.volume(), 0.3 * 0.3 * 0.5, max_relative = 1e-12);
+    assert_eq!(mesh.bounds(), boxed.bounds());
+}
+
+#[test]
+fn cube_mesh_fills_the_same_lattice_points_as_the_box() {
+    let (lo, hi) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.12, 0.12, 0.3));
+    let (v, t) = cube(lo, hi);
+    let mesh = TriangleMesh::new(v, t).unwrap();
+    let l0 = 0.01;
+    assert_eq!(
+        mesh.lattice_points(l0),
+        BoxShape::new(lo, hi).lattice_points(l0)
+    );
+}
+
+#[test]
+fn sphere_mesh_fills_the_ball_to_within_one_lattice_layer() {
+    let (c, r) = (DVec3::new(0.2, 0.2, 0.2), 0.1);
+    let (v, t) = icosphere(c, r, 4);
+    let mesh = TriangleMesh::new(v, t).unwrap();
+    let ball = Ball {
+        center: c,
+        radius: r,
+    };
+    let l0 = 0.01;
+    let a: HashSet<[u64; 3]> = mesh
+        .lattice_points(l0)
+        .iter()
+        .map(|p| p.to_array().map(f64::to_bits))
+        .collect();
+    let b: HashSet<[u64; 3]> = ball
+        .lattice_points(l0)
+        .iter()
+        .map(|p| p.to_array().map(f64::to_bits))
+        .collect();
+    // The inscribed polyhedron lies within R (1 − cos θ) of the sphere, θ the angle of
+    // half an edge: well under l₀ at 5 120 triangles; the points that differ are all
+    // within l₀ of the sphere.
+    for p in a.symmetric_difference(&b) {
+        let q = DVec3::from_array(p.map(f64::from_bits));
+        assert!(
+            ball.signed_distance(q).abs() < l0,
+            "{q} differs, off the surface"
+        );
+    }
+    assert!(a.symmetric_difference(&b).count() < a.len() / 20);
+    // The volume of the inscribed polyhedron is just below the ball's.
+    let exact = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    assert!(mesh.volume() < exact && mesh.volume() > 0.99 * exact);
+}
+
+#[test]
+fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
+    let (lo, hi) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.25, 0.5, 1.0));
+    let (v, t) = cube(lo, hi);
+    let dir = std::env::temp_dir().join(format!("mps-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f32v = |p: DVec3| stl_io::Vector::new([p.x as f32, p.y as f32, p.z as f32]);
+    let triangles: Vec<stl_io::Triangle> = t
+        .iter()
+        .map(|tri| stl_io::Triangle {
+            normal: stl_io::Vector::new([0.0, 0.0, 0.0]),
+            vertices: tri.map(|k| f32v(v[k as usize])),
+        })
+        .collect();
+    let binary = dir.join("cube.stl");
+    let mut file = std::fs::File::create(&binary).unwrap();
+    stl_io::write_stl(&mut file, triangles.iter()).unwrap();
+    drop(file);
+    let mut ascii = String::from("solid cube\n");
+    for tri in &t {
+        ascii.push_str("facet normal 0 0 0\nouter loop\n");
+        for &k in tri {
+            let p = v[k as usize];
+            ascii.push_str(&format!("vertex {} {} {}\n", p.x, p.y, p.z));
+        }
+        ascii.push_str("endloop\nendfacet\n");
+    }
+    ascii.push_str("endsolid cube\n");
+    std::fs::write(dir.join("cube_ascii.stl"), ascii).unwrap();
+    let mut obj = String::new();
+    for p in &v {
+        obj.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for tri in &t {
+        obj.push_str(&format!(
+            "f {} {}/1 {}/1/1\n",
+            tri[0] + 1,
+            tri[1] + 1,
+            tri[2] + 1
+        ));
+    }
+    std::fs::write(dir.join("cube.obj"), obj).unwrap();
+    let boxed = BoxShape::new(lo, hi);
+    for mesh in [
+        TriangleMesh::from_stl(&binary).unwrap(),
+        TriangleMesh::from_stl(dir.join("cube_ascii.stl")).unwrap(),
+        TriangleMesh::from_obj(dir.join("cube.obj")).unwrap(),
+    ] {
+        assert_eq!(mesh.triangle_count(), 12);
+        for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
+            // The cube's corners are exact in f32.
+            assert_relative_eq!(
+                mesh.signed_distance(p),
+                boxed.signed_distance(p),
+                epsilon = 1e-12
+            );
+        }
+    }
+    assert!(matches!(
+        TriangleMesh::from_stl(dir.join("missing.stl")),
+        Err(MeshError::Read { .. })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn meshes_without_an_inside_are_typed_errors() {
+    let (v, mut t) = cube(DVec3::ZERO, DVec3::ONE);
+    // Inside-out: turned, the same shape.
+    let flipped: Vec<[u32; 3]> = t.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    let inside_out = TriangleMesh::new(v.clone(), flipped).unwrap();
+    assert_relative_eq!(inside_out.signed_distance(DVec3::splat(0.5)), -0.5);
+    // One triangle turned: two edges run the same way twice.
+    let mut one = t.clone();
+    one[3].swap(1, 2);
+    assert!(matches!(
+        TriangleMesh::new(v.clone(), one),
+        Err(MeshError::NotManifold { count: 2, .. })
+    ));
+    // A hole.
+    t.pop();
+    assert!(matches!(
+        TriangleMesh::new(v.clone(), t.clone()),
+        Err(MeshError::Open { open: 3, .. })
+    ));
+    // A degenerate triangle (three corners on a line).
+    let mut line = v.clone();
+    line.push(DVec3::new(2.0, 0.0, 0.0));
+    assert!(matches!(
+        TriangleMesh::new(line, vec![[0, 1, 8]]),
+        Err(MeshError::Degenerate { triangle: 0, .. })
+    ));
+    assert!(matches!(
+        TriangleMesh::new(v.clone(), vec![[0, 1, 9]]),
+        Err(MeshError::MissingVertex { vertex: 9, .. })
+    ));
+    assert!(matches!(
+        TriangleMesh::new(v, vec![]),
+        Err(MeshError::Empty)
+    ));
+    assert!(matches!(
+        TriangleMesh::from_obj_str("v 0 0 0\nv 1 0 0\nv 0 one 0\n"),
+        Err(MeshError::Parse { line: 3, .. })
+    ));
+}
+
+/// The tsunami column case at a coarse l₀ = 0.04 m with its column as `column`.
+fn column_case(column: impl Shape<DVec3> + 'static) -> mps::Simulation<DVec3> {
+    use mps::scene::geometry::{Aabb, Tank};
+    use mps::{Collision, Outflow, Parameters, Simulation};
+    let (length, width, height, l0) = (1.6, 0.61, 0.75, 0.04);
+    Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            collision: Some(Collision {
+                distance: 0.8,
+                restitution: 0.2,
+            }),
+            outflow: Outflow::Remove,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.4, width, 0.3)))
+        .boundary(Tank::new(
+            DVec3::ZERO,
+            DVec3::new(length, width, height),
+            4.0 * l0,
+        ))
+        .obstacle("column", column)
+        .domain(Aabb::new(
+            DVec3::splat(-0.5),
+            DVec3::new(length + 0.5, width + 0.5, 5.0),
+        ))
+        .build()
+        .unwrap()
+}
+
+/// The column as a 12-triangle mesh gives the column case the same particles and the
+/// same force series as the built-in box: the filling is the same set, and the distances
+/// the guard reads agree to round-off, so the forces agree to far below the solver's
+/// tolerance (1e-8 relative) over the bore's impact (0.4 s).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 0.4 s 3D run: release tier")]
+fn column_from_a_mesh_gives_the_built_in_column_force() {
+    let (lo, hi) = (DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
+    let (v, t) = cube(lo, hi);
+    let mut from_mesh = column_case(TriangleMesh::new(v, t).unwrap());
+    let mut built_in = column_case(BoxShape::new(lo, hi));
+    assert_eq!(from_mesh.positions(), built_in.positions());
+    let mut peak: f64 = 0.0;
+    while built_in.time() < 0.4 {
+        built_in.step().unwrap();
+        from_mesh.step().unwrap();
+        let (a, b) = (
+            built_in.obstacle("column").unwrap().force(),
+            from_mesh.obstacle("column").unwrap().force(),
+        );
+        peak = peak.max(a.x);
+        assert_relative_eq!(a.x, b.x, epsilon = 1e-6 * peak.max(1.0));
+    }
+    assert!(peak > 1.0, "the bore reached the column: peak {peak} N");
+}
