@@ -40,12 +40,13 @@ struct Crest {
     time: f64,
 }
 
-/// The water level at `x`: the area of the fluid particles within h/4 of `x` (l₀² each)
-/// over the column's width h/2. A volume gauge, like a capacitance wire it averages
-/// over a short stretch (here h/2, which lowers a crest by under 1% for A/h ≤ 0.3), and
-/// unlike the highest particle it is not lifted by one particle riding up.
+/// The water level at `x`: the area of the fluid particles within h/2 of `x` (l₀² each)
+/// over the column's width h. A volume gauge: it averages the surface over h, which
+/// lowers a crest by about (k h)²/6 of A (1.3%, 2.5% and 3.8% at A/h = 0.1, 0.2 and 0.3),
+/// and moves in steps of l₀²/h (l₀/20 at h/20); unlike the highest particle it is not
+/// lifted by one particle riding up.
 fn level(fluid: &[DVec2], x: f64, h: f64, l0: f64) -> f64 {
-    let half = 0.25 * h;
+    let half = 0.5 * h;
     let count = fluid.iter().filter(|p| (p.x - x).abs() < half).count();
     count as f64 * l0 * l0 / (2.0 * half)
 }
@@ -71,6 +72,33 @@ fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
         height,
         time: swt / sw,
     }
+}
+
+/// The travel time from gauge `a` to gauge `b`: the lag τ that maximises the
+/// cross-correlation Σ η_a(t) η_b(t + τ), both levels resampled on a 1 ms grid.
+fn travel_time(rows: &[(f64, Vec<f64>)], a: usize, b: usize) -> f64 {
+    let dt = 1e-3;
+    let (t0, t1) = (rows[0].0, rows[rows.len() - 1].0);
+    let n = ((t1 - t0) / dt) as usize;
+    let at = |t: f64, k: usize| {
+        let i = rows.partition_point(|r| r.0 <= t).clamp(1, rows.len() - 1);
+        let (p, q) = (&rows[i - 1], &rows[i]);
+        let w = ((t - p.0) / (q.0 - p.0)).clamp(0.0, 1.0);
+        p.1[k] * (1.0 - w) + q.1[k] * w
+    };
+    let ga: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, a)).collect();
+    let gb: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, b)).collect();
+    let ma = ga.iter().sum::<f64>() / n as f64;
+    let mb = gb.iter().sum::<f64>() / n as f64;
+    let score = |lag: usize| {
+        (0..n - lag)
+            .map(|i| (ga[i] - ma) * (gb[i + lag] - mb))
+            .sum::<f64>()
+    };
+    let best = (0..n / 2)
+        .max_by(|&p, &q| score(p).total_cmp(&score(q)))
+        .unwrap_or(0);
+    best as f64 * dt
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -159,7 +187,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let measured_c = if i == 0 {
                 f64::NAN
             } else {
-                (cr.x - crests[i - 1].x) / (cr.time - crests[i - 1].time)
+                (cr.x - crests[i - 1].x) / travel_time(&rows, i - 1, i)
             };
             writeln!(
                 summary,
@@ -177,7 +205,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     writeln!(
         summary,
-        "c meas: gauge distance over crest-time difference from the previous gauge; prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A"
+        "c meas: gauge distance from the previous gauge over the lag of the two levels' largest cross-correlation; crest A: the highest level less h; prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A"
     )?;
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), summary)?;

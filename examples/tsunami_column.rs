@@ -11,9 +11,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 #[path = "common/series.rs"]
 mod series;
 use mps::cases::{TSUNAMI_PROBE, tsunami_column};
+use mps::dynamics::Table;
+use mps::glam::DVec3;
 use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid,
 };
+use mps::scene::geometry::BoxShape;
 use mps::{OutputConfig, Parameters, StageTimes};
 use plot::Series;
 use series::{first_crossing, moving_average, peak, read_table, rms_difference};
@@ -62,6 +65,11 @@ struct Options {
     /// Largest time step (s) (default: the case's, 1e-3).
     #[arg(long)]
     dt_max: Option<f64>,
+    /// Lift the reservoir's gate at this speed (m/s) instead of removing it at t = 0: a
+    /// plate 4 l0 thick across the tank just downstream of the water (x = 0.4 m), raised
+    /// from the floor until its bottom clears 0.35 m, then held.
+    #[arg(long)]
+    gate_speed: Option<f64>,
 }
 
 /// The pressure solvers the example offers.
@@ -117,6 +125,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ..params.collision.unwrap_or_default()
         });
     }
+    let case = match o.gate_speed {
+        None => case,
+        Some(v) => {
+            let lift = 0.35;
+            let gate = BoxShape::new(
+                DVec3::new(0.4, -4.0 * o.l0, 0.0),
+                DVec3::new(0.4 + 4.0 * o.l0, 0.61 + 4.0 * o.l0, 0.75),
+            );
+            let path = Table::new([(0.0, DVec3::ZERO), (lift / v, DVec3::new(0.0, 0.0, lift))])?;
+            case.moving_boundary(gate, path)
+        }
+    };
     let mut sim = case
         .parameters(params)
         .solver(o.solver())
@@ -188,6 +208,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         o.solver_name(),
         sim.parameters().time_step
     );
+    if let Some(v) = o.gate_speed {
+        let _ = writeln!(
+            summary,
+            "gate: lifted at {v} m/s from t = 0 (its bottom clears 0.35 m at {:.3} s)",
+            0.35 / v
+        );
+    }
     let _ = writeln!(
         summary,
         "particles: {} fluid, {} wall, {} total; {} steps; wall time {wall:.1} s on {} threads; mean solver iterations {:.1}",

@@ -137,3 +137,59 @@ pub fn solitary_wave_2d(
             DVec2::new(length + 2.0 * wall, 4.0 * h),
         )))
 }
+
+/// The buoyancy tank of [`floating_box`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BuoyancyTank {
+    /// Particle spacing l₀ (m).
+    pub l0: f64,
+    /// Tank width (and length, in 3D) (m).
+    pub width: f64,
+    /// Still-water depth before the box displaces any (m).
+    pub depth: f64,
+    /// The box's side (m).
+    pub side: f64,
+    /// The box's density (kg/m³).
+    pub density: f64,
+}
+
+impl BuoyancyTank {
+    /// The height of the box's bottom as built (m): its centre at the still-water level.
+    pub fn bottom(&self) -> f64 {
+        self.depth - 0.5 * self.side
+    }
+}
+
+/// A floating box (the floating body `box`) in still water in a tank, 2D or 3D: the box
+/// of side `side` and density `density` in the middle, its centre at the still-water
+/// level `depth`; the water it displaces is removed (the level rises by its submerged
+/// volume over the tank's area). Archimedes' draft is `side · density / 1000`.
+pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V> {
+    let BuoyancyTank {
+        l0,
+        width,
+        depth,
+        side,
+        density,
+    } = tank;
+    let up = V::DIM - 1;
+    let corner = |horizontal: f64, vertical: f64| {
+        V::from_fn(|k| if k == up { vertical } else { horizontal })
+    };
+    let bottom = tank.bottom();
+    let lo = 0.5 * (width - side);
+    Simulation::<V>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(V::ZERO, corner(width, depth)))
+        .boundary(Tank::new(V::ZERO, corner(width, 2.0 * depth), 4.0 * l0))
+        .floating(
+            "box",
+            BoxShape::new(corner(lo, bottom), corner(lo + side, bottom + side)),
+            crate::dynamics::Floating::Density(density),
+        )
+        .fluid_overlap(FluidOverlap::Remove)
+        .domain(Aabb::new(V::splat(-0.2), corner(width + 0.2, 3.0 * depth)))
+}

@@ -32,6 +32,8 @@
 //! * [`scene`]: [`geometry`] (shapes as signed distances), filling them
 //!   with fluid, wall and dummy particles, named [`obstacle`]s and the
 //!   pressure force on them.
+//! * [`dynamics`]: solids that move, by a prescribed [`Motion`](dynamics::Motion) (a
+//!   piston wave maker, a gate) or floating under the fluid's force and gravity.
 //! * [`measure`]: opt-in [`probe`]s, the [`output`] a user
 //!   asks for (CSV time series and ParaView frames, VTK XML) and
 //!   [`checkpoint`]s.

@@ -1,6 +1,7 @@
 //! The moving bodies of a run: which particles each one carries, and where they are at
 //! a given time.
 
+use crate::dynamics::floating::FloatingState;
 use crate::dynamics::motion::{Kinematics, SharedMotion};
 use crate::scene::obstacle::Obstacle;
 use crate::scene::penetration::Solids;
@@ -13,13 +14,29 @@ pub(crate) struct MovingBody<V: Vector> {
     pub solid: usize,
     /// Its index among the obstacles, when its force is measured.
     pub obstacle: Option<usize>,
-    pub motion: SharedMotion<V>,
+    pub drive: Drive<V>,
     /// Its particles' indices (wall and dummy particles; they follow the fluid).
     pub particles: Vec<u32>,
     /// Where each of them is on the body as built.
     pub reference: Vec<V>,
     /// Each obstacle face's area vector on the body as built (turned with the body).
     pub faces: Vec<V>,
+}
+
+/// What moves a body: a prescribed motion, or the fluid and gravity.
+pub(crate) enum Drive<V: Vector> {
+    Prescribed(SharedMotion<V>),
+    Floating(Box<FloatingState<V>>),
+}
+
+impl<V: Vector> Drive<V> {
+    /// Where the body is at `t` (a floating body: where its state says, whatever `t`).
+    pub fn kinematics(&self, t: f64) -> Kinematics<V> {
+        match self {
+            Self::Prescribed(m) => m.kinematics(t),
+            Self::Floating(s) => s.kinematics(),
+        }
+    }
 }
 
 /// Why the bodies could not be placed at a time: the body's name and what went wrong.
@@ -38,6 +55,8 @@ pub(crate) struct Bodies<V: Vector> {
     pub max_speed: f64,
     /// Which body that was.
     pub fastest: usize,
+    /// How many of the bodies float.
+    pub floating: usize,
 }
 
 impl<V: Vector> Bodies<V> {
@@ -61,7 +80,7 @@ impl<V: Vector> Bodies<V> {
         let mut vmax: f64 = 0.0;
         self.fastest = 0;
         for (k, b) in self.list.iter().enumerate() {
-            let kin: Kinematics<V> = b.motion.kinematics(t);
+            let kin: Kinematics<V> = b.drive.kinematics(t);
             if kin.first_non_finite().is_some() {
                 return Err(PlaceError::NonFinite {
                     body: b.name.clone(),
@@ -95,6 +114,36 @@ impl<V: Vector> Bodies<V> {
             }
         }
         self.max_speed = vmax;
+        Ok(())
+    }
+
+    /// The floating bodies' states, one after the other (for checkpoints).
+    pub fn floating_values(&self) -> Vec<f64> {
+        self.list
+            .iter()
+            .filter_map(|b| match &b.drive {
+                Drive::Floating(s) => Some(s.to_values()),
+                Drive::Prescribed(_) => None,
+            })
+            .flatten()
+            .collect()
+    }
+
+    /// Restores the floating bodies' states from [`floating_values`](Self::floating_values);
+    /// on a count that does not match, returns the count found.
+    pub fn set_floating_values(&mut self, values: &[f64]) -> Result<(), usize> {
+        if values.len() != 21 * self.floating {
+            return Err(values.len());
+        }
+        let mut chunks = values.chunks(21);
+        for b in &mut self.list {
+            if let Drive::Floating(s) = &mut b.drive {
+                let chunk = chunks.next().ok_or(values.len())?;
+                if !s.set_values(chunk) {
+                    return Err(values.len());
+                }
+            }
+        }
         Ok(())
     }
 

@@ -174,7 +174,7 @@ impl Kinematics<glam::DVec3> {
 ///     let v = if t > 0.1 { 0.5 } else { 0.0 };
 ///     Kinematics::translation(DVec2::new(0.0, 0.5 * s), DVec2::new(0.0, v))
 /// };
-/// assert_eq!(lift.kinematics(0.3).displacement, DVec2::new(0.0, 0.1));
+/// assert!((lift.kinematics(0.3).displacement.y - 0.1).abs() < 1e-15);
 /// assert_eq!(lift.velocity_at(0.3, DVec2::ZERO), DVec2::new(0.0, 0.5));
 /// ```
 pub trait Motion<V: Vector>: Send + Sync {

@@ -16,7 +16,7 @@ use std::sync::Arc;
 use thiserror::Error;
 
 const MAGIC: &[u8; 8] = b"MPSCKPT\0";
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, Clone, Error)]
@@ -97,6 +97,8 @@ pub(crate) struct State<'a, V: Vector> {
     /// `key = value` lines describing what the run was made with.
     pub fingerprint: String,
     pub output: OutputProgress,
+    /// The floating bodies' states (`Bodies::floating_values`).
+    pub bodies: Vec<f64>,
     pub positions: Cow<'a, [V]>,
     pub velocities: Cow<'a, [V]>,
     pub pressure: Cow<'a, [f64]>,
@@ -158,6 +160,10 @@ pub(crate) fn save<V: Vector>(path: &Path, s: &State<'_, V>) -> Result<(), Check
     for (t, name) in &s.output.frames {
         b.extend_from_slice(&t.to_le_bytes());
         put_text(&mut b, name);
+    }
+    b.extend_from_slice(&(s.bodies.len() as u64).to_le_bytes());
+    for x in &s.bodies {
+        b.extend_from_slice(&x.to_le_bytes());
     }
     for v in s.positions.iter().chain(s.velocities.iter()) {
         for k in 0..V::DIM {
@@ -275,6 +281,11 @@ pub(crate) fn load<V: Vector>(
         let t = r.f64().ok_or_else(truncated)?;
         frames.push((t, r.text().ok_or_else(truncated)?));
     }
+    let bodies_n = count(&mut r)?;
+    let mut bodies = Vec::with_capacity(bodies_n.min(1 << 20));
+    for _ in 0..bodies_n {
+        bodies.push(r.f64().ok_or_else(truncated)?);
+    }
     if body.len() - r.at != 8 * n * (2 * dim + 1) {
         return Err(corrupt("length does not match the particle count"));
     }
@@ -300,6 +311,7 @@ pub(crate) fn load<V: Vector>(
             frames,
             next_frame,
         },
+        bodies,
         positions: Cow::Owned(positions),
         velocities: Cow::Owned(velocities),
         pressure: Cow::Owned(pressure),

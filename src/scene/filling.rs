@@ -19,8 +19,8 @@
 //! Fluid points owned by a solid only for being within l₀/2 of it (water filled up to a
 //! wall that lies off the lattice) are not an overlap; fluid inside a solid is.
 
-use crate::dynamics::Kinematics;
 use crate::dynamics::motion::SharedMotion;
+use crate::dynamics::{Floating, Kinematics};
 use crate::error::BuildError;
 use crate::scene::geometry::{Aabb, Lattice, Shape};
 use crate::space::{Vector, stencil};
@@ -46,6 +46,8 @@ pub(crate) struct Solid<V: Vector> {
     pub obstacle: bool,
     /// The prescribed motion of a moving solid.
     pub motion: Option<SharedMotion<V>>,
+    /// What a floating solid weighs (it starts where it is built, at rest).
+    pub floating: Option<Floating<V>>,
 }
 
 impl<V: Vector> Solid<V> {

@@ -8,4 +8,4 @@ pub mod obstacle;
 pub(crate) mod penetration;
 
 pub use filling::{FluidOverlap, FluidReport, SceneReport, SolidReport};
-pub(crate) use filling::{ObstacleParticles, Solid, fill};
+pub(crate) use filling::{ObstacleParticles, Solid, fill, owned};

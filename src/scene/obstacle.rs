@@ -23,6 +23,13 @@ pub struct Obstacle<V: Vector> {
     pub(crate) name: String,
     pub(crate) particles: ObstacleParticles<V>,
     pub(crate) force: V,
+    /// Torque of the force about `pivot` (N m), when it has one.
+    pub(crate) torque: [f64; 3],
+    /// The point the torque is taken about (a floating body's centre of mass).
+    pub(crate) pivot: Option<V>,
+    /// The solid's own acceleration (m/s²), which the face pressure's extrapolation
+    /// subtracts from g (Adami et al. 2012, eq. 27 for a moving wall).
+    pub(crate) acceleration: V,
 }
 
 impl<V: Vector> Obstacle<V> {
@@ -35,6 +42,13 @@ impl<V: Vector> Obstacle<V> {
     /// 2D), F = Σ P_face A_face over its wetted faces (see the module docs).
     pub fn force(&self) -> V {
         self.force
+    }
+
+    /// Torque of the pressure force after the last step (N m; in 2D only the third
+    /// component, about the plane's normal, is non-zero), about a floating body's centre
+    /// of mass; zero for an obstacle that does not float.
+    pub fn torque(&self) -> [f64; 3] {
+        self.torque
     }
 
     /// Number of wall particles carrying a wetted face.
@@ -53,18 +67,33 @@ impl<V: Vector> Obstacle<V> {
         gravity: V,
     ) {
         let mut force = V::ZERO;
+        let mut torque = [0.0; 3];
+        let body_force = gravity - self.acceleration;
         for &(i, area) in &self.particles.faces {
             let i = i as usize;
+            let mut f = V::ZERO;
             for a in 0..V::DIM {
                 let component = area.get(a);
                 if component != 0.0 {
                     let normal = V::unit(a) * -component.signum();
-                    let p = face_pressure(ctx, pressure, fluid, density, gravity, i, normal);
-                    force += V::unit(a) * (component * p);
+                    let p = face_pressure(ctx, pressure, fluid, density, body_force, i, normal);
+                    f += V::unit(a) * (component * p);
                 }
+            }
+            force += f;
+            if let Some(c) = self.pivot {
+                let r = ctx.positions[i] - c;
+                let (r3, f3): ([f64; 3], [f64; 3]) = (
+                    std::array::from_fn(|k| if k < V::DIM { r.get(k) } else { 0.0 }),
+                    std::array::from_fn(|k| if k < V::DIM { f.get(k) } else { 0.0 }),
+                );
+                torque[0] += r3[1] * f3[2] - r3[2] * f3[1];
+                torque[1] += r3[2] * f3[0] - r3[0] * f3[2];
+                torque[2] += r3[0] * f3[1] - r3[1] * f3[0];
             }
         }
         self.force = force;
+        self.torque = torque;
     }
 }
 

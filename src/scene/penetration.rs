@@ -49,8 +49,28 @@ impl<V: Vector> Solids<V> {
         }
     }
 
+    /// How many solids.
+    pub fn len(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// The outward unit normal of solid `k` at `p` (central differences of its wet
+    /// distance, step `h`); zero where it has none.
+    pub fn normal(&self, k: usize, p: V, h: f64) -> V {
+        let g = V::from_fn(|a| {
+            let e = V::unit(a) * h;
+            self.wet_distance_to(k, p + e) - self.wet_distance_to(k, p - e)
+        });
+        let len = g.length();
+        if len > 0.0 && len.is_finite() {
+            g * (1.0 / len)
+        } else {
+            V::ZERO
+        }
+    }
+
     /// Signed distance from `p` to solid `k`, where it is now.
-    fn signed_distance_to(&self, k: usize, p: V) -> f64 {
+    pub fn signed_distance_to(&self, k: usize, p: V) -> f64 {
         self.shapes[k].signed_distance(self.local(k, p))
     }
 

@@ -1,9 +1,10 @@
 //! The simulation builder: parameters, shapes, obstacles, probes and output, validated
 //! and filled with particles by `build()`.
 
-use crate::dynamics::{Bodies, Kinematics, Motion, MovingBody};
+use crate::dynamics::floating::{FloatingState, mass_properties};
+use crate::dynamics::{Bodies, Drive, Floating, Kinematics, Motion, MovingBody};
 use crate::error::{BuildError, StepError};
-use crate::measure::checkpoint;
+use crate::measure::checkpoint::{self, CheckpointError};
 use crate::measure::output::{Output, OutputConfig};
 use crate::measure::probe::Probe;
 use crate::operators::kernel::{Kernel, LatticeConstants, StandardKernel};
@@ -13,7 +14,7 @@ use crate::pressure::solver::{ConjugateGradient, LinearSolver};
 use crate::scene::geometry::{Aabb, Lattice, Shape, ShapeError};
 use crate::scene::obstacle::Obstacle;
 use crate::scene::penetration::Solids;
-use crate::scene::{FluidOverlap, Solid, fill};
+use crate::scene::{FluidOverlap, Solid, fill, owned};
 use crate::simulation::hooks::StepHooks;
 use crate::simulation::params::{Parameters, SpeedLimit};
 use crate::simulation::state::{Config, Particles, Scene, Simulation, Workspace};
@@ -57,7 +58,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// scene; the run then continues bit for bit as if never interrupted, and its output
     /// continues the files in the output folder: the time series keeps its rows up to the
     /// checkpoint and appends after them, the frames keep their numbering and collection.
-    /// `build()` fails with [`CheckpointError::Changed`](crate::CheckpointError::Changed)
+    /// `build()` fails with [`CheckpointError::Changed`]
     /// when the checkpoint was made with other parameters, another kernel, solver, domain,
     /// obstacles or probes.
     pub fn resume_from(mut self, path: impl Into<std::path::PathBuf>) -> Self {
@@ -142,6 +143,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             shape: Box::new(shape),
             obstacle: false,
             motion: None,
+            floating: None,
         });
         self
     }
@@ -152,6 +154,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             shape: Box::new(shape),
             obstacle: true,
             motion: None,
+            floating: None,
         });
         self
     }
@@ -177,6 +180,28 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             shape: Box::new(shape),
             obstacle: false,
             motion: Some(std::sync::Arc::new(motion)),
+            floating: None,
+        });
+        self
+    }
+    /// Adds a named floating body: an obstacle that moves under gravity and the fluid's
+    /// pressure force and torque (3 degrees of freedom in 2D, 6 in 3D), weighing what
+    /// `floating` says, starting at rest where `shape` is. It stops at other solids
+    /// instead of entering them (see [`dynamics::floating`](crate::dynamics) for the
+    /// scheme and the contact). Give the builder a [`domain`](Self::domain) that holds
+    /// its path.
+    pub fn floating(
+        mut self,
+        name: impl Into<String>,
+        shape: impl Shape<V> + 'static,
+        floating: Floating<V>,
+    ) -> Self {
+        self.solids.push(Solid {
+            name: name.into(),
+            shape: Box::new(shape),
+            obstacle: true,
+            motion: None,
+            floating: Some(floating),
         });
         self
     }
@@ -194,6 +219,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             shape: Box::new(shape),
             obstacle: true,
             motion: Some(std::sync::Arc::new(motion)),
+            floating: None,
         });
         self
     }
@@ -394,7 +420,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 upper: domain.max.to_vec(),
             });
         }
-        let obstacles: Vec<Obstacle<V>> = self
+        let mut obstacles: Vec<Obstacle<V>> = self
             .solids
             .iter()
             .filter(|s| s.obstacle)
@@ -403,6 +429,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 name: s.name.clone(),
                 particles,
                 force: V::ZERO,
+                torque: [0.0; 3],
+                pivot: None,
+                acceleration: V::ZERO,
             })
             .collect();
         let mut bodies = moving_bodies(
@@ -411,7 +440,13 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             filled.fluid,
             &filled.positions,
             &obstacles,
-        );
+            lattice,
+        )?;
+        for b in &bodies.list {
+            if let (Drive::Floating(s), Some(o)) = (&b.drive, b.obstacle) {
+                obstacles[o].pivot = Some(s.position());
+            }
+        }
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
         if let Some((field, value)) = LatticeConstants::first_invalid(&lattice, &lattice_lap) {
@@ -453,7 +488,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 "moving solids = {:?}",
                 self.solids
                     .iter()
-                    .filter(|s| s.motion.is_some())
+                    .filter(|s| s.motion.is_some() || s.floating.is_some())
                     .map(|s| &s.name)
                     .collect::<Vec<_>>()
             ),
@@ -482,6 +517,18 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 o.particles.shift(gone);
             }
             bodies.shift(gone);
+            bodies.set_floating_values(&s.bodies).map_err(|found| {
+                CheckpointError::Incompatible {
+                    found: format!("{found} floating-body values"),
+                    expected: format!("{} floating bodies", bodies.floating),
+                }
+            })?;
+            for b in &bodies.list {
+                if let (Drive::Floating(f), Some(o)) = (&b.drive, b.obstacle) {
+                    obstacles[o].pivot = Some(f.position());
+                    obstacles[o].acceleration = f.acceleration;
+                }
+            }
             progress = Some(s.output);
         }
         let left_domain = filled.fluid - fluid;
@@ -592,7 +639,8 @@ fn moving_bodies<V: Vector>(
     fluid: usize,
     positions: &[V],
     obstacles: &[Obstacle<V>],
-) -> Bodies<V> {
+    lattice: Lattice<V>,
+) -> Result<Bodies<V>, BuildError> {
     let mut list = Vec::new();
     let mut slot = 0;
     for (k, s) in solids.iter().enumerate() {
@@ -600,10 +648,12 @@ fn moving_bodies<V: Vector>(
             slot += 1;
             slot - 1
         });
-        let Some(motion) = &s.motion else {
-            continue;
+        let drive = match (&s.motion, &s.floating) {
+            (Some(m), _) => Drive::Prescribed(m.clone()),
+            (None, Some(f)) => Drive::Floating(Box::new(floating_state(s, f, lattice)?)),
+            (None, None) => continue,
         };
-        let start = motion.kinematics(0.0);
+        let start = drive.kinematics(0.0);
         let particles: Vec<u32> = (0..owners.len())
             .filter(|&b| owners[b] == k)
             .map(|b| (fluid + b) as u32)
@@ -628,17 +678,71 @@ fn moving_bodies<V: Vector>(
             name: s.name.clone(),
             solid: k,
             obstacle,
-            motion: motion.clone(),
+            drive,
             particles,
             reference,
             faces,
         });
     }
-    Bodies {
+    let floating = list
+        .iter()
+        .filter(|b| matches!(b.drive, Drive::Floating(_)))
+        .count();
+    Ok(Bodies {
         list,
         max_speed: 0.0,
         fastest: 0,
-    }
+        floating,
+    })
+}
+
+/// The state of floating solid `s` at rest where it is built: its mass and inertia from
+/// `floating` (a density over its shape filled on `lattice`, or given).
+fn floating_state<V: Vector>(
+    s: &Solid<V>,
+    floating: &Floating<V>,
+    lattice: Lattice<V>,
+) -> Result<FloatingState<V>, BuildError> {
+    let invalid =
+        |field: &'static str, value: f64, expected: &'static str| BuildError::InvalidShape {
+            name: s.name.clone(),
+            reason: ShapeError::InvalidField {
+                field,
+                value,
+                expected,
+            },
+        };
+    let (mass, center, inertia) = match *floating {
+        Floating::Density(rho) => {
+            if !(rho.is_finite() && rho > 0.0) {
+                return Err(invalid("density", rho, "finite and > 0"));
+            }
+            let l0 = lattice.spacing;
+            // The body its particles represent: the lattice points the solid owns (inside
+            // it or within l₀/2 outside), a cell l₀ᵈ each, as the fluid's pressure acts
+            // on the effective surface l₀/2 outside the wall particles.
+            let points = lattice.points_where(s.shape.as_ref(), l0, owned(l0));
+            if points.is_empty() {
+                return Err(invalid("volume", 0.0, "a shape that holds a lattice point"));
+            }
+            mass_properties(&points, l0.powi(V::DIM as i32), l0, rho)
+        }
+        Floating::Given {
+            mass,
+            center,
+            inertia,
+        } => {
+            if !(mass.is_finite() && mass > 0.0) {
+                return Err(invalid("mass", mass, "finite and > 0"));
+            }
+            if let Some(&v) = center.to_vec().iter().find(|x| !x.is_finite()) {
+                return Err(invalid("center of mass", v, "finite"));
+            }
+            (mass, center, inertia)
+        }
+    };
+    FloatingState::new(mass, center, inertia)
+        .ok_or_else(|| invalid("inertia", inertia[2][2], "a positive definite tensor"))
 }
 
 fn transpose(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {

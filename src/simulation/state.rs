@@ -167,6 +167,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                     .as_ref()
                     .map(Output::progress)
                     .unwrap_or_default(),
+                bodies: self.scene.bodies.floating_values(),
                 positions: std::borrow::Cow::Borrowed(&self.state.positions),
                 velocities: std::borrow::Cow::Borrowed(&self.state.velocities),
                 pressure: std::borrow::Cow::Borrowed(&self.state.pressure),
@@ -267,6 +268,18 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             .iter()
             .find(|b| b.name == name)
             .map(|b| b.particles.as_slice())
+    }
+    /// Where the moving or floating solid named `name` is now and how it moves: its
+    /// transform from where it was built, and its velocity (for a floating body, its
+    /// centre of mass as built is [`Kinematics::center`](crate::dynamics::Kinematics)).
+    /// `None` when no moving solid has that name.
+    pub fn body(&self, name: &str) -> Option<crate::dynamics::Kinematics<V>> {
+        self.scene
+            .bodies
+            .list
+            .iter()
+            .find(|b| b.name == name)
+            .map(|b| b.drive.kinematics(self.state.time))
     }
     /// The obstacle named `name`.
     pub fn obstacle(&self, name: &str) -> Option<&Obstacle<V>> {

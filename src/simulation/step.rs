@@ -1,6 +1,7 @@
 //! The semi-implicit time step (Koshizuka & Oka 1996; paper eqs. 8–12): one method per
 //! stage, called in order by [`Simulation::step`].
 
+use crate::dynamics::Drive;
 use crate::dynamics::body::PlaceError;
 use crate::error::StepError;
 use crate::measure::output::Frame;
@@ -226,6 +227,50 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         }
     }
 
+    /// Stage 10: advances every floating body by `dt` under gravity and its obstacle's
+    /// force and torque, then keeps it out of the other solids: where one of its wall
+    /// particles is closer than l₀/2 to another solid (its surface inside theirs), the
+    /// body moves out along that solid's normal and loses its velocity into it.
+    fn float_bodies(&mut self, dt: f64) {
+        let g = self.config.params.gravity;
+        let l0 = self.config.params.l0;
+        let wall_end = self.state.fluid + self.state.wall;
+        let solids = &self.scene.solids;
+        for b in &mut self.scene.bodies.list {
+            let Drive::Floating(s) = &mut b.drive else {
+                continue;
+            };
+            let o = &mut self.scene.obstacles[b.obstacle.expect("a floating body is an obstacle")];
+            s.advance(dt, o.force, o.torque, g);
+            for _ in 0..4 {
+                let kin = s.kinematics();
+                let mut deepest: Option<(f64, V, usize)> = None;
+                for (&i, &p) in b.particles.iter().zip(&b.reference) {
+                    if i as usize >= wall_end {
+                        continue;
+                    }
+                    let q = kin.place(p);
+                    for k in (0..solids.len()).filter(|&k| k != b.solid) {
+                        let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
+                        if depth > deepest.map_or(0.0, |d| d.0) {
+                            deepest = Some((depth, q, k));
+                        }
+                    }
+                }
+                let Some((depth, q, k)) = deepest else {
+                    break;
+                };
+                let n = solids.normal(k, q, 1e-3 * l0);
+                if n == V::ZERO {
+                    break;
+                }
+                s.push(n * depth, n);
+            }
+            o.pivot = Some(s.position());
+            o.acceleration = s.acceleration;
+        }
+    }
+
     /// Stage 0: every moving body's particles where its motion puts them at `t`, with
     /// its velocity (only in scenes with moving bodies).
     pub(crate) fn place_bodies(&mut self, step: u64, t: f64) -> Result<(), StepError> {
@@ -314,6 +359,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         clock.lap(|t| &mut t.correction);
         // 9. Measurements the scene asked for, then the outflow.
         self.measure();
+        // 10. Floating bodies: velocity, then pose, from this step's pressure force and
+        // torque (symplectic Euler, `dynamics::floating`); the next step's stage 0 puts
+        // their particles there.
+        if self.scene.bodies.floating > 0 {
+            self.float_bodies(dt);
+        }
         let left_domain = match self.config.params.outflow {
             Outflow::Error => 0,
             Outflow::Remove => self.remove_outside(),

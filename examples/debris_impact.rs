@@ -1,0 +1,144 @@
+//! Debris (a demonstration): the tsunami column case with a floating box on the wet bed
+//! in the bore's path. The bore lifts the box and carries it into the column. Records
+//! the column's force and the box's trajectory, and plots them. Uses only the public API.
+//!
+//! `cargo run --release --example debris_impact -- --help` lists the options.
+
+#[path = "common/plot.rs"]
+mod plot;
+
+use mps::cases::tsunami_column;
+use mps::dynamics::Floating;
+use mps::glam::DVec3;
+use mps::scene::geometry::BoxShape;
+use plot::Series;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// A floating box carried by the dam-break bore into the column. Writes debris.csv (t,
+/// the column's force, the box's centre and velocity), summary.txt, force.png and
+/// trajectory.png in the output folder.
+#[derive(clap::Parser)]
+#[command(name = "debris_impact")]
+struct Options {
+    /// Particle spacing l0 (m).
+    #[arg(long, default_value_t = 0.015)]
+    l0: f64,
+    /// Simulated end time (s).
+    #[arg(long, default_value_t = 1.2)]
+    end: f64,
+    /// The box's side (m).
+    #[arg(long, default_value_t = 0.06)]
+    side: f64,
+    /// The box's density (kg/m³).
+    #[arg(long, default_value_t = 500.0)]
+    density: f64,
+    /// The box's upstream face (m from the reservoir's back wall).
+    #[arg(long, default_value_t = 0.55)]
+    x: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/debris_impact")]
+    out: PathBuf,
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let o = <Options as clap::Parser>::parse();
+    std::fs::create_dir_all(&o.out)?;
+    // On the floor, centred on the column's centreline (y = 0.30 m).
+    let lo = DVec3::new(o.x, 0.30 - 0.5 * o.side, 0.0);
+    let debris = BoxShape::new(lo, lo + DVec3::splat(o.side));
+    let mut sim = tsunami_column(o.l0, 1.5 * o.l0)
+        .floating("debris", debris, Floating::Density(o.density))
+        .build()?;
+    println!(
+        "l0 = {} m: {} fluid, {} total particles; debris {} m, {} kg/m³",
+        o.l0,
+        sim.fluid_count(),
+        sim.particle_count(),
+        o.side,
+        o.density
+    );
+    let clock = Instant::now();
+    let mut csv = String::from(
+        "time [s],column_Fx [N],debris_x [m],debris_y [m],debris_z [m],debris_ux [m/s],debris_uz [m/s]\n",
+    );
+    let (mut force, mut path) = (Vec::new(), Vec::new());
+    let center = lo + DVec3::splat(0.5 * o.side);
+    let mut hit: Option<f64> = None;
+    while sim.time() < o.end {
+        sim.step()?;
+        let f = sim.obstacle("column").expect("the case's column").force().x;
+        let k = sim.body("debris").expect("the debris");
+        let c = center + k.displacement;
+        writeln!(
+            csv,
+            "{},{f},{},{},{},{},{}",
+            sim.time(),
+            c.x,
+            c.y,
+            c.z,
+            k.velocity.x,
+            k.velocity.z
+        )?;
+        // The box's downstream face reaches the column's upstream face (x = 0.90 m).
+        if hit.is_none() && c.x + 0.5 * o.side >= 0.90 - 0.5 * o.l0 {
+            hit = Some(sim.time());
+        }
+        force.push((sim.time(), f));
+        path.push((c.x, c.z));
+    }
+    let wall = clock.elapsed().as_secs_f64();
+    std::fs::write(o.out.join("debris.csv"), csv)?;
+    let (t_peak, f_peak) =
+        force.iter().fold(
+            (0.0, f64::NEG_INFINITY),
+            |a, &b| if b.1 > a.1 { b } else { a },
+        );
+    let summary = format!(
+        "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {} m on the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
+         box reaches the column's face at {}\n\
+         highest column force {f_peak:.1} N at {t_peak:.3} s; box's farthest x {:.3} m, highest centre z {:.3} m\n",
+        o.l0,
+        o.side,
+        o.density,
+        o.x,
+        o.end,
+        sim.steps(),
+        rayon::current_num_threads(),
+        hit.map_or("no time (it did not)".to_string(), |t| format!(
+            "t = {t:.3} s"
+        )),
+        path.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
+        path.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max),
+    );
+    print!("{summary}");
+    std::fs::write(o.out.join("summary.txt"), &summary)?;
+    let every = (force.len() / 3000).max(1);
+    plot::lines(
+        &o.out.join("force.png"),
+        &format!(
+            "Column force with a floating box in the bore, l0 = {} m",
+            o.l0
+        ),
+        "t [s]",
+        "Fx [N]",
+        &[Series {
+            label: "column force (raw)",
+            points: force.iter().copied().step_by(every).collect(),
+            line: true,
+        }],
+    )?;
+    plot::lines(
+        &o.out.join("trajectory.png"),
+        "The box's centre (side view)",
+        "x [m]",
+        "z [m]",
+        &[Series {
+            label: "debris centre",
+            points: path.iter().copied().step_by(every).collect(),
+            line: true,
+        }],
+    )?;
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! Buoyancy: a box of density 500 kg/m³ floats at its Archimedes draft, in 2D and 3D,
+//! and one of 2000 kg/m³ sinks and rests on the floor. Prints the mean draft against
+//! Archimedes, the heave's RMS early and late, and the lowest bottom height. Uses only
+//! the public API.
+//!
+//! `cargo run --release --example floating_box -- --help` lists the options.
+
+#[path = "common/buoyancy.rs"]
+mod buoyancy;
+
+use buoyancy::record;
+use mps::Simulation;
+use mps::cases::{BuoyancyTank, floating_box};
+use mps::glam::{DVec2, DVec3};
+use mps::space::Vector;
+use std::time::Instant;
+
+/// Floating and sinking boxes in still water, 2D and 3D.
+#[derive(clap::Parser)]
+#[command(name = "floating_box")]
+struct Options {
+    /// 2D spacings l0 (m), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.01,0.005")]
+    l0_2d: Vec<f64>,
+    /// 3D spacings l0 (m), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.02,0.0125")]
+    l0_3d: Vec<f64>,
+    /// Simulated time of each run (s).
+    #[arg(long, default_value_t = 3.0)]
+    end: f64,
+}
+
+fn run<V: Vector>(tank: BuoyancyTank, end: f64) {
+    let sim: Simulation<V> = floating_box::<V>(tank).build().expect("scene");
+    let clock = Instant::now();
+    let r = record(sim, tank.bottom(), tank.width, 0.08, 1.0, end);
+    let draft = r.drafts.iter().sum::<f64>() / r.drafts.len() as f64;
+    let archimedes = tank.side * tank.density / 1000.0;
+    println!(
+        "{}D l0 {:7.4} rho_b {:6.0} | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | lowest bottom {:+.4} m | wall {:.0} s",
+        V::DIM,
+        tank.l0,
+        tank.density,
+        draft,
+        archimedes,
+        100.0 * (draft - archimedes) / archimedes,
+        r.early_rms,
+        r.late_rms,
+        r.lowest,
+        clock.elapsed().as_secs_f64()
+    );
+}
+
+fn main() {
+    let o = <Options as clap::Parser>::parse();
+    println!(
+        "floating_box: box 0.1 m, its centre at the still-water level; draft = level far from the box less its bottom, mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second",
+        o.end
+    );
+    for &l0 in &o.l0_2d {
+        for density in [500.0, 2000.0] {
+            let tank = BuoyancyTank {
+                l0,
+                width: 0.6,
+                depth: 0.3,
+                side: 0.1,
+                density,
+            };
+            run::<DVec2>(tank, o.end);
+        }
+    }
+    for &l0 in &o.l0_3d {
+        let tank = BuoyancyTank {
+            l0,
+            width: 0.3,
+            depth: 0.21,
+            side: 0.1,
+            density: 500.0,
+        };
+        run::<DVec3>(tank, o.end);
+    }
+}

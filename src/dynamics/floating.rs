@@ -1,0 +1,335 @@
+//! Floating rigid bodies: moved by gravity and by the fluid's pressure force and torque.
+//!
+//! A floating body is an obstacle whose motion is not prescribed but integrated: 3
+//! degrees of freedom in 2D (x, y, the turn in the plane), 6 in 3D. Its mass and inertia
+//! come from a density and its shape (filled on the scene's lattice: the body the
+//! particles represent) or are given.
+//!
+//! The scheme is symplectic Euler, staggered with the fluid's step as the fluid's own
+//! correction is: after step n + 1 has solved Pⁿ⁺¹, the force F and torque τ of that
+//! pressure on the body's faces (the obstacle force, Adami et al. 2012, with the body's
+//! acceleration in the extrapolation) update its velocity first,
+//! Vⁿ⁺¹ = Vⁿ + Δt (F/m + g), ωⁿ⁺¹ = ωⁿ + Δt I⁻¹ (τ − ω × I ω), and then its pose,
+//! xⁿ⁺¹ = xⁿ + Δt Vⁿ⁺¹, Rⁿ⁺¹ = exp(Δt ωⁿ⁺¹) Rⁿ. It is explicit in the coupling (the body
+//! moves with the pressure of the step just solved, the fluid sees the body where it has
+//! moved at the next step), which is stable for bodies not much lighter than the fluid
+//! (the added-mass limit of partitioned schemes); it needs no second pressure solve.
+//!
+//! Contact: after each update the body's wall particles must stay l₀/2 or more outside
+//! every other solid (its surface on or outside theirs). Where one is closer, the body is
+//! moved out along that solid's normal and its velocity into the solid is removed (a
+//! perfectly inelastic contact), so a heavy body comes to rest on the floor instead of
+//! passing through it. The turn is not changed by a contact.
+
+use crate::dynamics::motion::Kinematics;
+use crate::space::Vector;
+
+/// What a floating body weighs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Floating<V: Vector> {
+    /// A uniform body of this density (kg/m³); its mass, centre of mass and inertia are
+    /// those of the body its particles represent: the lattice points the solid owns
+    /// (inside it, or within l₀/2 outside it), a cell of l₀ᵈ each. For a shape whose
+    /// faces lie between lattice planes that is the shape itself; a face on a lattice
+    /// plane moves out by l₀/2 (see [`Simulation::scene_report`](crate::Simulation::scene_report)).
+    Density(f64),
+    /// A body of `mass` (kg; per metre of depth in 2D), centre of mass `center` (where it
+    /// is as built) and inertia tensor `inertia` about that centre (kg m², row-major; in
+    /// 2D only the third diagonal entry, about the plane's normal, is read).
+    Given {
+        /// Mass (kg).
+        mass: f64,
+        /// Centre of mass, as built (m).
+        center: V,
+        /// Inertia tensor about the centre of mass (kg m²).
+        inertia: [[f64; 3]; 3],
+    },
+}
+
+type M3 = [[f64; 3]; 3];
+
+fn mat_vec(m: &M3, v: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| (0..3).map(|j| m[i][j] * v[j]).sum())
+}
+
+fn mat_mul(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn transpose(m: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The inverse of a symmetric positive definite 3 × 3 matrix (by its adjugate).
+fn inverse(m: &M3) -> Option<M3> {
+    let c = |i: usize, j: usize| {
+        let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+        let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    };
+    let det: f64 = (0..3).map(|j| m[0][j] * c(0, j)).sum();
+    if !(det.is_finite() && det > 0.0) {
+        return None;
+    }
+    Some(std::array::from_fn(|i| {
+        std::array::from_fn(|j| c(j, i) / det)
+    }))
+}
+
+/// The rotation by the vector `w` (its length is the angle, in radians), by Rodrigues'
+/// formula.
+fn rotation(w: [f64; 3]) -> M3 {
+    let angle = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    if angle == 0.0 {
+        return r;
+    }
+    let k = w.map(|x| x / angle);
+    let (s, c) = angle.sin_cos();
+    let kx = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] += s * kx[i][j] + (1.0 - c) * (k[i] * k[j] - if i == j { 1.0 } else { 0.0 });
+        }
+    }
+    r
+}
+
+/// The state of one floating body: what it weighs and where it is.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct FloatingState<V: Vector> {
+    pub mass: f64,
+    /// Inertia about the centre of mass, in the body's frame as built.
+    pub inverse_inertia: M3,
+    pub inertia: M3,
+    /// The centre of mass as built.
+    pub center: V,
+    pub displacement: V,
+    pub rotation: M3,
+    pub velocity: V,
+    pub omega: [f64; 3],
+    /// The acceleration of the last update (for the face pressure's extrapolation).
+    pub acceleration: V,
+}
+
+impl<V: Vector> FloatingState<V> {
+    /// A body at rest where it was built. `None` when the inertia is not positive definite.
+    pub fn new(mass: f64, center: V, inertia: M3) -> Option<Self> {
+        let inertia = if V::DIM == 2 {
+            // Only the turn in the plane moves; the other axes are inert placeholders.
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, inertia[2][2]]]
+        } else {
+            inertia
+        };
+        Some(Self {
+            mass,
+            inverse_inertia: inverse(&inertia)?,
+            inertia,
+            center,
+            displacement: V::ZERO,
+            rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            velocity: V::ZERO,
+            omega: [0.0; 3],
+            acceleration: V::ZERO,
+        })
+    }
+
+    /// Where it is and how it moves now.
+    pub fn kinematics(&self) -> Kinematics<V> {
+        Kinematics {
+            center: self.center,
+            displacement: self.displacement,
+            rotation: self.rotation,
+            velocity: self.velocity,
+            angular_velocity: self.omega,
+        }
+    }
+
+    /// The centre of mass where it is now.
+    pub fn position(&self) -> V {
+        self.center + self.displacement
+    }
+
+    /// One symplectic Euler step of `dt` under the force `force` and torque `torque`
+    /// (about the centre of mass) and gravity `gravity`.
+    pub fn advance(&mut self, dt: f64, force: V, torque: [f64; 3], gravity: V) {
+        let a = force * (1.0 / self.mass) + gravity;
+        self.acceleration = a;
+        self.velocity += a * dt;
+        let r = &self.rotation;
+        let rt = transpose(r);
+        let world_inertia = mat_mul(&mat_mul(r, &self.inertia), &rt);
+        let world_inverse = mat_mul(&mat_mul(r, &self.inverse_inertia), &rt);
+        let gyro = cross(self.omega, mat_vec(&world_inertia, self.omega));
+        let alpha = mat_vec(&world_inverse, std::array::from_fn(|k| torque[k] - gyro[k]));
+        for (w, a) in self.omega.iter_mut().zip(alpha) {
+            *w += dt * a;
+        }
+        if V::DIM == 2 {
+            self.omega[0] = 0.0;
+            self.omega[1] = 0.0;
+        }
+        self.displacement += self.velocity * dt;
+        self.rotation = mat_mul(&rotation(self.omega.map(|w| w * dt)), &self.rotation);
+    }
+
+    /// Moves the body by `shift` and removes its velocity along `normal` (unit) where
+    /// the velocity points against it (a perfectly inelastic contact).
+    pub fn push(&mut self, shift: V, normal: V) {
+        self.displacement += shift;
+        let un = self.velocity.dot(normal);
+        if un < 0.0 {
+            self.velocity -= normal * un;
+        }
+    }
+
+    /// The state as numbers, for checkpoints: displacement, rotation, velocity, ω and
+    /// acceleration (3 + 9 + 3 + 3 + 3 values).
+    pub fn to_values(&self) -> Vec<f64> {
+        let v3 =
+            |v: V| std::array::from_fn::<f64, 3, _>(|k| if k < V::DIM { v.get(k) } else { 0.0 });
+        let mut out = Vec::with_capacity(21);
+        out.extend(v3(self.displacement));
+        out.extend(self.rotation.iter().flatten());
+        out.extend(v3(self.velocity));
+        out.extend(self.omega);
+        out.extend(v3(self.acceleration));
+        out
+    }
+
+    /// Restores the state from [`to_values`](Self::to_values); `false` if the count is
+    /// wrong.
+    pub fn set_values(&mut self, values: &[f64]) -> bool {
+        if values.len() != 21 {
+            return false;
+        }
+        let v = |at: usize| V::from_fn(|k| values[at + k]);
+        self.displacement = v(0);
+        self.rotation = std::array::from_fn(|i| std::array::from_fn(|j| values[3 + 3 * i + j]));
+        self.velocity = v(12);
+        self.omega = [values[15], values[16], values[17]];
+        self.acceleration = v(18);
+        true
+    }
+}
+
+/// Mass, centre of mass and inertia tensor (about that centre) of particles `points` of
+/// volume `cell` each (l₀ᵈ) and density `density`: each particle a small cube (square in
+/// 2D) of side l₀, whose own inertia m l₀²/6 about each axis is added.
+pub(crate) fn mass_properties<V: Vector>(
+    points: &[V],
+    cell: f64,
+    l0: f64,
+    density: f64,
+) -> (f64, V, M3) {
+    let m = density * cell;
+    let mass = m * points.len() as f64;
+    let n = points.len().max(1) as f64;
+    let center = points.iter().fold(V::ZERO, |a, &p| a + p) * (1.0 / n);
+    let mut inertia = [[0.0; 3]; 3];
+    for &p in points {
+        let r: [f64; 3] =
+            std::array::from_fn(|k| if k < V::DIM { (p - center).get(k) } else { 0.0 });
+        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        for i in 0..3 {
+            for j in 0..3 {
+                inertia[i][j] += m * (if i == j { r2 } else { 0.0 } - r[i] * r[j]);
+            }
+        }
+    }
+    for (i, row) in inertia.iter_mut().enumerate() {
+        row[i] += mass * l0 * l0 / 6.0;
+    }
+    (mass, center, inertia)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use glam::{DVec2, DVec3};
+
+    #[test]
+    fn free_fall_and_steady_spin() {
+        let mut s = FloatingState::<DVec3>::new(
+            2.0,
+            DVec3::ZERO,
+            [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]],
+        )
+        .unwrap();
+        let g = DVec3::new(0.0, 0.0, -9.81);
+        let dt = 1e-3;
+        for _ in 0..1000 {
+            s.advance(dt, DVec3::ZERO, [0.0; 3], g);
+        }
+        // Symplectic Euler: v exact, x = ½ g t² + ½ g t Δt.
+        assert_relative_eq!(s.velocity.z, -9.81, max_relative = 1e-12);
+        assert_relative_eq!(
+            s.displacement.z,
+            -0.5 * 9.81 * (1.0 + dt),
+            max_relative = 1e-9
+        );
+        // A spin about a principal axis stays, and turns the body by ω t.
+        let mut spin =
+            FloatingState::<DVec2>::new(1.0, DVec2::ZERO, [[0.0; 3], [0.0; 3], [0.0, 0.0, 0.5]])
+                .unwrap();
+        spin.omega = [0.0, 0.0, 2.0];
+        for _ in 0..500 {
+            spin.advance(dt, DVec2::ZERO, [0.0; 3], DVec2::ZERO);
+        }
+        let (s1, c1) = 1.0f64.sin_cos();
+        assert_relative_eq!(spin.rotation[0][0], c1, epsilon = 1e-12);
+        assert_relative_eq!(spin.rotation[1][0], s1, epsilon = 1e-12);
+        // A torque τ on inertia I gives ω = τ t / I.
+        spin.omega = [0.0; 3];
+        spin.advance(0.1, DVec2::ZERO, [0.0, 0.0, 1.0], DVec2::ZERO);
+        assert_relative_eq!(spin.omega[2], 0.1 / 0.5, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn mass_properties_of_a_lattice_square() {
+        // A square of side 1 filled with 10 × 10 cells of side 0.1.
+        let l0 = 0.1;
+        let points: Vec<DVec2> = (0..100)
+            .map(|k| DVec2::new((k % 10) as f64 + 0.5, (k / 10) as f64 + 0.5) * l0)
+            .collect();
+        let (m, c, i) = mass_properties(&points, l0 * l0, l0, 500.0);
+        assert_relative_eq!(m, 500.0, max_relative = 1e-12);
+        assert_relative_eq!(c.x, 0.5, epsilon = 1e-12);
+        // I_zz of a uniform square about its centre: m (a² + a²)/12.
+        assert_relative_eq!(i[2][2], 500.0 * 2.0 / 12.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn state_round_trips_through_values() {
+        let mut s = FloatingState::<DVec3>::new(
+            1.0,
+            DVec3::ONE,
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        )
+        .unwrap();
+        s.advance(
+            0.01,
+            DVec3::new(1.0, 2.0, 3.0),
+            [0.3, -0.2, 0.1],
+            DVec3::ZERO,
+        );
+        let mut t = FloatingState::<DVec3>::new(
+            1.0,
+            DVec3::ONE,
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        )
+        .unwrap();
+        assert!(t.set_values(&s.to_values()));
+        assert_eq!(s, t);
+    }
+}
