@@ -213,16 +213,21 @@ impl Knob {
 }
 
 /// One measured run.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct Row {
     case: String,
     config: String,
+    #[serde(rename = "l0 [m]")]
     l0: f64,
+    #[serde(rename = "fluid particles")]
     particles: usize,
     /// Primary error (the Pareto plot's), and a secondary one.
     error: f64,
     error2: f64,
+    #[serde(rename = "wall time [s]")]
     wall: f64,
     steps: u64,
+    #[serde(rename = "mean CG iterations")]
     iterations: f64,
     status: String,
 }
@@ -481,26 +486,8 @@ fn result_tables(cases: &[&str], configs: &[Knob], rows: &[Row]) -> String {
 
 /// Reads back the table `main` writes (`accuracy_cost.csv`).
 fn read_rows(text: &str) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
-    let mut rows = Vec::new();
-    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
-        let (fields, status) = line.split_once(",\"").ok_or("row without a status")?;
-        let f: Vec<&str> = fields.split(',').collect();
-        if f.len() != 9 {
-            return Err(format!("expected 9 fields before the status: {line}").into());
-        }
-        rows.push(Row {
-            case: f[0].to_string(),
-            config: f[1].to_string(),
-            l0: f[2].parse()?,
-            particles: f[3].parse()?,
-            error: f[4].parse()?,
-            error2: f[5].parse()?,
-            wall: f[6].parse()?,
-            steps: f[7].parse()?,
-            iterations: f[8].parse()?,
-            status: status.trim_end_matches('"').to_string(),
-        });
-    }
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let rows = reader.deserialize().collect::<Result<Vec<Row>, _>>()?;
     Ok(rows)
 }
 
@@ -613,28 +600,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     analyse(&out, &cases, &present, &rows, threads)
 }
 
-/// Writes `accuracy_cost.csv`.
-fn write_table(out: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
-    let mut csv = String::from(
-        "case,config,l0 [m],fluid particles,error,error2,wall time [s],steps,mean CG iterations,status\n",
-    );
+/// Writes `accuracy_cost.csv` (header from the field names, fields quoted where they
+/// need it, RFC 4180).
+fn write_table(out: &std::path::Path, rows: &[Row]) -> Result<(), Box<dyn std::error::Error>> {
+    let mut writer = csv::Writer::from_path(out.join("accuracy_cost.csv"))?;
     for r in rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{:.6},{:.6},{:.3},{},{:.2},\"{}\"",
-            r.case,
-            r.config,
-            r.l0,
-            r.particles,
-            r.error,
-            r.error2,
-            r.wall,
-            r.steps,
-            r.iterations,
-            r.status.replace('"', "'")
-        );
+        writer.serialize(r)?;
     }
-    std::fs::write(out.join("accuracy_cost.csv"), csv)
+    writer.flush()?;
+    Ok(())
 }
 
 /// Writes `orders.csv`, the Pareto plots and `recommendation.md` from the table.
