@@ -206,3 +206,84 @@ fn a_piston_makes_a_solitary_wave_at_its_celerity() {
     let measured = (gauges[1] - gauges[0]) / travel_time(&series);
     assert_relative_eq!(measured, c, max_relative = 0.05);
 }
+
+/// Stokes' first problem through a moving wall's velocity: a floor that starts to slide
+/// at U in its own plane (a belt: its velocity is U, its place unchanged) drags still
+/// fluid of viscosity ν as u(y, t) = U erfc(y / (2√(νt))), y above the wetted surface.
+/// 2D, a slab 0.6 × 0.2 m with free ends (so no pressure builds up against a wall), l₀ =
+/// 0.01 m, ν = 10⁻³ m²/s, no gravity, t = 0.5 s (√(νt) = 2.2 l₀). The mean velocity of
+/// the fluid in the middle third, in bins one spacing high, is within 0.03 U of the
+/// solution at every height: the Laplacian model at rₑ,ₗₐₚ = 2.1 l₀ misses the plane
+/// Poiseuille profile by 2.4% (tests/viscosity.rs), and the mirrored wall velocity is a
+/// linear extrapolation. The same run seen from the belt (the wall at rest, the fluid
+/// moving at −U) gives the same profile to 0.1% of U: the moving wall enters the viscous
+/// term as Galilean invariance says it must.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "two 0.5 s runs: release tier")]
+fn a_sliding_floor_drags_the_fluid_as_in_stokes_first_problem() {
+    let (l0, nu, u) = (0.01, 1e-3, 0.1);
+    let (width, depth) = (0.6, 0.2);
+    let profile = |moving: bool| -> Vec<f64> {
+        let floor = BoxShape::new(
+            DVec2::new(-4.0 * l0, -4.0 * l0),
+            DVec2::new(width + 4.0 * l0, 0.0),
+        );
+        let slab = BoxShape::new(DVec2::ZERO, DVec2::new(width, depth));
+        let b = Simulation::<DVec2>::builder().parameters(Parameters {
+            l0,
+            viscosity: nu,
+            gravity: DVec2::ZERO,
+            ..Parameters::default()
+        });
+        let b = if moving {
+            let belt = move |_: f64| Kinematics::translation(DVec2::ZERO, DVec2::new(u, 0.0));
+            b.fluid(slab).moving_obstacle("belt", floor, belt)
+        } else {
+            b.fluid_moving(slab, DVec2::new(-u, 0.0))
+                .obstacle("belt", floor)
+        };
+        let mut sim = b.build().unwrap();
+        sim.run_until(0.5).unwrap();
+        let nf = sim.fluid_count();
+        let (p, v) = (&sim.positions()[..nf], &sim.velocities()[..nf]);
+        let frame = if moving { 0.0 } else { u };
+        (0..8)
+            .map(|bin| {
+                let (lo, hi) = (bin as f64 * l0, (bin + 1) as f64 * l0);
+                let picked: Vec<f64> = p
+                    .iter()
+                    .zip(v)
+                    .filter(|(q, _)| {
+                        q.x > width / 3.0 && q.x < 2.0 * width / 3.0 && q.y >= lo && q.y < hi
+                    })
+                    .map(|(_, w)| w.x + frame)
+                    .collect();
+                picked.iter().sum::<f64>() / picked.len() as f64
+            })
+            .collect()
+    };
+    let (belt, still) = (profile(true), profile(false));
+    let delta = 2.0 * (nu * 0.5f64).sqrt();
+    for (bin, (&a, &b)) in belt.iter().zip(&still).enumerate() {
+        let y = (bin as f64 + 0.5) * l0;
+        let exact = u * erfc(y / delta);
+        assert!(
+            (a - exact).abs() < 0.03 * u,
+            "y = {y}: u = {a}, Stokes {exact}"
+        );
+        assert!(
+            (a - b).abs() < 1e-3 * u,
+            "y = {y}: belt {a}, wall frame {b}"
+        );
+    }
+}
+
+/// erfc by the Abramowitz & Stegun 7.1.26 fit (|error| < 1.5e-7).
+fn erfc(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    poly * (-x * x).exp()
+}
