@@ -66,6 +66,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut force, mut path) = (Vec::new(), Vec::new());
     let center = lo + DVec3::splat(0.5 * o.side);
     let mut hit: Option<f64> = None;
+    let mut closest = (f64::INFINITY, 0.0);
     while sim.time() < o.end {
         sim.step()?;
         let f = sim.obstacle("column").expect("the case's column").force().x;
@@ -81,9 +82,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             k.velocity.x,
             k.velocity.z
         )?;
-        // The box's downstream face reaches the column's upstream face (x = 0.90 m).
-        if hit.is_none() && c.x + 0.5 * o.side >= 0.90 - 0.5 * o.l0 {
-            hit = Some(sim.time());
+        // In front of the column (the box's y-range overlaps the column's, 0.24–0.36 m):
+        // the gap from the box's downstream face to the column's upstream face (x = 0.90
+        // m); a contact where it closes to within a spacing.
+        let half = 0.5 * o.side;
+        if (c.y - half) < 0.36 && (c.y + half) > 0.24 && c.x < 0.90 {
+            let gap = 0.90 - (c.x + half);
+            if gap < closest.0 {
+                closest = (gap, sim.time());
+            }
+            if hit.is_none() && gap <= o.l0 {
+                hit = Some(sim.time());
+            }
         }
         force.push((sim.time(), f));
         path.push((c.x, c.z));
@@ -97,7 +107,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     let summary = format!(
         "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {} m on the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
-         box reaches the column's face at {}\n\
+         box in contact with the column's upstream face (gap within l0) at {}; closest gap in front of it {:.4} m at {:.3} s\n\
          highest column force {f_peak:.1} N at {t_peak:.3} s; box's farthest x {:.3} m, highest centre z {:.3} m\n",
         o.l0,
         o.side,
@@ -109,6 +119,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         hit.map_or("no time (it did not)".to_string(), |t| format!(
             "t = {t:.3} s"
         )),
+        closest.0,
+        closest.1,
         path.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
         path.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max),
     );

@@ -9,10 +9,10 @@
 mod buoyancy;
 
 use buoyancy::record;
-use mps::Simulation;
 use mps::cases::{BuoyancyTank, floating_box};
 use mps::glam::{DVec2, DVec3};
 use mps::space::Vector;
+use mps::{Collision, Parameters, Simulation};
 use std::time::Instant;
 
 /// Floating and sinking boxes in still water, 2D and 3D.
@@ -31,7 +31,18 @@ struct Options {
 }
 
 fn run<V: Vector>(tank: BuoyancyTank, end: f64) {
-    let sim: Simulation<V> = floating_box::<V>(tank).build().expect("scene");
+    let mut builder = floating_box::<V>(tank);
+    if tank.density > 1000.0 {
+        // A sinking box leaves a cavity in its wake whose particles are flagged free
+        // surface (P = 0) and fall freely into each other: at l0 = 0.005 m two of them met
+        // at 0.14 l0 and the next step ran away. The collision correction stops them.
+        let p = Parameters {
+            collision: Some(Collision::default()),
+            ..*builder.parameters_ref()
+        };
+        builder = builder.parameters(p);
+    }
+    let sim: Simulation<V> = builder.build().expect("scene");
     let clock = Instant::now();
     let r = record(sim, tank.bottom(), tank.width, 0.08, 1.0, end);
     let draft = r.drafts.iter().sum::<f64>() / r.drafts.len() as f64;
@@ -54,7 +65,7 @@ fn run<V: Vector>(tank: BuoyancyTank, end: f64) {
 fn main() {
     let o = <Options as clap::Parser>::parse();
     println!(
-        "floating_box: box 0.1 m, its centre at the still-water level; draft = level far from the box less its bottom, mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second",
+        "floating_box: box 0.1 m, its centre at the still-water level; draft = level far from the box less its bottom, mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2)",
         o.end
     );
     for &l0 in &o.l0_2d {

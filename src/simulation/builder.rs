@@ -207,7 +207,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     }
     /// Adds a named obstacle that moves as `motion` prescribes, its pressure force
     /// measured every step (see [`moving_boundary`](Self::moving_boundary) for how a
-    /// solid moves).
+    /// solid moves). Its face pressure is extrapolated from the fluid with g alone, not
+    /// g less the obstacle's acceleration (which a motion does not give): a fast-
+    /// accelerating obstacle's force misses ρ a·d over the half spacing d to its faces.
     pub fn moving_obstacle(
         mut self,
         name: impl Into<String>,
