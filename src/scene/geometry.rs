@@ -6,6 +6,7 @@
 //! ball and the combinators union, difference and translation.
 
 use crate::space::Vector;
+use rayon::prelude::*;
 
 /// An axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -198,18 +199,24 @@ impl<V: Vector> Lattice<V> {
             )
         };
         let (r0, r1, r2) = (range(0), range(1), range(2));
-        let mut out = Vec::new();
-        for a in r0.0..=r0.1 {
-            for c in r1.0..=r1.1 {
-                for e in r2.0..=r2.1 {
-                    let p = self.point([a, c, e]);
-                    if shape.signed_distance(p) < below {
-                        out.push(p);
+        // Slabs of constant first index in parallel, joined in order: the same points in
+        // the same order for any thread count.
+        let slabs: Vec<Vec<V>> = (r0.0..=r0.1)
+            .into_par_iter()
+            .map(|a| {
+                let mut slab = Vec::new();
+                for c in r1.0..=r1.1 {
+                    for e in r2.0..=r2.1 {
+                        let p = self.point([a, c, e]);
+                        if shape.signed_distance(p) < below {
+                            slab.push(p);
+                        }
                     }
                 }
-            }
-        }
-        out
+                slab
+            })
+            .collect();
+        slabs.concat()
     }
 }
 
