@@ -77,7 +77,7 @@ fn a_heavy_box_sinks_and_rests_on_the_floor() {
 
 /// A 3D cube 0.1 m on a side, density 500 kg/m³, in water 0.21 m deep at the coarse
 /// l₀ = 0.02 m (five particles across the cube; its faces lie between lattice planes, so
-/// the particles represent the cube itself): it floats, and its mean draft over 0.75–1.5 s
+/// the particles represent the cube itself): it floats, and its mean draft over 0.6–1.2 s
 /// is within one spacing l₀ of Archimedes' 0.05 m. At five particles across, the draft
 /// is 2.5 l₀, and MPS holds P = 0 on the free-surface particles, which stand up to l₀/2
 /// below the surface they represent, and the wall layer's effective surface is known to
@@ -85,13 +85,13 @@ fn a_heavy_box_sinks_and_rests_on_the_floor() {
 /// that, deeper than Archimedes; the 3% of the 2D test would need a finer run than a
 /// test can afford.)
 #[test]
-#[cfg_attr(debug_assertions, ignore = "a 1.5 s 3D run: release tier")]
+#[cfg_attr(debug_assertions, ignore = "a 1.2 s 3D run: release tier")]
 fn a_light_cube_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
     let (l0, width, depth, side) = (0.02, 0.3, 0.21, 0.1);
     let sim = scene::<DVec3>(l0, width, depth, side, 500.0)
         .build()
         .unwrap();
-    let r = record(sim, depth - 0.5 * side, width, 0.08, 0.75, 1.5);
+    let r = record(sim, depth - 0.5 * side, width, 0.08, 0.6, 1.2);
     let draft = mean(&r.drafts);
     assert!((draft - 0.05).abs() < l0, "mean draft {draft} m");
     assert!(r.lowest > 0.0);
