@@ -19,7 +19,8 @@
 //! every other solid (its surface on or outside theirs). Where one is closer, the body is
 //! moved out along that solid's normal and its velocity into the solid is removed (a
 //! perfectly inelastic contact), so a heavy body comes to rest on the floor instead of
-//! passing through it. The turn is not changed by a contact.
+//! passing through it. The turn is not changed by a contact, so a body resting on another
+//! floating body, which the squeezed water turns, is not held (a known limit).
 
 use crate::dynamics::motion::Kinematics;
 use crate::space::Vector;

@@ -186,9 +186,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     }
     /// Adds a named floating body: an obstacle that moves under gravity and the fluid's
     /// pressure force and torque (3 degrees of freedom in 2D, 6 in 3D), weighing what
-    /// `floating` says, starting at rest where `shape` is. It stops at other solids
-    /// instead of entering them (see [`dynamics::floating`](crate::dynamics) for the
-    /// scheme and the contact). Give the builder a [`domain`](Self::domain) that holds
+    /// `floating` says, starting at rest where `shape` is. Where it meets another solid
+    /// it is moved back out along that solid's normal (a translation: the contact does
+    /// not change its spin, and stacked floating bodies are not supported yet; see
+    /// [`dynamics`](crate::dynamics) for the scheme). Give the builder a [`domain`](Self::domain) that holds
     /// its path.
     pub fn floating(
         mut self,
