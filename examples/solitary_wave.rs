@@ -4,9 +4,12 @@
 //!
 //! `cargo run --release --example solitary_wave -- --help` lists the options.
 
+#[path = "common/series.rs"]
+mod series;
+
 use mps::cases::{SolitaryFlume, solitary_wave_2d};
 use mps::dynamics::SolitaryPiston;
-use mps::glam::DVec2;
+use series::{column_level, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -40,17 +43,6 @@ struct Crest {
     time: f64,
 }
 
-/// The water level at `x`: the area of the fluid particles within h/2 of `x` (l₀² each)
-/// over the column's width h. A volume gauge: it averages the surface over h, which
-/// lowers a crest by about (k h)²/6 of A (1.3%, 2.5% and 3.8% at A/h = 0.1, 0.2 and 0.3),
-/// and moves in steps of l₀²/h (l₀/20 at h/20); unlike the highest particle it is not
-/// lifted by one particle riding up.
-fn level(fluid: &[DVec2], x: f64, h: f64, l0: f64) -> f64 {
-    let half = 0.5 * h;
-    let count = fluid.iter().filter(|p| (p.x - x).abs() < half).count();
-    count as f64 * l0 * l0 / (2.0 * half)
-}
-
 /// The crest at gauge `k`: its height is the highest level seen; its time the centroid
 /// of the level's excess over half that height, which is steadier than the time of the
 /// highest sample (the level moves in steps of l₀ as particles pass).
@@ -72,33 +64,6 @@ fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
         height,
         time: swt / sw,
     }
-}
-
-/// The travel time from gauge `a` to gauge `b`: the lag τ that maximises the
-/// cross-correlation Σ η_a(t) η_b(t + τ), both levels resampled on a 1 ms grid.
-fn travel_time(rows: &[(f64, Vec<f64>)], a: usize, b: usize) -> f64 {
-    let dt = 1e-3;
-    let (t0, t1) = (rows[0].0, rows[rows.len() - 1].0);
-    let n = ((t1 - t0) / dt) as usize;
-    let at = |t: f64, k: usize| {
-        let i = rows.partition_point(|r| r.0 <= t).clamp(1, rows.len() - 1);
-        let (p, q) = (&rows[i - 1], &rows[i]);
-        let w = ((t - p.0) / (q.0 - p.0)).clamp(0.0, 1.0);
-        p.1[k] * (1.0 - w) + q.1[k] * w
-    };
-    let ga: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, a)).collect();
-    let gb: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, b)).collect();
-    let ma = ga.iter().sum::<f64>() / n as f64;
-    let mb = gb.iter().sum::<f64>() / n as f64;
-    let score = |lag: usize| {
-        (0..n - lag)
-            .map(|i| (ga[i] - ma) * (gb[i + lag] - mb))
-            .sum::<f64>()
-    };
-    let best = (0..n / 2)
-        .max_by(|&p, &q| score(p).total_cmp(&score(q)))
-        .unwrap_or(0);
-    best as f64 * dt
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -148,7 +113,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let fluid = &sim.positions()[..sim.fluid_count()];
             rows.push((
                 sim.time(),
-                xs.iter().map(|&x| level(fluid, x, h, l0)).collect(),
+                // The volume gauge over h averages the surface over h, which lowers a
+                // crest by about (k h)²/6 of A (1.3%, 2.5%, 3.8% at A/h = 0.1, 0.2, 0.3).
+                xs.iter()
+                    .map(|&x| column_level(fluid.iter().map(|p| p.x), x, h, l0 * l0))
+                    .collect(),
             ));
         }
         let wall = clock.elapsed().as_secs_f64();
@@ -183,11 +152,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let profile_rms = (sum / n.max(1) as f64).sqrt() / amplitude;
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let gauge = |k: usize| -> Vec<f64> { rows.iter().map(|r| r.1[k]).collect() };
         for (i, cr) in crests.iter().enumerate() {
             let measured_c = if i == 0 {
                 f64::NAN
             } else {
-                (cr.x - crests[i - 1].x) / travel_time(&rows, i - 1, i)
+                (cr.x - crests[i - 1].x) / travel_time(&times, &gauge(i - 1), &gauge(i), true)
             };
             writeln!(
                 summary,

@@ -46,6 +46,18 @@ pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
 /// impact on the column throws particles at the walls faster than the pressure alone
 /// stops them at coarse resolutions.
 pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
+    let column = BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
+    tsunami_column_around(l0, probe_radius, column)
+}
+
+/// The [`tsunami_column`] case with another obstacle `column` in place of the square
+/// column (a column from a mesh file, another section): the same tank, water, probe and
+/// parameters, the obstacle named `column`.
+pub fn tsunami_column_around(
+    l0: f64,
+    probe_radius: f64,
+    column: impl crate::scene::geometry::Shape<DVec3> + 'static,
+) -> SimulationBuilder<DVec3> {
     let (length, width, height) = (1.6, 0.61, 0.75);
     Simulation::<DVec3>::builder()
         .parameters(Parameters {
@@ -67,10 +79,7 @@ pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
             DVec3::new(length, width, height),
             4.0 * l0,
         ))
-        .obstacle(
-            "column",
-            BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, height)),
-        )
+        .obstacle("column", column)
         .fluid_overlap(FluidOverlap::Remove)
         .domain(Aabb::new(
             DVec3::new(-0.5, -0.5, -0.5),

@@ -147,6 +147,23 @@ impl Vector for DVec3 {
     }
 }
 
+/// The components of `v` in three slots, zero beyond its dimension (for the
+/// cross products of rigid-body motion, which 2D takes about the plane's normal).
+#[inline]
+pub(crate) fn to3<V: Vector>(v: V) -> [f64; 3] {
+    std::array::from_fn(|k| if k < V::DIM { v.get(k) } else { 0.0 })
+}
+
+/// The cross product a × b.
+#[inline]
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 /// Every integer offset vector with components in `-k..=k` (the lattice stencil), in a fixed
 /// order. Used to compute lattice constants and to visit neighbouring cells.
 pub(crate) fn stencil<V: Vector>(k: i64) -> Vec<[i64; 3]> {

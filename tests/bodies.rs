@@ -10,6 +10,10 @@ use mps::glam::DVec2;
 use mps::scene::geometry::{Aabb, BoxShape, Tank};
 use mps::{Parameters, Simulation, SimulationBuilder, StepError, TimeStep};
 
+#[path = "../examples/common/series.rs"]
+mod series;
+use series::{column_level, travel_time};
+
 const L0: f64 = 0.02;
 
 /// Still water 0.4 × 0.2 m in a tank 0.8 m long, and a plate 0.08 m wide standing in the
@@ -120,8 +124,8 @@ fn a_body_faster_than_a_spacing_per_fixed_step_is_a_typed_error() {
 
 #[test]
 fn the_courant_step_follows_a_fast_body() {
-    // A plate moving at 2 m/s in the dry part: Δt ≤ C l₀ / 2 m/s = 0.002 s at C = 0.2,
-    // below the cap of 1e-3 s only if C l₀/|u| is; take a faster plate to see it.
+    // A plate rising at 8 m/s in the dry part: C l₀ / 8 m/s = 5e-4 s at C = 0.2, below
+    // the cap of 1e-3 s and the still water's limit, so the body's speed sets Δt.
     let v = DVec2::new(0.0, 8.0);
     let mut sim = tank(|b, plate| {
         b.moving_obstacle("plate", plate, move |t: f64| {
@@ -138,37 +142,13 @@ fn the_courant_step_follows_a_fast_body() {
     assert_relative_eq!(info.dt, courant * L0 / v.y, max_relative = 1e-12);
 }
 
-/// The lag τ (s) that maximises Σ η₀(t) η₁(t + τ) over (t, η₀, η₁) samples, both
-/// resampled linearly on a 1 ms grid.
-fn travel_time(series: &[(f64, f64, f64)]) -> f64 {
-    let dt = 1e-3;
-    let (t0, t1) = (series[0].0, series[series.len() - 1].0);
-    let n = ((t1 - t0) / dt) as usize;
-    let at = |t: f64, pick: fn(&(f64, f64, f64)) -> f64| {
-        let k = series
-            .partition_point(|s| s.0 <= t)
-            .clamp(1, series.len() - 1);
-        let (a, b) = (&series[k - 1], &series[k]);
-        let w = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
-        pick(a) * (1.0 - w) + pick(b) * w
-    };
-    let g0: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, |s| s.1)).collect();
-    let g1: Vec<f64> = (0..n).map(|i| at(t0 + i as f64 * dt, |s| s.2)).collect();
-    let score = |lag: usize| (0..n - lag).map(|i| g0[i] * g1[i + lag]).sum::<f64>();
-    let best = (0..n / 2)
-        .max_by(|&a, &b| score(a).total_cmp(&score(b)))
-        .unwrap();
-    best as f64 * dt
-}
-
 /// A solitary wave of A/h = 0.2 in water h = 0.1 m at the coarse l₀ = h/10, in a flume
-/// long enough (1.5 m beyond the last gauge) that the far wall's reflection arrives
-/// after the crest has passed: its crest
-/// runs between gauges 0.5 m apart at c = √(g (h + A)) within 5%. The crest time at each
-/// gauge pair's travel time is the lag of the largest cross-correlation of their water
-/// levels; the level is the fluid area in a column h/2 wide. At h/10 the wave is resolved by two particles in
-/// height, so its amplitude is not asserted here (see docs/validation.md for the runs at
-/// h/20).
+/// long enough (1.5 m beyond the last gauge) that the far wall's reflection arrives after
+/// the crest has passed: its crest runs between the gauges at 10 h and 15 h at
+/// c = √(g (h + A)) within 5%. The travel time is the lag of the largest
+/// cross-correlation of the two water levels; the level is the fluid area in a column
+/// h/2 wide. At h/10 the wave is two particles high, so its amplitude is not asserted
+/// here (see docs/validation.md for the runs at h/20).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 3 s run: release tier")]
 fn a_piston_makes_a_solitary_wave_at_its_celerity() {
@@ -189,21 +169,19 @@ fn a_piston_makes_a_solitary_wave_at_its_celerity() {
     while sim.time() < t_end {
         sim.step().unwrap();
         let fluid = &sim.positions()[..sim.fluid_count()];
-        let level = |x: f64| {
-            let n = fluid.iter().filter(|p| (p.x - x).abs() < 0.25 * h).count();
-            n as f64 * l0 * l0 / (0.5 * h)
-        };
+        let level = |x: f64| column_level(fluid.iter().map(|p| p.x), x, 0.5 * h, l0 * l0);
         rows.push((sim.time(), [level(gauges[0]), level(gauges[1])]));
     }
     for k in 0..2 {
         let peak = rows.iter().map(|r| r.1[k] - h).fold(f64::MIN, f64::max);
         assert!(peak > 0.5 * a, "gauge {k}: crest {peak} m for A = {a} m");
     }
-    // The travel time between the gauges: the lag τ that maximises the cross-correlation
-    // Σ η₀(t) η₁(t + τ), on a 1 ms grid (the level moves in steps of l₀²/(h/2), a tenth of
-    // A here, so one sample is noisy; the whole wave is not).
-    let series: Vec<(f64, f64, f64)> = rows.iter().map(|(t, v)| (*t, v[0] - h, v[1] - h)).collect();
-    let measured = (gauges[1] - gauges[0]) / travel_time(&series);
+    // The travel time between the gauges from the whole wave (the level moves in steps
+    // of l₀²/(h/2), a tenth of A here, so one sample is noisy; the whole wave is not).
+    let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    // The elevations η = level − h.
+    let gauge = |k: usize| -> Vec<f64> { rows.iter().map(|r| r.1[k] - h).collect() };
+    let measured = (gauges[1] - gauges[0]) / travel_time(&times, &gauge(0), &gauge(1), false);
     assert_relative_eq!(measured, c, max_relative = 0.05);
 }
 

@@ -27,9 +27,9 @@ fn mean(v: &[f64]) -> f64 {
 
 /// A 2D box 0.1 m square, density 500 kg/m³, in water 0.3 m deep, l₀ = 0.01 m: Archimedes
 /// puts its draft at ρ_b/ρ side = 0.05 m. Its mean draft over 1–3 s is within 3% of that.
-/// The heave started by the release (the box starts with its centre at the surface, 2.5
-/// cm above its draft... less the rise of the level) dies down: the last second's RMS is
-/// below the first's.
+/// The box starts with its centre at the still-water level, which the removed water
+/// raises; the heave that the release starts dies down: the RMS of the last second is
+/// below that of 0.5–1.5 s.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 3 s run: release tier")]
 fn a_light_box_floats_at_its_archimedes_draft_in_2d() {

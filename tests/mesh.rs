@@ -207,30 +207,7 @@ fn meshes_without_an_inside_are_typed_errors() {
 
 /// The tsunami column case at a coarse l₀ = 0.04 m with its column as `column`.
 fn column_case(column: impl Shape<DVec3> + 'static) -> mps::Simulation<DVec3> {
-    use mps::scene::geometry::{Aabb, Tank};
-    use mps::{Collision, Outflow, Parameters, Simulation};
-    let (length, width, height, l0) = (1.6, 0.61, 0.75, 0.04);
-    Simulation::<DVec3>::builder()
-        .parameters(Parameters {
-            l0,
-            collision: Some(Collision {
-                distance: 0.8,
-                restitution: 0.2,
-            }),
-            outflow: Outflow::Remove,
-            ..Parameters::default()
-        })
-        .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.4, width, 0.3)))
-        .boundary(Tank::new(
-            DVec3::ZERO,
-            DVec3::new(length, width, height),
-            4.0 * l0,
-        ))
-        .obstacle("column", column)
-        .domain(Aabb::new(
-            DVec3::splat(-0.5),
-            DVec3::new(length + 0.5, width + 0.5, 5.0),
-        ))
+    mps::cases::tsunami_column_around(0.04, 0.06, column)
         .build()
         .unwrap()
 }

@@ -90,3 +90,42 @@ pub fn read_table(text: &str) -> (Vec<f64>, Vec<f64>) {
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     rows.into_iter().unzip()
 }
+
+/// The travel time from series `a` to series `b` (both sampled at `times`, ascending):
+/// the lag τ ≥ 0 that maximises the cross-correlation Σ a(t) b(t + τ), both resampled
+/// linearly on a 1 ms grid, over lags up to half the record; with `centred`, of the
+/// series less their means, Σ (a(t) − ā)(b(t + τ) − b̄).
+pub fn travel_time(times: &[f64], a: &[f64], b: &[f64], centred: bool) -> f64 {
+    let dt = 1e-3;
+    let t0 = times[0];
+    let n = ((times[times.len() - 1] - t0) / dt) as usize;
+    let resample = |v: &[f64]| -> Vec<f64> {
+        let g: Vec<f64> = (0..n)
+            .map(|i| interpolate(times, v, t0 + i as f64 * dt))
+            .collect();
+        let mean = if centred {
+            g.iter().sum::<f64>() / n as f64
+        } else {
+            0.0
+        };
+        g.into_iter().map(|x| x - mean).collect()
+    };
+    let (ga, gb) = (resample(a), resample(b));
+    let score = |lag: usize| (0..n - lag).map(|i| ga[i] * gb[i + lag]).sum::<f64>();
+    let best = (0..n / 2)
+        .max_by(|&p, &q| score(p).total_cmp(&score(q)))
+        .unwrap_or(0);
+    best as f64 * dt
+}
+
+/// A volume gauge in 2D: the area of the particles (`cell` each, l₀²) whose x lies within
+/// `width`/2 of `x`, over `width`, the water level there. It averages the surface over
+/// `width` and moves in steps of `cell`/`width`; unlike the highest particle it is not
+/// lifted by one particle riding up.
+pub fn column_level(xs: impl IntoIterator<Item = f64>, x: f64, width: f64, cell: f64) -> f64 {
+    let count = xs
+        .into_iter()
+        .filter(|p| (p - x).abs() < 0.5 * width)
+        .count();
+    count as f64 * cell / width
+}

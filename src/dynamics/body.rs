@@ -105,9 +105,8 @@ impl<V: Vector> Bodies<V> {
                 self.fastest = k;
             }
             solids.poses[b.solid] = Some(kin);
-            if let Some(o) = b.obstacle
-                && kin.rotates()
-            {
+            // Its faces turn with it (unchanged, to the bit, by a pure translation).
+            if let Some(o) = b.obstacle {
                 for (face, &area) in obstacles[o].particles.faces.iter_mut().zip(&b.faces) {
                     face.1 = kin.rotate(area);
                 }
@@ -147,6 +146,56 @@ impl<V: Vector> Bodies<V> {
         Ok(())
     }
 
+    /// Stage 10: advances every floating body by `dt` under `gravity` and its obstacle's
+    /// force and torque, then keeps it out of the other solids (see
+    /// [`contact`](Self::contact)); the obstacles' pivots and accelerations follow.
+    /// Particles `..wall_end` are fluid and wall particles (a body's wall layer).
+    pub fn advance_floating(
+        &mut self,
+        dt: f64,
+        gravity: V,
+        l0: f64,
+        wall_end: usize,
+        solids: &Solids<V>,
+        obstacles: &mut [Obstacle<V>],
+    ) {
+        for b in &mut self.list {
+            let (Drive::Floating(s), Some(o)) = (&mut b.drive, b.obstacle) else {
+                continue;
+            };
+            s.advance(dt, obstacles[o].force, obstacles[o].torque, gravity);
+            for _ in 0..4 {
+                let Some((depth, q, k)) = deepest_contact(
+                    (&b.particles, &b.reference),
+                    s.kinematics(),
+                    b.solid,
+                    solids,
+                    wall_end,
+                    l0,
+                ) else {
+                    break;
+                };
+                let n = solids.normal(k, q, 1e-3 * l0);
+                if n == V::ZERO {
+                    break;
+                }
+                s.push(n * depth, n);
+            }
+        }
+        self.sync_obstacles(obstacles);
+    }
+
+    /// Each floating body's obstacle takes its torque about the body's centre of mass
+    /// and subtracts its acceleration in the face pressure.
+    pub fn sync_obstacles(&self, obstacles: &mut [Obstacle<V>]) {
+        for b in &self.list {
+            if let (Drive::Floating(s), Some(o)) = (&b.drive, b.obstacle) {
+                obstacles[o].pivot = Some(s.position());
+                obstacles[o].acceleration = s.acceleration;
+            }
+        }
+    }
+
     /// Renumbers the particles after `removed` fluid particles (which precede every wall
     /// particle) left the run.
     pub fn shift(&mut self, removed: usize) {
@@ -156,4 +205,33 @@ impl<V: Vector> Bodies<V> {
             }
         }
     }
+}
+
+/// The deepest wall particle of a body (its `particles` at `reference` on the body as
+/// built, placed by `kin`) inside the l₀/2 margin of another solid than its own, `own`:
+/// how deep, where, and which solid. The body's surface lies l₀/2 outside its wall
+/// particles, so a wall particle closer than l₀/2 to another solid puts the two surfaces
+/// through each other.
+fn deepest_contact<V: Vector>(
+    (particles, reference): (&[u32], &[V]),
+    kin: Kinematics<V>,
+    own: usize,
+    solids: &Solids<V>,
+    wall_end: usize,
+    l0: f64,
+) -> Option<(f64, V, usize)> {
+    let mut deepest: Option<(f64, V, usize)> = None;
+    for (&i, &p) in particles.iter().zip(reference) {
+        if i as usize >= wall_end {
+            continue;
+        }
+        let q = kin.place(p);
+        for k in (0..solids.len()).filter(|&k| k != own) {
+            let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
+            if depth > deepest.map_or(0.0, |d| d.0) {
+                deepest = Some((depth, q, k));
+            }
+        }
+    }
+    deepest
 }

@@ -23,7 +23,7 @@
 //! floating body, which the squeezed water turns, is not held (a known limit).
 
 use crate::dynamics::motion::Kinematics;
-use crate::space::Vector;
+use crate::space::{Vector, cross, to3};
 
 /// What a floating body weighs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,14 +60,6 @@ fn mat_mul(a: &M3, b: &M3) -> M3 {
 
 fn transpose(m: &M3) -> M3 {
     std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// The inverse of a symmetric positive definite 3 × 3 matrix (by its adjugate).
@@ -196,14 +188,12 @@ impl<V: Vector> FloatingState<V> {
     /// The state as numbers, for checkpoints: displacement, rotation, velocity, ω and
     /// acceleration (3 + 9 + 3 + 3 + 3 values).
     pub fn to_values(&self) -> Vec<f64> {
-        let v3 =
-            |v: V| std::array::from_fn::<f64, 3, _>(|k| if k < V::DIM { v.get(k) } else { 0.0 });
         let mut out = Vec::with_capacity(21);
-        out.extend(v3(self.displacement));
+        out.extend(to3(self.displacement));
         out.extend(self.rotation.iter().flatten());
-        out.extend(v3(self.velocity));
+        out.extend(to3(self.velocity));
         out.extend(self.omega);
-        out.extend(v3(self.acceleration));
+        out.extend(to3(self.acceleration));
         out
     }
 
@@ -238,8 +228,7 @@ pub(crate) fn mass_properties<V: Vector>(
     let center = points.iter().fold(V::ZERO, |a, &p| a + p) * (1.0 / n);
     let mut inertia = [[0.0; 3]; 3];
     for &p in points {
-        let r: [f64; 3] =
-            std::array::from_fn(|k| if k < V::DIM { (p - center).get(k) } else { 0.0 });
+        let r = to3(p - center);
         let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
         for i in 0..3 {
             for j in 0..3 {

@@ -6,7 +6,7 @@
 //! comes; [`SolitaryPiston`] is the piston path of Goring (1978) that makes a solitary
 //! wave.
 
-use crate::space::Vector;
+use crate::space::{Vector, cross, to3};
 use std::fmt;
 
 /// The rigid transform of a body at one instant, and its velocity.
@@ -57,7 +57,7 @@ impl<V: Vector> Kinematics<V> {
     }
 
     /// Rᵀ v: the inverse turn.
-    fn rotate_back(&self, v: V) -> V {
+    pub(crate) fn rotate_back(&self, v: V) -> V {
         let m = &self.rotation;
         V::from_fn(|i| (0..V::DIM).map(|j| m[j][i] * v.get(j)).sum::<f64>())
     }
@@ -72,27 +72,14 @@ impl<V: Vector> Kinematics<V> {
         self.center + self.rotate_back(q - self.center - self.displacement)
     }
 
-    /// The body's velocity at the point `q` where it is now: v + ω × (q − c − d).
+    /// The body's velocity at the point `q` where it is now: v + ω × (q − c − d) (in 2D
+    /// with ω about the plane's normal).
     pub fn velocity_at(&self, q: V) -> V {
-        let r = q - self.center - self.displacement;
-        let w = self.angular_velocity;
-        let turn = if V::DIM == 2 {
-            V::from_fn(|k| {
-                if k == 0 {
-                    -w[2] * r.get(1)
-                } else {
-                    w[2] * r.get(0)
-                }
-            })
-        } else {
-            let (x, y, z) = (r.get(0), r.get(1), r.get(2));
-            let c = [
-                w[1] * z - w[2] * y,
-                w[2] * x - w[0] * z,
-                w[0] * y - w[1] * x,
-            ];
-            V::from_fn(|k| c[k])
-        };
+        let turn = cross(
+            self.angular_velocity,
+            to3(q - self.center - self.displacement),
+        );
+        let turn = V::from_fn(|k| turn[k]);
         self.velocity + turn
     }
 

@@ -38,16 +38,27 @@ pub enum FluidOverlap {
     Remove,
 }
 
+/// How a solid of the scene moves.
+pub(crate) enum Movement<V: Vector> {
+    /// It stands still.
+    Fixed,
+    /// Its motion is prescribed; `start` is where the motion puts it at t = 0, where the
+    /// scene is filled.
+    Prescribed {
+        motion: SharedMotion<V>,
+        start: Kinematics<V>,
+    },
+    /// It floats, weighing what this says; it starts at rest where it is built.
+    Floating(Floating<V>),
+}
+
 /// A solid of the scene: an unnamed boundary or a named obstacle, fixed or moving.
 pub(crate) struct Solid<V: Vector> {
     pub name: String,
     /// The shape as built (for a moving solid: before its motion places it).
     pub shape: Box<dyn Shape<V>>,
     pub obstacle: bool,
-    /// The prescribed motion of a moving solid.
-    pub motion: Option<SharedMotion<V>>,
-    /// What a floating solid weighs (it starts where it is built, at rest).
-    pub floating: Option<Floating<V>>,
+    pub movement: Movement<V>,
 }
 
 impl<V: Vector> Solid<V> {
@@ -55,7 +66,10 @@ impl<V: Vector> Solid<V> {
     pub fn placed(&self) -> Placed<'_, V> {
         Placed {
             shape: self.shape.as_ref(),
-            pose: self.motion.as_ref().map(|m| m.kinematics(0.0)),
+            pose: match &self.movement {
+                Movement::Prescribed { start, .. } => Some(*start),
+                Movement::Fixed | Movement::Floating(_) => None,
+            },
         }
     }
 }
@@ -82,23 +96,10 @@ impl<V: Vector> Shape<V> for Placed<'_, V> {
     /// The box around the placed corners of the shape's bounds.
     fn bounds(&self) -> Aabb<V> {
         let b = self.shape.bounds();
-        let Some(k) = &self.pose else {
-            return b;
-        };
-        let corner = |bits: usize| {
-            k.place(V::from_fn(|a| {
-                if bits >> a & 1 == 1 {
-                    b.max.get(a)
-                } else {
-                    b.min.get(a)
-                }
-            }))
-        };
-        let first = corner(0);
-        (1..1usize << V::DIM).fold(Aabb::new(first, first), |acc, bits| {
-            let q = corner(bits);
-            Aabb::new(acc.min.min(q), acc.max.max(q))
-        })
+        match &self.pose {
+            None => b,
+            Some(k) => b.mapped(|q| k.place(q)),
+        }
     }
 }
 

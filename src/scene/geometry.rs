@@ -17,7 +17,39 @@ pub struct Aabb<V: Vector> {
     pub max: V,
 }
 
+/// `value` of `field` must be finite and positive.
+fn positive(field: &'static str, value: f64) -> Result<(), ShapeError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ShapeError::InvalidField {
+            field,
+            value,
+            expected: "finite and > 0",
+        })
+    }
+}
+
 impl<V: Vector> Aabb<V> {
+    /// The box around the images of this box's 2ᵈ corners under `f` (for a rigid map,
+    /// a box that holds the mapped box).
+    pub(crate) fn mapped(&self, f: impl Fn(V) -> V) -> Self {
+        let corner = |bits: usize| {
+            f(V::from_fn(|k| {
+                if bits >> k & 1 == 1 {
+                    self.max.get(k)
+                } else {
+                    self.min.get(k)
+                }
+            }))
+        };
+        let first = corner(0);
+        (1..1usize << V::DIM).fold(Aabb::new(first, first), |acc, bits| {
+            let q = corner(bits);
+            Aabb::new(acc.min.min(q), acc.max.max(q))
+        })
+    }
+
     /// The box `[min, max]`.
     pub fn new(min: V, max: V) -> Self {
         Self { min, max }
@@ -325,13 +357,7 @@ impl<V: Vector> Shape<V> for Tank<V> {
         Some(self.thickness)
     }
     fn validate(&self) -> Result<(), ShapeError> {
-        if !self.thickness.is_finite() || self.thickness <= 0.0 {
-            return Err(ShapeError::InvalidField {
-                field: "thickness",
-                value: self.thickness,
-                expected: "finite and > 0",
-            });
-        }
+        positive("thickness", self.thickness)?;
         BoxShape::new(self.inner_min, self.inner_max).validate()
     }
 }
@@ -380,13 +406,7 @@ impl<V: Vector> Shape<V> for Cylinder<V> {
         Aabb::new(lo, hi)
     }
     fn validate(&self) -> Result<(), ShapeError> {
-        if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(ShapeError::InvalidField {
-                field: "radius",
-                value: self.radius,
-                expected: "finite and > 0",
-            });
-        }
+        positive("radius", self.radius)?;
         let b = self.bounds();
         BoxShape::new(b.min, b.max).validate()
     }
@@ -412,13 +432,7 @@ impl<V: Vector> Shape<V> for Ball<V> {
         )
     }
     fn validate(&self) -> Result<(), ShapeError> {
-        if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(ShapeError::InvalidField {
-                field: "radius",
-                value: self.radius,
-                expected: "finite and > 0",
-            });
-        }
+        positive("radius", self.radius)?;
         BoxShape::new(
             self.center - V::splat(self.radius),
             self.center + V::splat(self.radius),
@@ -608,21 +622,7 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Rotated<S, V> {
     }
     /// The box around the turned corners of the shape's bounds.
     fn bounds(&self) -> Aabb<V> {
-        let b = self.shape.bounds();
-        let corner = |bits: usize| {
-            V::from_fn(|k| {
-                if bits >> k & 1 == 1 {
-                    b.max.get(k)
-                } else {
-                    b.min.get(k)
-                }
-            })
-        };
-        let first = self.turn(corner(0), false);
-        (1..1usize << V::DIM).fold(Aabb::new(first, first), |acc, bits| {
-            let q = self.turn(corner(bits), false);
-            Aabb::new(acc.min.min(q), acc.max.max(q))
-        })
+        self.shape.bounds().mapped(|q| self.turn(q, false))
     }
     fn thickness(&self) -> Option<f64> {
         self.shape.thickness()

@@ -15,7 +15,7 @@
 
 use crate::operators::OperatorContext;
 use crate::scene::ObstacleParticles;
-use crate::space::Vector;
+use crate::space::{Vector, cross, to3};
 
 /// A named solid whose net pressure force is measured every step.
 #[derive(Clone, Debug)]
@@ -82,14 +82,10 @@ impl<V: Vector> Obstacle<V> {
             }
             force += f;
             if let Some(c) = self.pivot {
-                let r = ctx.positions[i] - c;
-                let (r3, f3): ([f64; 3], [f64; 3]) = (
-                    std::array::from_fn(|k| if k < V::DIM { r.get(k) } else { 0.0 }),
-                    std::array::from_fn(|k| if k < V::DIM { f.get(k) } else { 0.0 }),
-                );
-                torque[0] += r3[1] * f3[2] - r3[2] * f3[1];
-                torque[1] += r3[2] * f3[0] - r3[0] * f3[2];
-                torque[2] += r3[0] * f3[1] - r3[1] * f3[0];
+                let t = cross(to3(ctx.positions[i] - c), to3(f));
+                for (sum, t) in torque.iter_mut().zip(t) {
+                    *sum += t;
+                }
             }
         }
         self.force = force;

@@ -1,8 +1,9 @@
 //! The simulation builder: parameters, shapes, obstacles, probes and output, validated
 //! and filled with particles by `build()`.
 
+use crate::dynamics::body::PlaceError;
 use crate::dynamics::floating::{FloatingState, mass_properties};
-use crate::dynamics::{Bodies, Drive, Floating, Kinematics, Motion, MovingBody};
+use crate::dynamics::{Bodies, Drive, Floating, Motion, MovingBody};
 use crate::error::{BuildError, StepError};
 use crate::measure::checkpoint::{self, CheckpointError};
 use crate::measure::output::{Output, OutputConfig};
@@ -14,7 +15,7 @@ use crate::pressure::solver::{ConjugateGradient, LinearSolver};
 use crate::scene::geometry::{Aabb, Lattice, Shape, ShapeError};
 use crate::scene::obstacle::Obstacle;
 use crate::scene::penetration::Solids;
-use crate::scene::{FluidOverlap, Solid, fill, owned};
+use crate::scene::{FluidOverlap, Movement, Solid, fill, owned};
 use crate::simulation::hooks::StepHooks;
 use crate::simulation::params::{Parameters, SpeedLimit};
 use crate::simulation::state::{Config, Particles, Scene, Simulation, Workspace};
@@ -133,30 +134,12 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         self
     }
     /// Adds a fixed boundary solid (walls, floor, tank).
-    pub fn boundary(mut self, shape: impl Shape<V> + 'static) -> Self {
-        let name = format!(
-            "boundary {}",
-            self.solids.iter().filter(|s| !s.obstacle).count()
-        );
-        self.solids.push(Solid {
-            name,
-            shape: Box::new(shape),
-            obstacle: false,
-            motion: None,
-            floating: None,
-        });
-        self
+    pub fn boundary(self, shape: impl Shape<V> + 'static) -> Self {
+        self.solid(None, Box::new(shape), Movement::Fixed)
     }
     /// Adds a named obstacle: a fixed solid whose pressure force is measured every step.
-    pub fn obstacle(mut self, name: impl Into<String>, shape: impl Shape<V> + 'static) -> Self {
-        self.solids.push(Solid {
-            name: name.into(),
-            shape: Box::new(shape),
-            obstacle: true,
-            motion: None,
-            floating: None,
-        });
-        self
+    pub fn obstacle(self, name: impl Into<String>, shape: impl Shape<V> + 'static) -> Self {
+        self.solid(Some(name.into()), Box::new(shape), Movement::Fixed)
     }
     /// Adds a boundary solid that moves as `motion` prescribes (a piston wave maker, a
     /// gate). `shape` is the solid as built; at time t its particles are where
@@ -167,22 +150,11 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// leaves the domain is [`StepError::BodyLeftDomain`]. The body's speed enters the
     /// Courant limit of Δt.
     pub fn moving_boundary(
-        mut self,
+        self,
         shape: impl Shape<V> + 'static,
         motion: impl Motion<V> + 'static,
     ) -> Self {
-        let name = format!(
-            "boundary {}",
-            self.solids.iter().filter(|s| !s.obstacle).count()
-        );
-        self.solids.push(Solid {
-            name,
-            shape: Box::new(shape),
-            obstacle: false,
-            motion: Some(std::sync::Arc::new(motion)),
-            floating: None,
-        });
-        self
+        self.solid(None, Box::new(shape), prescribed(motion))
     }
     /// Adds a named floating body: an obstacle that moves under gravity and the fluid's
     /// pressure force and torque (3 degrees of freedom in 2D, 6 in 3D), weighing what
@@ -192,19 +164,16 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// [`dynamics`](crate::dynamics) for the scheme). Give the builder a [`domain`](Self::domain) that holds
     /// its path.
     pub fn floating(
-        mut self,
+        self,
         name: impl Into<String>,
         shape: impl Shape<V> + 'static,
         floating: Floating<V>,
     ) -> Self {
-        self.solids.push(Solid {
-            name: name.into(),
-            shape: Box::new(shape),
-            obstacle: true,
-            motion: None,
-            floating: Some(floating),
-        });
-        self
+        self.solid(
+            Some(name.into()),
+            Box::new(shape),
+            Movement::Floating(floating),
+        )
     }
     /// Adds a named obstacle that moves as `motion` prescribes, its pressure force
     /// measured every step (see [`moving_boundary`](Self::moving_boundary) for how a
@@ -212,17 +181,33 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// g less the obstacle's acceleration (which a motion does not give): a fast-
     /// accelerating obstacle's force misses ρ a·d over the half spacing d to its faces.
     pub fn moving_obstacle(
-        mut self,
+        self,
         name: impl Into<String>,
         shape: impl Shape<V> + 'static,
         motion: impl Motion<V> + 'static,
     ) -> Self {
+        self.solid(Some(name.into()), Box::new(shape), prescribed(motion))
+    }
+    /// Adds a solid: a named obstacle, or (without a name) the next boundary, named
+    /// `boundary k` in the order boundaries were added.
+    fn solid(
+        mut self,
+        name: Option<String>,
+        shape: Box<dyn Shape<V>>,
+        movement: Movement<V>,
+    ) -> Self {
+        let obstacle = name.is_some();
+        let name = name.unwrap_or_else(|| {
+            format!(
+                "boundary {}",
+                self.solids.iter().filter(|s| !s.obstacle).count()
+            )
+        });
         self.solids.push(Solid {
-            name: name.into(),
-            shape: Box::new(shape),
-            obstacle: true,
-            motion: Some(std::sync::Arc::new(motion)),
-            floating: None,
+            name,
+            shape,
+            obstacle,
+            movement,
         });
         self
     }
@@ -277,10 +262,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                     name: s.name.clone(),
                     reason,
                 })?;
-            if let Some(value) = s
-                .motion
-                .as_ref()
-                .and_then(|m| m.kinematics(0.0).first_non_finite())
+            if let Movement::Prescribed { start, .. } = &s.movement
+                && let Some(value) = start.first_non_finite()
             {
                 return Err(BuildError::InvalidShape {
                     name: s.name.clone(),
@@ -445,11 +428,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             &obstacles,
             lattice,
         )?;
-        for b in &bodies.list {
-            if let (Drive::Floating(s), Some(o)) = (&b.drive, b.obstacle) {
-                obstacles[o].pivot = Some(s.position());
-            }
-        }
+        bodies.sync_obstacles(&mut obstacles);
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
         if let Some((field, value)) = LatticeConstants::first_invalid(&lattice, &lattice_lap) {
@@ -491,7 +470,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 "moving solids = {:?}",
                 self.solids
                     .iter()
-                    .filter(|s| s.motion.is_some() || s.floating.is_some())
+                    .filter(|s| !matches!(s.movement, Movement::Fixed))
                     .map(|s| &s.name)
                     .collect::<Vec<_>>()
             ),
@@ -526,12 +505,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                     expected: format!("{} floating bodies", bodies.floating),
                 }
             })?;
-            for b in &bodies.list {
-                if let (Drive::Floating(f), Some(o)) = (&b.drive, b.obstacle) {
-                    obstacles[o].pivot = Some(f.position());
-                    obstacles[o].acceleration = f.acceleration;
-                }
-            }
+            bodies.sync_obstacles(&mut obstacles);
             progress = Some(s.output);
         }
         let left_domain = filled.fluid - fluid;
@@ -606,11 +580,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             // The bodies where they are at the start (at the checkpoint's time when
             // resuming), with their velocities.
             // (At t = 0 both hold by construction; a resumed run's time is checked.)
-            sim.place_bodies(steps, time).map_err(|e| {
+            sim.place_bodies(time).map_err(|e| {
                 let (name, expected) = match e {
-                    StepError::BodyLeftDomain { body, .. } => (body, "inside the domain"),
-                    StepError::InvalidMotion { body, .. } => (body, "finite"),
-                    other => unreachable!("placing bodies fails only so: {other}"),
+                    PlaceError::LeftDomain { body, .. } => (body, "inside the domain"),
+                    PlaceError::NonFinite { body } => (body, "finite"),
                 };
                 BuildError::InvalidShape {
                     name,
@@ -633,6 +606,15 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     }
 }
 
+/// A prescribed movement, with where it puts the solid at t = 0.
+fn prescribed<V: Vector>(motion: impl Motion<V> + 'static) -> Movement<V> {
+    let start = motion.kinematics(0.0);
+    Movement::Prescribed {
+        motion: std::sync::Arc::new(motion),
+        start,
+    }
+}
+
 /// The moving bodies of the scene: each moving solid's particles (by `owners`, the
 /// solid of each boundary particle, which follow `fluid` fluid particles in
 /// `positions`), where they are on the body as built, and its obstacle faces.
@@ -651,10 +633,10 @@ fn moving_bodies<V: Vector>(
             slot += 1;
             slot - 1
         });
-        let drive = match (&s.motion, &s.floating) {
-            (Some(m), _) => Drive::Prescribed(m.clone()),
-            (None, Some(f)) => Drive::Floating(Box::new(floating_state(s, f, lattice)?)),
-            (None, None) => continue,
+        let drive = match &s.movement {
+            Movement::Prescribed { motion, .. } => Drive::Prescribed(motion.clone()),
+            Movement::Floating(f) => Drive::Floating(Box::new(floating_state(s, f, lattice)?)),
+            Movement::Fixed => continue,
         };
         let start = drive.kinematics(0.0);
         let particles: Vec<u32> = (0..owners.len())
@@ -666,15 +648,11 @@ fn moving_bodies<V: Vector>(
             .map(|&i| start.locate(positions[i as usize]))
             .collect();
         let faces = obstacle.map_or_else(Vec::new, |o| {
-            let back = Kinematics {
-                rotation: transpose(start.rotation),
-                ..Kinematics::at_rest()
-            };
             obstacles[o]
                 .particles
                 .faces
                 .iter()
-                .map(|f| back.rotate(f.1))
+                .map(|f| start.rotate_back(f.1))
                 .collect()
         });
         list.push(MovingBody {
@@ -746,10 +724,6 @@ fn floating_state<V: Vector>(
     };
     FloatingState::new(mass, center, inertia)
         .ok_or_else(|| invalid("inertia", inertia[2][2], "a positive definite tensor"))
-}
-
-fn transpose(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
 }
 
 /// The runaway limit of [`SpeedLimit`] for a scene in `domain` whose fastest initial

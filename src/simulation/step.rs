@@ -1,7 +1,6 @@
 //! The semi-implicit time step (Koshizuka & Oka 1996; paper eqs. 8–12): one method per
 //! stage, called in order by [`Simulation::step`].
 
-use crate::dynamics::Drive;
 use crate::dynamics::body::PlaceError;
 use crate::error::StepError;
 use crate::measure::output::Frame;
@@ -223,7 +222,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         self.state.surface.clone_from(&s.surface);
         if !self.scene.bodies.is_empty() {
             // Where they were at the start of the step, which succeeded then.
-            let _ = self.place_bodies(self.state.steps, self.state.time);
+            let _ = self.place_bodies(self.state.time);
         }
     }
 
@@ -232,72 +231,29 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// particles is closer than l₀/2 to another solid (its surface inside theirs), the
     /// body moves out along that solid's normal and loses its velocity into it.
     fn float_bodies(&mut self, dt: f64) {
-        let g = self.config.params.gravity;
-        let l0 = self.config.params.l0;
-        let wall_end = self.state.fluid + self.state.wall;
-        let solids = &self.scene.solids;
-        for b in &mut self.scene.bodies.list {
-            let Drive::Floating(s) = &mut b.drive else {
-                continue;
-            };
-            let o = &mut self.scene.obstacles[b.obstacle.expect("a floating body is an obstacle")];
-            s.advance(dt, o.force, o.torque, g);
-            for _ in 0..4 {
-                let kin = s.kinematics();
-                let mut deepest: Option<(f64, V, usize)> = None;
-                for (&i, &p) in b.particles.iter().zip(&b.reference) {
-                    if i as usize >= wall_end {
-                        continue;
-                    }
-                    let q = kin.place(p);
-                    for k in (0..solids.len()).filter(|&k| k != b.solid) {
-                        let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
-                        if depth > deepest.map_or(0.0, |d| d.0) {
-                            deepest = Some((depth, q, k));
-                        }
-                    }
-                }
-                let Some((depth, q, k)) = deepest else {
-                    break;
-                };
-                let n = solids.normal(k, q, 1e-3 * l0);
-                if n == V::ZERO {
-                    break;
-                }
-                s.push(n * depth, n);
-            }
-            o.pivot = Some(s.position());
-            o.acceleration = s.acceleration;
-        }
+        let p = &self.config.params;
+        self.scene.bodies.advance_floating(
+            dt,
+            p.gravity,
+            p.l0,
+            self.state.fluid + self.state.wall,
+            &self.scene.solids,
+            &mut self.scene.obstacles,
+        );
     }
 
     /// Stage 0: every moving body's particles where its motion puts them at `t`, with
     /// its velocity (only in scenes with moving bodies).
-    pub(crate) fn place_bodies(&mut self, step: u64, t: f64) -> Result<(), StepError> {
+    pub(crate) fn place_bodies(&mut self, t: f64) -> Result<(), PlaceError> {
         let grid = &self.work.grid;
-        self.scene
-            .bodies
-            .place(
-                t,
-                &mut self.state.positions,
-                &mut self.state.velocities,
-                &mut self.scene.solids,
-                &mut self.scene.obstacles,
-                |q| grid.contains(q),
-            )
-            .map_err(|e| match e {
-                PlaceError::NonFinite { body } => StepError::InvalidMotion {
-                    step,
-                    time: t,
-                    body,
-                },
-                PlaceError::LeftDomain { body, position } => StepError::BodyLeftDomain {
-                    step,
-                    time: t,
-                    body,
-                    position,
-                },
-            })
+        self.scene.bodies.place(
+            t,
+            &mut self.state.positions,
+            &mut self.state.velocities,
+            &mut self.scene.solids,
+            &mut self.scene.obstacles,
+            |q| grid.contains(q),
+        )
     }
 
     /// The stages of one step of size `dt`, numbered as in the paper's algorithm; the
@@ -308,7 +264,19 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         // 0. Moving bodies to tⁿ⁺¹ (prescribed motion), so that the pressure sees the
         // walls where they will be; none may cross more than l₀ in the step.
         if !self.scene.bodies.is_empty() {
-            self.place_bodies(step, time + dt)?;
+            self.place_bodies(time + dt).map_err(|e| match e {
+                PlaceError::NonFinite { body } => StepError::InvalidMotion {
+                    step,
+                    time: time + dt,
+                    body,
+                },
+                PlaceError::LeftDomain { body, position } => StepError::BodyLeftDomain {
+                    step,
+                    time: time + dt,
+                    body,
+                    position,
+                },
+            })?;
             let (speed, l0) = (self.scene.bodies.max_speed, self.config.params.l0);
             if speed * dt > l0 {
                 let body = self.scene.bodies.list[self.scene.bodies.fastest]
