@@ -95,7 +95,7 @@ pub use scene::FluidOverlap;
 pub use scene::obstacle::Obstacle;
 pub use simulation::hooks::{Stage, StageView, StepHooks};
 pub use simulation::params::{
-    Collision, NonExhaustive, Outflow, Parameters, Retry, SpeedLimit, TimeStep,
+    Collision, NonExhaustive, Outflow, Parameters, Retry, Shifting, SpeedLimit, TimeStep,
 };
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
 pub use space::Vector;

@@ -6,7 +6,7 @@ use glam::{DVec2, DVec3};
 use mps::Vector;
 use mps::operators::OperatorContext;
 use mps::operators::divergence::{number_density_rate, velocity_divergence};
-use mps::operators::free_surface::{self, FreeSurfaceCriterion};
+use mps::operators::free_surface::{self, Asymmetry, FreeSurfaceCriterion};
 use mps::operators::gradient::{
     GradientForm, corrected_pressure_gradient, minimum_neighbor_pressure, pressure_gradient,
 };
@@ -14,6 +14,7 @@ use mps::operators::kernel::{Kernel, StandardKernel};
 use mps::operators::laplacian::laplacian_scalar;
 use mps::operators::neighbors::{CellGrid, NeighborList};
 use mps::operators::number_density::number_density;
+use mps::operators::shifting::{ShiftInput, concentration_gradient, shift};
 use mps::pressure::incompressibility::{PoissonCoefficients, PressureSystem};
 use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
@@ -412,6 +413,7 @@ fn neighbour_count_criterion_marks_edges_not_interior() {
     let criterion = FreeSurfaceCriterion {
         beta: 0.01,
         neighbor_ratio: Some(0.85),
+        ..FreeSurfaceCriterion::default()
     };
     let mut surface = Vec::new();
     free_surface::detect(
@@ -590,10 +592,24 @@ fn sealed_cluster_is_found_balanced_and_gauged() {
     }
     let x0: Vec<f64> = (0..label.len()).map(|r| 5.0 + r as f64).collect();
     let mut x = x0.clone();
-    system.gauge_sealed(&label, &mut x);
+    // Every row counts as fluid; the top layer is the sealed block's highest row.
+    system.gauge_sealed(&label, &mut x, usize::MAX, 0.5 * l0, |i| pts[i].y);
     let sealed_rows: Vec<usize> = (0..label.len()).filter(|&r| in_first(r)).collect();
-    let min = sealed_rows.iter().map(|&r| x[r]).fold(f64::MAX, f64::min);
-    assert_eq!(min, 0.0);
+    let top = sealed_rows
+        .iter()
+        .map(|&r| pts[system.particle(r)].y)
+        .fold(f64::MIN, f64::max);
+    let layer: Vec<f64> = sealed_rows
+        .iter()
+        .filter(|&&r| pts[system.particle(r)].y >= top - 0.5 * l0)
+        .map(|&r| x[r])
+        .collect();
+    assert!(layer.len() > 1);
+    assert_abs_diff_eq!(
+        layer.iter().sum::<f64>() / layer.len() as f64,
+        0.0,
+        epsilon = 1e-12
+    );
     let shift = x0[sealed_rows[0]] - x[sealed_rows[0]];
     for &r in &sealed_rows {
         assert_abs_diff_eq!(x0[r] - x[r], shift, epsilon = 1e-12);
@@ -636,4 +652,127 @@ fn inconsistent_operator_contexts_are_rejected() {
         OperatorContext::new(&pts, &list, bad, c, n),
         Err(ContextError::Lattice { .. })
     ));
+}
+
+/// The neighbour-distribution vector on a lattice cut flat at the top (y ≤ 0 kept):
+/// it vanishes inside, equals the analytic half-space value |F⁰| of
+/// `flat_surface_asymmetry` in the top row (to round-off) and points down, into the fluid;
+/// the second row's is the fraction of |F⁰| that `Asymmetry::default`'s α = 0.5 must
+/// exceed (computed by hand on the lattice: 0.027 and 0.017 at rₑ = 2.1 l₀ in 2D and 3D,
+/// 0.254 and 0.270 at 3.1 l₀; to 0.002). With every top-layer
+/// particle's n* set below β n⁰, the asymmetry test keeps the top row on the surface and
+/// takes a disordered interior particle (n* < β n⁰ but a full support) off it.
+#[test]
+fn asymmetry_vector_on_a_flat_surface() {
+    fn check<V: Vector>(re_l0: f64, second: f64) {
+        let (l0, m) = (0.01, 8);
+        let re = re_l0 * l0;
+        let (all, _) = lattice::<V>(m, l0, re);
+        let up = V::DIM - 1;
+        let pts: Vec<V> = all.into_iter().filter(|p| p.get(up) <= 1e-12).collect();
+        let list = neighbor_list(&pts, m, l0, re);
+        let ctx = context(&pts, &list, l0, re);
+        let flat = free_surface::flat_surface_asymmetry::<V, _>(&StandardKernel, l0, re);
+        let at = |h: f64| {
+            pts.iter()
+                .position(|p| {
+                    (0..V::DIM).all(|k| (p.get(k) - if k == up { h } else { 0.0 }).abs() < 1e-12)
+                })
+                .unwrap()
+        };
+        let top = free_surface::asymmetry_vector(&ctx, at(0.0));
+        assert_abs_diff_eq!(top.length(), flat, epsilon = 1e-12 * flat);
+        assert!(top.get(up) < 0.0, "F points into the fluid");
+        let f2 = free_surface::asymmetry_vector(&ctx, at(-l0)).length();
+        assert_abs_diff_eq!(f2 / flat, second, epsilon = 0.002);
+        let deep = free_surface::asymmetry_vector(&ctx, at(-3.0 * l0)).length();
+        assert_abs_diff_eq!(deep, 0.0, epsilon = 1e-12 * flat);
+        // Every particle flagged (n* = 0.9 n⁰ < β n⁰): the test keeps the top row and
+        // clears the interior.
+        let density = vec![0.9 * ctx.lattice().n0; pts.len()];
+        let mut surface = vec![true; pts.len()];
+        free_surface::narrow_by_asymmetry(
+            &Asymmetry::default(),
+            &ctx,
+            &density,
+            flat,
+            &mut surface,
+        );
+        assert!(surface[at(0.0)]);
+        assert!(!surface[at(-l0)]);
+        assert!(!surface[at(-3.0 * l0)]);
+        // Below β_c n⁰ a particle is on the surface whatever its neighbours.
+        let thin = vec![0.7 * ctx.lattice().n0; pts.len()];
+        let mut surface = vec![true; pts.len()];
+        free_surface::narrow_by_asymmetry(&Asymmetry::default(), &ctx, &thin, flat, &mut surface);
+        assert!(surface[at(-3.0 * l0)]);
+    }
+    check::<DVec2>(2.1, 0.027);
+    check::<DVec2>(3.1, 0.254);
+    check::<DVec3>(2.1, 0.017);
+    check::<DVec3>(3.1, 0.270);
+}
+
+/// Particle shifting on the lattice: ∇C is zero on the perfect lattice, so nothing moves;
+/// a particle displaced by ε = 0.1 l₀ is shifted back towards its lattice point, by
+/// exactly −A l₀ |u| Δt ∇C, and ∇C matches a central difference of n(r)/n⁰ in the moved
+/// particle's position (to 1e-6 relative: ∇C is the exact gradient of its own number
+/// density). With the cap at 1e-4 l₀ the shift is 1e-4 l₀ long.
+#[test]
+fn shifting_restores_a_displaced_particle() {
+    let (l0, m, re) = (0.01, 5, 0.021);
+    let (mut pts, _) = lattice::<DVec2>(m, l0, re);
+    let centre = pts.iter().position(|p| p.length() < 1e-12).unwrap();
+    let list = neighbor_list(&pts, m, l0, re);
+    let speed = DVec2::new(0.5, 0.0);
+    let (dt, a) = (1e-3, 2.0);
+    let velocities = vec![speed; pts.len()];
+    let surface = vec![false; pts.len()];
+    {
+        let ctx = context(&pts, &list, l0, re);
+        let g = concentration_gradient(&ctx, &StandardKernel, re, centre);
+        assert_abs_diff_eq!(g.length(), 0.0, epsilon = 1e-9);
+    }
+    let eps = DVec2::new(0.1 * l0, 0.05 * l0);
+    pts[centre] += eps;
+    let list = neighbor_list(&pts, m, l0, re);
+    let ctx = context(&pts, &list, l0, re);
+    let g = concentration_gradient(&ctx, &StandardKernel, re, centre);
+    let n0 = ctx.lattice().n0;
+    let n_at = |q: DVec2| -> f64 {
+        pts.iter()
+            .enumerate()
+            .filter(|(j, _)| *j != centre)
+            .map(|(_, p)| StandardKernel.weight((*p - q).length(), re))
+            .sum::<f64>()
+            / n0
+    };
+    let h = 1e-7;
+    for k in 0..2 {
+        let e = DVec2::from_fn(|c| if c == k { h } else { 0.0 });
+        let fd = (n_at(pts[centre] + e) - n_at(pts[centre] - e)) / (2.0 * h);
+        assert_abs_diff_eq!(g.get(k), fd, epsilon = 1e-6 * g.length());
+    }
+    let input = |max: f64| ShiftInput {
+        ctx,
+        kernel: &StandardKernel,
+        re,
+        velocities: &velocities,
+        surface: &surface,
+        fluid: pts.len(),
+        coefficient: a,
+        max,
+        l0,
+        dt,
+    };
+    let d = shift(&input(l0), centre);
+    assert!(
+        d.dot(eps) < 0.0,
+        "the shift points back to the lattice point"
+    );
+    let expected = g * -(a * l0 * speed.length() * dt);
+    assert_abs_diff_eq!(d.x, expected.x, epsilon = 1e-15);
+    assert_abs_diff_eq!(d.y, expected.y, epsilon = 1e-15);
+    let capped = shift(&input(1e-4 * l0), centre);
+    assert_abs_diff_eq!(capped.length(), 1e-4 * l0, epsilon = 1e-15);
 }

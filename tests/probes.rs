@@ -105,3 +105,64 @@ fn surge_front_runs_along_any_direction() {
         );
     }
 }
+
+/// Wall pressure sensors (1 cm across) on the left wall of a still tank, at 2, 5, 10 and
+/// 15 cm above the floor, facing +x: each reads the hydrostatic ρ g (H − z) within 2%,
+/// averaged over 0.5–2 s (the face extrapolation adds ρ g Δz from each fluid particle to
+/// the sensor's point, so the reading is the pressure at the wall itself). The run uses
+/// particle shifting, whose even packing carries the hydrostatic pressure to within 1%
+/// (measured 0.3–0.9%); standard MPS reads about 3% high at every sensor, the excess its
+/// disordered packing asks of the pressure (docs/validation.md). A point-velocity (LDV)
+/// probe in the middle of the water reads |uₓ| + |u_z| below 0.05 m/s on average.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn wall_pressure_sensors_read_hydrostatic_pressure() {
+    let (w, h, l0, rho, g) = (0.3, 0.2, 0.01, 1000.0, 9.81);
+    let heights = [0.02, 0.05, 0.1, 0.15];
+    {
+        let shifting = Some(mps::Shifting::default());
+        let mut builder = Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                shifting,
+                ..Parameters::default()
+            })
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, 0.4), 4.0 * l0))
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)));
+        for (k, z) in heights.iter().enumerate() {
+            builder = builder.probe(Probe::wall_pressure(
+                format!("s{k}"),
+                DVec2::new(0.0, *z),
+                DVec2::X,
+                0.01,
+            ));
+        }
+        let mut sim = builder
+            .probe(Probe::point_velocity("ldv", DVec2::new(0.15, 0.1)))
+            .build()
+            .unwrap();
+        let mut sums = [0.0; 6];
+        let mut n = 0;
+        while sim.time() < 2.0 {
+            sim.step().unwrap();
+            if sim.time() >= 0.5 {
+                for (s, v) in sums.iter_mut().zip(sim.probe_values()) {
+                    *s += v.abs();
+                }
+                n += 1;
+            }
+        }
+        for (k, z) in heights.iter().enumerate() {
+            let read = sums[k] / n as f64;
+            let exact = rho * g * (h - z);
+            println!("sensor at z = {z}: {read:.1} Pa, ρ g (H − z) = {exact:.1} Pa");
+        }
+        for (k, z) in heights.iter().enumerate() {
+            let exact = rho * g * (h - z);
+            assert_abs_diff_eq!(sums[k] / n as f64, exact, epsilon = 0.02 * exact);
+        }
+        let u = (sums[4] + sums[5]) / n as f64;
+        println!("LDV: mean |ux| + |uy| = {u:.4} m/s");
+        assert!(u < 0.05);
+    }
+}

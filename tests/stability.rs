@@ -8,10 +8,12 @@
 //!
 //! These cases are the release tier: a debug `cargo test` (the fast tier) skips them.
 
+use approx::assert_abs_diff_eq;
 use glam::{DVec2, DVec3};
 use mps::cases::tsunami_column;
+use mps::operators::free_surface::Asymmetry;
 use mps::scene::geometry::{Aabb, Ball, BoxShape, Difference, Shape, Tank};
-use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep, Vector};
+use mps::{Collision, Parameters, PressureSource, Shifting, Simulation, TimeStep, Vector};
 
 const G: f64 = 9.81;
 const RHO: f64 = 1000.0;
@@ -307,10 +309,11 @@ fn tsunami_column_coarse_through_reflected_wave() {
 /// the number density as the initial lattice relaxes (about 1.5% in 1 s) into pressure.
 /// Checks over 2 s: the suite's checks, pressure below 25 ρ g H, speeds below √(2 g H)
 /// (no particle of a box full of water can move faster than a fall through the whole
-/// box; the relaxation jitter measured is 0.78 m/s against 1.98 m/s). Not checked, because it does
-/// not hold: the hydrostatic profile. Interior particles whose n* dips below β n⁰ as the
-/// lattice relaxes are taken for free surface, re-anchor the pressure at zero there and
-/// distort the profile (docs/stability.md gives the measurements).
+/// box; the relaxation jitter measured is 0.78 m/s against 1.98 m/s). Not checked here:
+/// the hydrostatic profile, which the standard n* criterion does not keep (interior
+/// particles whose n* dips below β n⁰ as the lattice relaxes are taken for free surface
+/// and anchor the pressure at zero inside the water); the next test checks it with the
+/// remedies that do.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn closed_box_full_of_water_runs() {
@@ -348,6 +351,79 @@ fn closed_box_full_of_water_runs() {
         25.0 * RHO * G * h,
     );
     assert!(m.max_speed <= (2.0 * G * h).sqrt());
+}
+
+/// The closed box with the asymmetry free-surface test and particle shifting: no interior
+/// particle is taken for free surface, so the sealed cluster's pressure is hydrostatic,
+/// P(z) = ρ g (z_top − z) with z_top the top layer's mean height (its gauge sets that
+/// layer's mean to zero). Each layer of particles (binned by floor(z/l₀)) is compared at
+/// its own mean height over the last 0.5 s of 2 s, below the top layer: within 3% of
+/// ρ g H at every layer, the bound. Measured 0.9% (`cargo run --release
+/// --example quiet_water`); what remains is the pressure noise of a disordered packing
+/// averaged over 500 steps and about 20 particles a layer. Plus the suite's checks.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn closed_box_is_hydrostatic_with_asymmetry_and_shifting() {
+    let (w, h, l0) = (0.2, 0.2, 0.01);
+    let inner = BoxShape::new(DVec2::ZERO, DVec2::new(w, h));
+    let shell = Difference(
+        BoxShape::new(
+            DVec2::splat(-4.0 * l0),
+            DVec2::new(w + 4.0 * l0, h + 4.0 * l0),
+        ),
+        inner,
+    );
+    let mut params = Parameters {
+        l0,
+        collision: Some(Collision::default()),
+        source: PressureSource::Mixed { relaxation: 0.01 },
+        shifting: Some(Shifting::default()),
+        ..Parameters::default()
+    };
+    params.free_surface.asymmetry = Some(Asymmetry::default());
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(params)
+        .boundary(shell)
+        .fluid(inner)
+        .build()
+        .unwrap();
+    let cavity = Cavity {
+        min: DVec2::ZERO,
+        max: DVec2::new(w, h),
+        open_top: false,
+        obstacle: None,
+    };
+    run_checked(
+        "closed box, asymmetry and shifting",
+        &mut sim,
+        1.5,
+        &cavity,
+        25.0 * RHO * G * h,
+    );
+    let layers = (h / l0).round() as usize;
+    let (mut p, mut z, mut n) = (vec![0.0; layers], vec![0.0; layers], vec![0usize; layers]);
+    let nf = sim.fluid_count();
+    while sim.time() < 2.0 {
+        sim.step().unwrap();
+        for i in 0..nf {
+            let y = sim.positions()[i].y;
+            let k = ((y / l0).floor().max(0.0) as usize).min(layers - 1);
+            p[k] += sim.pressures()[i];
+            z[k] += y;
+            n[k] += 1;
+        }
+    }
+    let mean = |v: &[f64], k: usize| v[k] / n[k] as f64;
+    let top = layers - 1;
+    let z_top = mean(&z, top);
+    for k in (0..top).filter(|&k| n[k] > 0) {
+        let exact = RHO * G * (z_top - mean(&z, k));
+        println!(
+            "layer {k}: {:.1} Pa, ρ g (z_top − z) = {exact:.1} Pa",
+            mean(&p, k)
+        );
+        assert_abs_diff_eq!(mean(&p, k), exact, epsilon = 0.03 * RHO * G * h);
+    }
 }
 
 /// A single particle and a 2 × 2 fragment thrown through the air: no neighbours (or

@@ -28,6 +28,32 @@ pub enum ProbeKind<V: Vector> {
         /// The averaging radius R (m); `None` takes rₑ, the gradient's support radius.
         radius: Option<f64>,
     },
+    /// The fluid velocity at `point` (m/s), as a laser-Doppler velocimeter reads it: the
+    /// interpolation Σⱼ wⱼ uⱼ / Σⱼ wⱼ over the fluid particles within R of the point, with
+    /// the bounded weight wⱼ = (1 − |rⱼ − point| / R)². Wall particles do not count
+    /// (the LDV sees the water, not the bed). Zero when no fluid particle is within R.
+    PointVelocity {
+        /// Where.
+        point: V,
+        /// The support R (m); `None` takes rₑ.
+        radius: Option<f64>,
+    },
+    /// A wall pressure transducer (Pa): a disc of `diameter` on a solid's surface at
+    /// `point`, facing the fluid along `normal`. At each of a set of points yₖ spread
+    /// evenly over the disc (5 across the diameter in 2D, 24 in equal-area rings in 3D)
+    /// the wall pressure is extrapolated from the fluid in front of the face, as the
+    /// obstacle force does (Adami, Hu & Adams 2012, eq. 27):
+    /// P(yₖ) = Σⱼ wⱼ (Pⱼ + ρ g·(yₖ − rⱼ)) / Σⱼ wⱼ over the fluid particles with
+    /// (rⱼ − yₖ)·n > 0 within rₑ of yₖ, wⱼ = (1 − |rⱼ − yₖ| / rₑ)², cut at zero; the
+    /// sensor reads the mean over the disc (a dry point reads 0).
+    WallPressure {
+        /// The sensor's centre, on the solid's surface.
+        point: V,
+        /// The surface's normal, pointing into the fluid (any non-zero length).
+        normal: V,
+        /// The sensor's diameter (m) (its length across, in 2D).
+        diameter: f64,
+    },
     /// Height of the highest fluid particle within l₀ (horizontally) of `point`, plus
     /// l₀/2 (m); the bottom of the search column is `point`'s height.
     WaterLevel {
@@ -82,6 +108,28 @@ impl<V: Vector> Probe<V> {
             },
         }
     }
+    /// A point-velocity (LDV) probe with the support rₑ (see [`ProbeKind::PointVelocity`]).
+    pub fn point_velocity(name: impl Into<String>, point: V) -> Self {
+        Self {
+            name: name.into(),
+            kind: ProbeKind::PointVelocity {
+                point,
+                radius: None,
+            },
+        }
+    }
+    /// A wall pressure sensor of `diameter` (m) at `point` on a solid's surface, facing
+    /// the fluid along `normal` (see [`ProbeKind::WallPressure`]).
+    pub fn wall_pressure(name: impl Into<String>, point: V, normal: V, diameter: f64) -> Self {
+        Self {
+            name: name.into(),
+            kind: ProbeKind::WallPressure {
+                point,
+                normal,
+                diameter,
+            },
+        }
+    }
     /// A water-level probe.
     pub fn water_level(name: impl Into<String>, point: V) -> Self {
         Self {
@@ -116,7 +164,8 @@ impl<V: Vector> Probe<V> {
     /// # Errors
     ///
     /// [`BuildError::InvalidProbe`](crate::BuildError::InvalidProbe) for a non-positive or
-    /// non-finite radius, a zero or non-finite direction, or a non-finite height.
+    /// non-finite radius or diameter, a zero or non-finite direction or normal, or a
+    /// non-finite height.
     pub fn validate(&self) -> Result<(), crate::BuildError> {
         let bad = |reason: &'static str| crate::BuildError::InvalidProbe {
             name: self.name.clone(),
@@ -127,8 +176,23 @@ impl<V: Vector> Probe<V> {
             | ProbeKind::Pressure {
                 radius: Some(radius),
                 ..
+            }
+            | ProbeKind::PointVelocity {
+                radius: Some(radius),
+                ..
             } if !(radius.is_finite() && radius > 0.0) => {
                 Err(bad("the averaging radius must be finite and > 0"))
+            }
+            ProbeKind::WallPressure {
+                normal, diameter, ..
+            } => {
+                if !(normal.is_finite() && normal.length() > 0.0) {
+                    Err(bad("the normal must be finite and non-zero"))
+                } else if !(diameter.is_finite() && diameter > 0.0) {
+                    Err(bad("the diameter must be finite and > 0"))
+                } else {
+                    Ok(())
+                }
             }
             ProbeKind::SurgeFront {
                 direction,
@@ -153,6 +217,8 @@ impl<V: Vector> Probe<V> {
         match self.kind {
             ProbeKind::Velocity { point, .. }
             | ProbeKind::Pressure { point, .. }
+            | ProbeKind::PointVelocity { point, .. }
+            | ProbeKind::WallPressure { point, .. }
             | ProbeKind::WaterLevel { point } => Some(point),
             ProbeKind::SurgeFront { .. } => None,
         }
@@ -161,8 +227,9 @@ impl<V: Vector> Probe<V> {
     /// The number of values the probe yields (its columns).
     pub fn column_count(&self) -> usize {
         match self.kind {
-            ProbeKind::Velocity { .. } => V::DIM,
+            ProbeKind::Velocity { .. } | ProbeKind::PointVelocity { .. } => V::DIM,
             ProbeKind::Pressure { .. }
+            | ProbeKind::WallPressure { .. }
             | ProbeKind::WaterLevel { .. }
             | ProbeKind::SurgeFront { .. } => 1,
         }
@@ -172,10 +239,12 @@ impl<V: Vector> Probe<V> {
     pub fn columns(&self) -> Vec<String> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         match self.kind {
-            ProbeKind::Velocity { .. } => (0..V::DIM)
+            ProbeKind::Velocity { .. } | ProbeKind::PointVelocity { .. } => (0..V::DIM)
                 .map(|k| format!("{}_u{} [m/s]", self.name, AXES[k]))
                 .collect(),
-            ProbeKind::Pressure { .. } => vec![format!("{}_p [Pa]", self.name)],
+            ProbeKind::Pressure { .. } | ProbeKind::WallPressure { .. } => {
+                vec![format!("{}_p [Pa]", self.name)]
+            }
             ProbeKind::WaterLevel { .. } => vec![format!("{}_level [m]", self.name)],
             ProbeKind::SurgeFront { .. } => vec![format!("{}_front [m]", self.name)],
         }
@@ -198,6 +267,10 @@ pub(crate) struct ProbeInput<'a, V: Vector> {
     pub l0: f64,
     /// rₑ (m).
     pub re: f64,
+    /// ρ (kg/m³).
+    pub density: f64,
+    /// g (m/s²).
+    pub gravity: V,
 }
 
 impl<V: Vector> Probe<V> {
@@ -233,6 +306,25 @@ impl<V: Vector> Probe<V> {
                 }
                 out.push(if ws > 0.0 { wp / ws } else { 0.0 });
             }
+            ProbeKind::PointVelocity { point, radius } => {
+                let r_max = radius.unwrap_or(s.re);
+                let (mut wu, mut ws) = (V::ZERO, 0.0);
+                for (i, p) in fluid.iter().enumerate() {
+                    let r = (*p - point).length();
+                    if r < r_max {
+                        let w = (1.0 - r / r_max).powi(2);
+                        wu += s.velocities[i] * w;
+                        ws += w;
+                    }
+                }
+                let u = if ws > 0.0 { wu * (1.0 / ws) } else { V::ZERO };
+                out.extend((0..V::DIM).map(|k| u.get(k)));
+            }
+            ProbeKind::WallPressure {
+                point,
+                normal,
+                diameter,
+            } => out.push(wall_pressure(s, point, normal, diameter)),
             ProbeKind::WaterLevel { point } => {
                 let up = V::DIM - 1;
                 let mut level = point.vertical();
@@ -260,4 +352,65 @@ impl<V: Vector> Probe<V> {
             }
         }
     }
+}
+
+/// Points spread evenly over a disc of `diameter` centred at `point` with normal `n`
+/// (unit): 5 at the centres of equal parts of the diameter in 2D; in 3D 24, 8 angles on
+/// each of 3 rings of equal area.
+fn disc_points<V: Vector>(point: V, n: V, diameter: f64) -> Vec<V> {
+    let radius = 0.5 * diameter;
+    if V::DIM == 2 {
+        let t = V::from_fn(|k| if k == 0 { -n.get(1) } else { n.get(0) });
+        (0..5)
+            .map(|k| point + t * ((k as f64 + 0.5) / 5.0 * diameter - radius))
+            .collect()
+    } else {
+        // Two tangents: the axis least aligned with n, made orthogonal to it, and n × t1.
+        let axis = (0..3)
+            .min_by(|&a, &b| n.get(a).abs().total_cmp(&n.get(b).abs()))
+            .unwrap_or(0);
+        let e = V::unit(axis);
+        let t1 = e - n * e.dot(n);
+        let t1 = t1 * (1.0 / t1.length());
+        let c = crate::space::cross(crate::space::to3(n), crate::space::to3(t1));
+        let t2 = V::from_fn(|k| c[k]);
+        let mut pts = Vec::with_capacity(24);
+        for ring in 0..3 {
+            let rho = radius * ((ring as f64 + 0.5) / 3.0).sqrt();
+            for a in 0..8 {
+                let phi = std::f64::consts::TAU * (a as f64 + 0.5 * ring as f64) / 8.0;
+                pts.push(point + t1 * (rho * phi.cos()) + t2 * (rho * phi.sin()));
+            }
+        }
+        pts
+    }
+}
+
+/// The mean extrapolated wall pressure over a sensor's disc (see
+/// [`ProbeKind::WallPressure`]).
+fn wall_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, normal: V, diameter: f64) -> f64 {
+    let n = normal * (1.0 / normal.length());
+    let samples = disc_points(point, n, diameter);
+    let reach = 0.5 * diameter + s.re;
+    let (mut sum, mut weight) = (vec![0.0; samples.len()], vec![0.0; samples.len()]);
+    for (j, r) in s.positions[..s.fluid].iter().enumerate() {
+        if (*r - point).length_squared() >= reach * reach {
+            continue;
+        }
+        for (k, y) in samples.iter().enumerate() {
+            let d = *r - *y;
+            let dist = d.length();
+            if dist < s.re && d.dot(n) > 0.0 {
+                let w = (1.0 - dist / s.re).powi(2);
+                sum[k] += w * (s.pressure[j] + s.density * s.gravity.dot(-d));
+                weight[k] += w;
+            }
+        }
+    }
+    let total: f64 = sum
+        .iter()
+        .zip(&weight)
+        .map(|(p, w)| if *w > 0.0 { (p / w).max(0.0) } else { 0.0 })
+        .sum();
+    total / samples.len() as f64
 }

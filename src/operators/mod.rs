@@ -1,6 +1,6 @@
 //! The particle interaction models, at the ground of the crate: the kernel and its
 //! lattice constants, the neighbour search, and the operators built on them (number
-//! density, gradient, Laplacian, divergence, free surface, viscosity). Each reads one
+//! density, gradient, Laplacian, divergence, free surface, viscosity, shifting). Each reads one
 //! [`OperatorContext`].
 
 pub mod context;
@@ -11,6 +11,7 @@ pub mod kernel;
 pub mod laplacian;
 pub mod neighbors;
 pub mod number_density;
+pub mod shifting;
 pub mod viscosity;
 
 pub use context::{ContextError, OperatorContext};

@@ -56,11 +56,14 @@ pub struct PressureSystem {
     pub(crate) spacing: f64,
     /// The compressibility part α ρ λ n⁰ / (2d Δt²) of every diagonal entry.
     pub(crate) diag_alpha: f64,
-    /// Union–find parents and per-cluster flags of [`PressureSystem::sealed_clusters`].
+    /// Union–find parents and per-cluster flags of [`PressureSystem::sealed_clusters`]
+    /// (reused for per-cluster counts by [`PressureSystem::gauge_sealed`]).
     parent: Vec<u32>,
     grounded: Vec<bool>,
     cluster_sum: Vec<f64>,
     cluster_count: Vec<usize>,
+    /// Per sealed cluster, the lowest pressure of all its rows (the gauge's fallback).
+    cluster_any: Vec<f64>,
 }
 
 impl PressureSystem {
@@ -347,24 +350,65 @@ impl PressureSystem {
         }
     }
 
-    /// Fixes the free constant of every sealed cluster's pressure `x` (one value per row):
-    /// the cluster is shifted so that its lowest pressure is zero, as in a container
-    /// filled to the brim and sealed at atmospheric pressure.
-    pub fn gauge_sealed(&mut self, label: &[u32], x: &mut [f64]) {
+    /// Fixes the free constant of every sealed cluster's pressure `x` (one value per row),
+    /// as in a container filled to the brim and sealed at atmospheric pressure: the mean
+    /// pressure of the cluster's top layer is zero. The top layer is the cluster's fluid
+    /// particles (those below `fluid`; all its particles when it has none) whose height
+    /// `height(particle)` (along −g) is within `band` of the cluster's highest. A mean
+    /// over the layer, not the lowest value, so that one particle's fluctuation does not
+    /// shift the whole cluster; fluid only, because the wall layer over the water carries
+    /// the pressure continued one spacing beyond it.
+    pub fn gauge_sealed(
+        &mut self,
+        label: &[u32],
+        x: &mut [f64],
+        fluid: usize,
+        band: f64,
+        height: impl Fn(usize) -> f64,
+    ) {
         let rows = self.unknowns();
+        let has_fluid = |s: &Self, l: usize| s.cluster_count[l] > 0;
+        // Per cluster: the top height (cluster_any) and whether it has fluid rows.
+        self.cluster_any.clear();
+        self.cluster_any.resize(rows, f64::NEG_INFINITY);
+        self.cluster_count.clear();
+        self.cluster_count.resize(rows, 0);
+        for (r, &l) in label.iter().enumerate() {
+            if l != NO_ROW && (self.particle_of[r] as usize) < fluid {
+                self.cluster_count[l as usize] += 1;
+            }
+        }
+        let counts =
+            |s: &Self, r: usize, l: usize| !has_fluid(s, l) || (s.particle_of[r] as usize) < fluid;
+        for (r, &l) in label.iter().enumerate() {
+            if l != NO_ROW && counts(self, r, l as usize) {
+                let h = height(self.particle_of[r] as usize);
+                let top = &mut self.cluster_any[l as usize];
+                *top = top.max(h);
+            }
+        }
+        // The top layer's mean pressure (sum in cluster_sum, count in cluster_count).
         self.cluster_sum.clear();
-        self.cluster_sum.resize(rows, f64::INFINITY);
+        self.cluster_sum.resize(rows, 0.0);
+        let mut layer = std::mem::take(&mut self.parent);
+        layer.clear();
+        layer.resize(rows, 0);
         for (r, &l) in label.iter().enumerate() {
-            if l != NO_ROW {
-                let m = &mut self.cluster_sum[l as usize];
-                *m = m.min(x[r]);
+            if l != NO_ROW && counts(self, r, l as usize) {
+                let l = l as usize;
+                if height(self.particle_of[r] as usize) >= self.cluster_any[l] - band {
+                    self.cluster_sum[l] += x[r];
+                    layer[l] += 1;
+                }
             }
         }
         for (r, &l) in label.iter().enumerate() {
             if l != NO_ROW {
-                x[r] -= self.cluster_sum[l as usize];
+                let l = l as usize;
+                x[r] -= self.cluster_sum[l] / f64::from(layer[l].max(1));
             }
         }
+        self.parent = layer;
     }
 
     /// ‖b − A x‖ / ‖b‖ (or ‖b − A x‖ when b = 0).

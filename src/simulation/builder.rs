@@ -8,6 +8,7 @@ use crate::error::{BuildError, StepError};
 use crate::measure::checkpoint::{self, CheckpointError};
 use crate::measure::output::{Output, OutputConfig};
 use crate::measure::probe::Probe;
+use crate::operators::free_surface;
 use crate::operators::kernel::{Kernel, LatticeConstants, StandardKernel};
 use crate::operators::neighbors::{CellGrid, NeighborList};
 use crate::pressure::incompressibility::PressureSystem;
@@ -431,6 +432,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         bodies.sync_obstacles(&mut obstacles);
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
+        let flat_asymmetry = free_surface::flat_surface_asymmetry::<V, K>(&self.kernel, l0, re);
         if let Some((field, value)) = LatticeConstants::first_invalid(&lattice, &lattice_lap) {
             return Err(BuildError::InvalidParameter {
                 field,
@@ -533,6 +535,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 re_lap,
                 lattice,
                 lattice_lap,
+                flat_asymmetry,
                 speed_limit,
                 fingerprint,
             },
@@ -569,6 +572,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 sealed: Vec::new(),
                 p_hat: Vec::new(),
                 scratch: Vec::new(),
+                shift: Vec::new(),
                 start: Default::default(),
                 row: Vec::new(),
             },

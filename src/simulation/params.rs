@@ -42,6 +42,34 @@ impl Default for Collision {
     }
 }
 
+/// Particle shifting (Lind, Xu, Stansby & Rogers 2012, in MPS form): after the
+/// correction each fluid particle moves down the gradient of its concentration
+/// C = n/n⁰, δrᵢ = −D ∇Cᵢ with D = A l₀ |uᵢ| Δt and
+/// ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ, capped at `max` l₀. It evens out the
+/// particle distribution without moving the fluid. At the free surface (a flagged
+/// particle, or one with a flagged neighbour) only the shift along the surface is kept,
+/// the normal taken from the neighbour-distribution vector
+/// ([`free_surface::asymmetry_vector`](crate::operators::free_surface::asymmetry_vector)),
+/// so the surface does not swell. The particle count is unchanged and the
+/// no-penetration guard runs after it, so no shift crosses a wall. The velocity is not
+/// re-interpolated to the shifted position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shifting {
+    /// A: the dimensionless diffusion coefficient (Lind et al. use 1–6; 2 here).
+    pub coefficient: f64,
+    /// The largest shift of one step, as a fraction of l₀ (in (0, 0.5]; 0.1 here).
+    pub max: f64,
+}
+
+impl Default for Shifting {
+    fn default() -> Self {
+        Self {
+            coefficient: 2.0,
+            max: 0.1,
+        }
+    }
+}
+
 /// What happens to a fluid particle that leaves the simulation domain.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
@@ -144,6 +172,8 @@ pub struct Parameters<V: Vector> {
     pub gradient: GradientForm,
     /// The collision correction, if any.
     pub collision: Option<Collision>,
+    /// Particle shifting, if any (off by default).
+    pub shifting: Option<Shifting>,
     /// Boundary particle layers (wall + dummy); `None` uses the minimum,
     /// floor(rₑ,max / l₀) + 1.
     pub boundary_layers: Option<usize>,
@@ -176,6 +206,7 @@ impl<V: Vector> Default for Parameters<V> {
             },
             gradient: GradientForm::default(),
             collision: None,
+            shifting: None,
             boundary_layers: None,
             outflow: Outflow::Error,
             speed_limit: SpeedLimit::default(),
@@ -255,6 +286,20 @@ impl<V: Vector> Parameters<V> {
                 "in (0, 1)",
             )?;
         }
+        if let Some(a) = self.free_surface.asymmetry {
+            check(
+                a.threshold > 0.0 && a.threshold < 1.0,
+                "free_surface.asymmetry.threshold",
+                a.threshold,
+                "in (0, 1)",
+            )?;
+            check(
+                a.certain > 0.0 && a.certain <= beta,
+                "free_surface.asymmetry.certain",
+                a.certain,
+                "in (0, free_surface.beta]",
+            )?;
+        }
         if let Some(g) = self.source.relaxation() {
             check(g > 0.0 && g <= 1.0, "source.relaxation", g, "in (0, 1]")?;
         }
@@ -289,6 +334,20 @@ impl<V: Vector> Parameters<V> {
                 "collision.restitution",
                 c.restitution,
                 "in [0, 1]",
+            )?;
+        }
+        if let Some(s) = self.shifting {
+            check(
+                s.coefficient.is_finite() && s.coefficient > 0.0,
+                "shifting.coefficient",
+                s.coefficient,
+                "finite and > 0",
+            )?;
+            check(
+                s.max > 0.0 && s.max <= 0.5,
+                "shifting.max",
+                s.max,
+                "in (0, 0.5] (a fraction of l0)",
             )?;
         }
         match self.speed_limit {

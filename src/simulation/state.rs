@@ -42,6 +42,9 @@ pub(crate) struct Config<V: Vector, K: Kernel> {
     pub(crate) re_lap: f64,
     pub(crate) lattice: LatticeConstants,
     pub(crate) lattice_lap: LatticeConstants,
+    /// |F⁰|, the neighbour-distribution vector of a flat surface of the lattice (for the
+    /// free-surface asymmetry test and shifting).
+    pub(crate) flat_asymmetry: f64,
     /// |u| above which the flow is taken to run away (m/s) (see [`Parameters::speed_limit`]).
     pub(crate) speed_limit: f64,
     /// What the run was made with, for checkpoints (see `checkpoint`).
@@ -107,6 +110,8 @@ pub(crate) struct Workspace<V: Vector> {
     /// P̂ per pressure particle, for the CMPS gradient.
     pub(crate) p_hat: Vec<f64>,
     pub(crate) scratch: Vec<V>,
+    /// Particle shifts δr of the fluid (when shifting is on).
+    pub(crate) shift: Vec<V>,
     /// The state at the start of the step, restored when the step fails.
     pub(crate) start: Snapshot<V>,
     /// One CSV row.

@@ -11,13 +11,14 @@ use crate::operators::gradient::{
 };
 use crate::operators::kernel::Kernel;
 use crate::operators::number_density::number_density;
+use crate::operators::shifting::{ShiftInput, shift};
 use crate::operators::viscosity::{ViscousInput, viscous_acceleration};
 use crate::pressure::incompressibility::{NO_ROW, PoissonCoefficients};
 use crate::pressure::solver::{SolveFailure, SolveReport};
 use crate::pressure::source::SourceInput;
 use crate::simulation::hooks::{Stage, StageView};
 use crate::simulation::info::{StageTimes, StepInfo};
-use crate::simulation::params::{Outflow, TimeStep};
+use crate::simulation::params::{Outflow, Shifting, TimeStep};
 use crate::simulation::state::{Simulation, context};
 use crate::space::Vector;
 use rayon::prelude::*;
@@ -316,6 +317,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if let Some(c) = self.config.params.collision {
             self.collide(c.distance * self.config.params.l0, c.restitution);
         }
+        // 6½. Particle shifting (opt-in, Lind et al. 2012): δr = −A l₀ |u| Δt ∇C.
+        if let Some(s) = self.config.params.shifting {
+            self.shift_particles(s, dt);
+        }
         // 7. No-penetration guard (`penetration`).
         let guarded = self.guard_stage();
         self.notify(Stage::Correction, step, time, dt);
@@ -404,14 +409,56 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// the free-surface flags (paper §2.3).
     fn density_and_surface(&mut self) {
         number_density(&self.work.neighbors, &mut self.state.density);
+        let criterion = &self.config.params.free_surface;
         free_surface::detect(
-            &self.config.params.free_surface,
+            criterion,
             &self.state.density,
             &self.work.neighbors,
             self.config.lattice.n0,
             self.config.lattice.neighbors,
             &mut self.state.surface,
         );
+        if let Some(test) = &criterion.asymmetry {
+            let mut surface = std::mem::take(&mut self.state.surface);
+            let ctx = context(&self.config, &self.state, &self.work.neighbors);
+            free_surface::narrow_by_asymmetry(
+                test,
+                &ctx,
+                &self.state.density,
+                self.config.flat_asymmetry,
+                &mut surface,
+            );
+            self.state.surface = surface;
+        }
+    }
+
+    /// Stage 6½: particle shifting (Lind et al. 2012; `operators::shifting`), δrᵢ from the
+    /// concentration gradient at the corrected positions, applied to every fluid particle
+    /// at once.
+    fn shift_particles(&mut self, shifting: Shifting, dt: f64) {
+        let nf = self.state.fluid;
+        let l0 = self.config.params.l0;
+        let input = ShiftInput {
+            ctx: context(&self.config, &self.state, &self.work.neighbors),
+            kernel: &self.config.kernel,
+            re: self.config.re,
+            velocities: &self.state.velocities,
+            surface: &self.state.surface,
+            fluid: nf,
+            coefficient: shifting.coefficient,
+            max: shifting.max * l0,
+            l0,
+            dt,
+        };
+        let out = &mut self.work.shift;
+        out.resize(nf, V::ZERO);
+        out.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, d)| *d = shift(&input, i));
+        self.state.positions[..nf]
+            .par_iter_mut()
+            .zip(out.par_iter())
+            .for_each(|(r, d)| *r += *d);
     }
 
     /// Stage 5: u' = −(Δt/ρ)⟨∇P⟩ᵢ (paper eqs. 5 and 12, in the chosen gradient form),
@@ -643,7 +690,20 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             }
         };
         if sealed > 0 {
-            system.gauge_sealed(&self.work.sealed, &mut self.work.solution);
+            let g = self.config.params.gravity;
+            let up = if g.length() > 0.0 {
+                g * (-1.0 / g.length())
+            } else {
+                V::unit(V::DIM - 1)
+            };
+            let positions = &self.state.positions;
+            system.gauge_sealed(
+                &self.work.sealed,
+                &mut self.work.solution,
+                self.state.fluid,
+                self.config.params.l0,
+                |i| positions[i].dot(up),
+            );
         }
         if let Some(r) = self.work.solution.iter().position(|x| !x.is_finite()) {
             let particle = system.particle(r);
@@ -654,9 +714,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 quantity: "pressure",
             });
         }
+        // Negative pressures are cut to zero (water does not sustain tension at a free
+        // surface), except in sealed clusters, whose pressure is relative to its gauge.
         let np = self.state.pressure_particles();
         let solution = &self.work.solution;
         let row_of = &system.row_of;
+        let label = &self.work.sealed;
         self.state.pressure[..np]
             .par_iter_mut()
             .enumerate()
@@ -664,6 +727,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 let r = row_of[i];
                 *p = if r == NO_ROW {
                     0.0
+                } else if sealed > 0 && label[r as usize] != NO_ROW {
+                    solution[r as usize]
                 } else {
                     solution[r as usize].max(0.0)
                 };
@@ -752,6 +817,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             pressure_particles: self.state.pressure_particles(),
             l0: self.config.params.l0,
             re: self.config.re,
+            density: self.config.params.density,
+            gravity: self.config.params.gravity,
         };
         self.scene.probe_values.clear();
         for p in &self.scene.probes {

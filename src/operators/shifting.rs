@@ -1,0 +1,90 @@
+//! Particle shifting (Lind, Xu, Stansby & Rogers 2012), in MPS form: a step's particles
+//! move down the gradient of their concentration C = n/n⁰, which evens out clustering
+//! and voids without moving the fluid as a whole.
+//!
+//! δrᵢ = −D ∇Cᵢ,  D = A l₀ |uᵢ| Δt,  ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ,
+//!
+//! with w′ the kernel's slope (∇Cᵢ is the exact gradient of the particle's own number
+//! density n(rᵢ)/n⁰ with respect to its position), |δrᵢ| capped at a fraction of l₀. At the
+//! free surface the concentration falls for want of neighbours, not because of a void:
+//! there only the shift along the surface is kept, δr ← δr − (δr·n̂)n̂ with n̂ the unit
+//! vector of the neighbour-distribution vector Fᵢ
+//! ([`asymmetry_vector`](crate::operators::free_surface::asymmetry_vector)).
+
+use crate::operators::OperatorContext;
+use crate::operators::free_surface::asymmetry_vector;
+use crate::operators::kernel::Kernel;
+use crate::space::Vector;
+
+/// ∇Cᵢ of particle `i`: the gradient of n(rᵢ)/n⁰ over its neighbours within rₑ (fluid,
+/// wall and dummy), for the kernel `kernel` of radius `re` (m).
+pub fn concentration_gradient<V: Vector, K: Kernel>(
+    ctx: &OperatorContext<'_, V>,
+    kernel: &K,
+    re: f64,
+    i: usize,
+) -> V {
+    let ri = ctx.positions[i];
+    let mut g = V::ZERO;
+    for nb in ctx.neighbors.of(i) {
+        if nb.w == 0.0 {
+            continue;
+        }
+        let d = ri - ctx.positions[nb.j as usize];
+        let r = d.length();
+        if r > 0.0 {
+            g += d * (kernel.derivative(r, re) / r);
+        }
+    }
+    g * (1.0 / ctx.lattice.n0)
+}
+
+/// What the shift of one particle needs besides the operator context.
+pub struct ShiftInput<'a, V: Vector, K: Kernel> {
+    /// Positions, neighbour lists and lattice constants.
+    pub ctx: OperatorContext<'a, V>,
+    /// The kernel and its radius rₑ (m).
+    pub kernel: &'a K,
+    /// rₑ (m).
+    pub re: f64,
+    /// Velocities of the fluid particles.
+    pub velocities: &'a [V],
+    /// Free-surface flags of the pressure particles.
+    pub surface: &'a [bool],
+    /// Particles `0..fluid` are fluid.
+    pub fluid: usize,
+    /// A, the diffusion coefficient.
+    pub coefficient: f64,
+    /// The largest shift (m).
+    pub max: f64,
+    /// l₀ (m).
+    pub l0: f64,
+    /// Δt (s).
+    pub dt: f64,
+}
+
+/// The shift δrᵢ of fluid particle `i` (see the module docs).
+pub fn shift<V: Vector, K: Kernel>(s: &ShiftInput<'_, V, K>, i: usize) -> V {
+    let speed = s.velocities[i].length();
+    if speed == 0.0 {
+        return V::ZERO;
+    }
+    let diffusion = s.coefficient * s.l0 * speed * s.dt;
+    let mut d = concentration_gradient(&s.ctx, s.kernel, s.re, i) * -diffusion;
+    let near_surface = s.surface[i]
+        || s.ctx
+            .neighbors
+            .of(i)
+            .iter()
+            .any(|nb| nb.w != 0.0 && (nb.j as usize) < s.fluid && s.surface[nb.j as usize]);
+    if near_surface {
+        let f = asymmetry_vector(&s.ctx, i);
+        let len = f.length();
+        if len > 0.0 {
+            let n = f * (1.0 / len);
+            d -= n * d.dot(n);
+        }
+    }
+    let len = d.length();
+    if len > s.max { d * (s.max / len) } else { d }
+}
