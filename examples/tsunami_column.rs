@@ -17,7 +17,7 @@ use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid,
 };
 use mps::scene::geometry::BoxShape;
-use mps::{OutputConfig, Parameters, StageTimes};
+use mps::{OutputConfig, Parameters, Probe, StageTimes};
 use plot::Series;
 use series::{first_crossing, moving_average, peak, read_table, rms_difference};
 use std::fmt::Write as _;
@@ -70,6 +70,12 @@ struct Options {
     /// from the floor until its bottom clears 0.35 m, then held.
     #[arg(long)]
     gate_speed: Option<f64>,
+    /// Switch on particle shifting (`Parameters::shifting`, its defaults).
+    #[arg(long)]
+    shifting: bool,
+    /// Switch on the free-surface asymmetry test (`FreeSurfaceCriterion::asymmetry`).
+    #[arg(long)]
+    asymmetry: bool,
 }
 
 /// The pressure solvers the example offers.
@@ -125,6 +131,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ..params.collision.unwrap_or_default()
         });
     }
+    if o.shifting {
+        params.shifting = Some(mps::Shifting::default());
+    }
+    if o.asymmetry {
+        params.free_surface.asymmetry = Some(mps::operators::free_surface::Asymmetry::default());
+    }
     let case = match o.gate_speed {
         None => case,
         Some(v) => {
@@ -138,6 +150,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     };
     let mut sim = case
+        .probe(Probe::point_velocity("ldv_point", TSUNAMI_PROBE))
         .parameters(params)
         .solver(o.solver())
         .output(OutputConfig {
@@ -160,7 +173,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{bar:40} t = {msg} [{elapsed_precise} elapsed, ETA {eta}]",
     )?);
     let start = Instant::now();
-    let (mut t, mut fx, mut u) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut t, mut fx, mut u, mut u_point) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // The velocity profile ux(z) in front of the probe, at these times after the bore's
+    // arrival (diagnosis of the probe's reading).
+    let profile_after = [0.05, 0.1, 0.2, 0.3];
+    let (mut arrived, mut next_profile) = (None::<f64>, 0usize);
+    let mut profile =
+        String::from("time since arrival [s],z bin centre [m],fluid particles,mean ux [m/s]\n");
     let mut iterations = 0usize;
     let mut stages = StageTimes::default();
     let mut failure = None;
@@ -179,6 +198,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         t.push(sim.time());
         fx.push(sim.obstacle("column").ok_or("no column")?.force().x);
         u.push(sim.probe_values()[0]);
+        u_point.push(sim.probe_values()[3]);
+        if arrived.is_none() && sim.probe_values()[0] >= 0.5 {
+            arrived = Some(sim.time());
+        }
+        if let Some(a) = arrived
+            && next_profile < profile_after.len()
+            && sim.time() >= a + profile_after[next_profile]
+        {
+            velocity_profile(&sim, sim.time() - a, &mut profile);
+            next_profile += 1;
+        }
         if sim.steps() % 10 == 0 {
             let rate = sim.steps() as f64 / start.elapsed().as_secs_f64();
             bar.set_position((1000.0 * sim.time() / o.end) as u64);
@@ -307,8 +337,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let _ = writeln!(summary, "velocity: the bore did not reach the probe");
         }
     }
+    if let Some(arrival) = first_crossing(&t, &u_point, 0.5) {
+        let window = (f64::NEG_INFINITY, sim.time() - arrival);
+        let (rms, _) = rms_difference((&t, &u_point), (&tv, &ue), -arrival, window, false);
+        let _ = writeln!(
+            summary,
+            "point velocity (LDV: fluid only, weight (1 - r/re)^2 within re of the probe): bore arrives at {arrival:.3} s; aligned RMS velocity error {rms:.3} m/s over the record"
+        );
+    }
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), &summary)?;
+    std::fs::write(o.out.join("profile.csv"), &profile)?;
     let shift = onset.map_or(0.0, |onset| onset_exp - onset);
     let every = (t.len() / 4000).max(1);
     plot::lines(
@@ -369,5 +408,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match failure {
         Some(e) => Err(e.into()),
         None => Ok(()),
+    }
+}
+
+/// Appends the mean ux of the fluid particles within ±1.5 cm in x and ±3 cm in y of the
+/// probe, in 1 cm bins of z from the floor to 0.1 m, to `out` (CSV rows).
+fn velocity_profile(sim: &mps::Simulation<DVec3>, after: f64, out: &mut String) {
+    let bins = 10;
+    let (mut sum, mut count) = (vec![0.0; bins], vec![0usize; bins]);
+    for (r, v) in sim.positions()[..sim.fluid_count()]
+        .iter()
+        .zip(sim.velocities())
+    {
+        let d = *r - TSUNAMI_PROBE;
+        if d.x.abs() <= 0.015 && d.y.abs() <= 0.03 && r.z >= 0.0 {
+            let k = (r.z / 0.01) as usize;
+            if k < bins {
+                sum[k] += v.x;
+                count[k] += 1;
+            }
+        }
+    }
+    for k in 0..bins {
+        if count[k] > 0 {
+            let _ = writeln!(
+                out,
+                "{after:.3},{:.3},{},{:.4}",
+                (k as f64 + 0.5) * 0.01,
+                count[k],
+                sum[k] / count[k] as f64
+            );
+        }
     }
 }

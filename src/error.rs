@@ -110,6 +110,17 @@ pub enum BuildError {
         /// The repeated name.
         name: String,
     },
+    /// A surface patch names no obstacle of the scene, or its region holds none of the
+    /// obstacle's wetted faces.
+    #[error("patch `{name}` of obstacle `{obstacle}`: {reason}")]
+    InvalidPatch {
+        /// The patch's name.
+        name: String,
+        /// The obstacle it was given for.
+        obstacle: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// A probe's settings are invalid.
     #[error("invalid probe `{name}`: {reason}")]
     InvalidProbe {

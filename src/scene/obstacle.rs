@@ -12,6 +12,10 @@
 //! the load of the faces at a convex edge: a wall particle there sees the flow separate
 //! along the side face, is often flagged free surface (P = 0) and would drop the load of
 //! the front face it also carries.
+//!
+//! A named patch of the obstacle's surface (a face, or a box region of it) gets its own
+//! force: the same sum over the faces whose wall particle lay inside the patch's region
+//! when the scene was built (the patch moves with a moving obstacle).
 
 use crate::operators::OperatorContext;
 use crate::scene::ObstacleParticles;
@@ -30,6 +34,18 @@ pub struct Obstacle<V: Vector> {
     /// The solid's own acceleration (m/s²), which the face pressure's extrapolation
     /// subtracts from g (Adami et al. 2012, eq. 27 for a moving wall).
     pub(crate) acceleration: V,
+    /// Named surface patches and their forces.
+    pub(crate) patches: Vec<Patch<V>>,
+}
+
+/// A named part of an obstacle's surface: the wetted faces of the wall particles that lay
+/// inside a region at build.
+#[derive(Clone, Debug)]
+pub(crate) struct Patch<V: Vector> {
+    pub(crate) name: String,
+    /// `in_patch[k]` for the obstacle's k-th face particle.
+    pub(crate) faces: Vec<bool>,
+    pub(crate) force: V,
 }
 
 impl<V: Vector> Obstacle<V> {
@@ -51,6 +67,21 @@ impl<V: Vector> Obstacle<V> {
         self.torque
     }
 
+    /// The pressure force on the named surface patch after the last step (N), like
+    /// [`Obstacle::force`] over the patch's faces only; `None` for an unknown name (see
+    /// [`SimulationBuilder::patch`](crate::SimulationBuilder::patch)).
+    pub fn patch_force(&self, name: &str) -> Option<V> {
+        self.patches
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.force)
+    }
+
+    /// The names of the obstacle's surface patches, in the order they were added.
+    pub fn patch_names(&self) -> impl Iterator<Item = &str> {
+        self.patches.iter().map(|p| p.name.as_str())
+    }
+
     /// Number of wall particles carrying a wetted face.
     pub fn face_particles(&self) -> usize {
         self.particles.faces.len()
@@ -69,7 +100,10 @@ impl<V: Vector> Obstacle<V> {
         let mut force = V::ZERO;
         let mut torque = [0.0; 3];
         let body_force = gravity - self.acceleration;
-        for &(i, area) in &self.particles.faces {
+        for p in &mut self.patches {
+            p.force = V::ZERO;
+        }
+        for (k, &(i, area)) in self.particles.faces.iter().enumerate() {
             let i = i as usize;
             let mut f = V::ZERO;
             for a in 0..V::DIM {
@@ -81,6 +115,11 @@ impl<V: Vector> Obstacle<V> {
                 }
             }
             force += f;
+            for p in &mut self.patches {
+                if p.faces[k] {
+                    p.force += f;
+                }
+            }
             if let Some(c) = self.pivot {
                 let t = cross(to3(ctx.positions[i] - c), to3(f));
                 for (sum, t) in torque.iter_mut().zip(t) {

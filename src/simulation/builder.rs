@@ -14,7 +14,7 @@ use crate::operators::neighbors::{CellGrid, NeighborList};
 use crate::pressure::incompressibility::PressureSystem;
 use crate::pressure::solver::{ConjugateGradient, LinearSolver};
 use crate::scene::geometry::{Aabb, Lattice, Shape, ShapeError};
-use crate::scene::obstacle::Obstacle;
+use crate::scene::obstacle::{Obstacle, Patch};
 use crate::scene::penetration::Solids;
 use crate::scene::{FluidOverlap, Movement, Solid, fill, owned};
 use crate::simulation::hooks::StepHooks;
@@ -45,6 +45,8 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     solver: Box<dyn LinearSolver>,
     lattice_origin: V,
     hooks: Box<dyn StepHooks<V>>,
+    /// Surface patches: (obstacle, patch name, region).
+    patches: Vec<(String, String, Aabb<V>)>,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
@@ -123,6 +125,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             solver: self.solver,
             lattice_origin: self.lattice_origin,
             hooks: self.hooks,
+            patches: self.patches,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -176,6 +179,21 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             Movement::Floating(floating),
         )
     }
+    /// Adds a named patch of obstacle `obstacle`'s surface: the wetted faces of its wall
+    /// particles inside `region` (a face of a column, a band of a wall), whose force
+    /// [`Obstacle::patch_force`] reports beside the net force. `build()` rejects a patch
+    /// of an unknown obstacle, a repeated patch name, or a region holding none of the
+    /// obstacle's wetted faces ([`BuildError::InvalidPatch`]).
+    pub fn patch(
+        mut self,
+        obstacle: impl Into<String>,
+        name: impl Into<String>,
+        region: Aabb<V>,
+    ) -> Self {
+        self.patches.push((obstacle.into(), name.into(), region));
+        self
+    }
+
     /// Adds a named obstacle that moves as `motion` prescribes, its pressure force
     /// measured every step (see [`moving_boundary`](Self::moving_boundary) for how a
     /// solid moves). Its face pressure is extrapolated from the fluid with g alone, not
@@ -419,8 +437,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 torque: [0.0; 3],
                 pivot: None,
                 acceleration: V::ZERO,
+                patches: Vec::new(),
             })
             .collect();
+        add_patches(&self.patches, &mut obstacles, &filled.positions)?;
         let mut bodies = moving_bodies(
             &self.solids,
             &filled.owners,
@@ -447,6 +467,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         for s in self.solids.iter().filter(|s| s.obstacle) {
             header.extend((0..V::DIM).map(|k| format!("{}_F{} [N]", s.name, AXES[k])));
+            for (_, patch, _) in self.patches.iter().filter(|p| p.0 == s.name) {
+                header.extend((0..V::DIM).map(|k| format!("{}.{patch}_F{} [N]", s.name, AXES[k])));
+            }
         }
         for pr in &self.probes {
             header.extend(pr.columns());
@@ -773,6 +796,45 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             solver: Box::new(ConjugateGradient::multigrid()),
             lattice_origin: V::ZERO,
             hooks: Box::new(()),
+            patches: Vec::new(),
         }
     }
+}
+
+/// Gives each obstacle its patches: the faces whose wall particle (at its built position)
+/// lies in the patch's region.
+fn add_patches<V: Vector>(
+    patches: &[(String, String, Aabb<V>)],
+    obstacles: &mut [Obstacle<V>],
+    positions: &[V],
+) -> Result<(), BuildError> {
+    for (obstacle, name, region) in patches {
+        let bad = |reason: &'static str| BuildError::InvalidPatch {
+            name: name.clone(),
+            obstacle: obstacle.clone(),
+            reason,
+        };
+        let o = obstacles
+            .iter_mut()
+            .find(|o| &o.name == obstacle)
+            .ok_or_else(|| bad("the scene has no obstacle of that name"))?;
+        if o.patches.iter().any(|p| &p.name == name) {
+            return Err(bad("the obstacle already has a patch of that name"));
+        }
+        let faces: Vec<bool> = o
+            .particles
+            .faces
+            .iter()
+            .map(|&(i, _)| region.contains(positions[i as usize]))
+            .collect();
+        if !faces.iter().any(|&f| f) {
+            return Err(bad("the region holds none of the obstacle's wetted faces"));
+        }
+        o.patches.push(Patch {
+            name: name.clone(),
+            faces,
+            force: V::ZERO,
+        });
+    }
+    Ok(())
 }

@@ -788,6 +788,9 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             self.work.row.push(self.state.time);
             for o in &self.scene.obstacles {
                 self.work.row.extend((0..V::DIM).map(|k| o.force.get(k)));
+                for p in &o.patches {
+                    self.work.row.extend((0..V::DIM).map(|k| p.force.get(k)));
+                }
             }
             self.work.row.extend_from_slice(&self.scene.probe_values);
             out.row(&self.work.row).map_err(fail)?;
