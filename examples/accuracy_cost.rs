@@ -15,13 +15,14 @@ use glam::DVec2;
 #[path = "common/series.rs"]
 mod series;
 use mps::cases::{KO_COLUMN, dam_break_2d, tsunami_column};
+use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
     MultigridParams, Preconditioner,
 };
 use mps::scene::geometry::{BoxShape, Tank};
-use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep, Vector};
+use mps::{Collision, Parameters, PressureSource, Shifting, Simulation, TimeStep, Vector};
 use plot::Series;
 use series::{first_crossing, moving_average, peak, read_table, rms_difference};
 use std::fmt::Write as _;
@@ -74,9 +75,12 @@ enum Knob {
     Cholesky,
     Courant01,
     Courant04,
+    Shifting,
+    Asymmetry,
+    ShiftingAsymmetry,
 }
 
-const KNOBS: [Knob; 17] = [
+const KNOBS: [Knob; 20] = [
     Knob::Standard,
     Knob::Laplacian31,
     Knob::Cmps,
@@ -94,6 +98,9 @@ const KNOBS: [Knob; 17] = [
     Knob::Cholesky,
     Knob::Courant01,
     Knob::Courant04,
+    Knob::Shifting,
+    Knob::Asymmetry,
+    Knob::ShiftingAsymmetry,
 ];
 
 fn cg<P: Preconditioner + 'static>(tolerance: f64, preconditioner: P) -> Box<dyn LinearSolver> {
@@ -124,6 +131,9 @@ impl Knob {
             Knob::Cholesky => "cholesky",
             Knob::Courant01 => "courant_0.1",
             Knob::Courant04 => "courant_0.4",
+            Knob::Shifting => "shifting",
+            Knob::Asymmetry => "asymmetry",
+            Knob::ShiftingAsymmetry => "shifting_asymmetry",
         }
     }
 
@@ -149,6 +159,11 @@ impl Knob {
             Knob::Cholesky => "sparse Cholesky",
             Knob::Courant01 => "Courant number 0.1",
             Knob::Courant04 => "Courant number 0.4",
+            Knob::Shifting => "particle shifting, A = 2, at most 0.1 l0 a step (Lind et al. 2012)",
+            Knob::Asymmetry => {
+                "free surface only where the neighbours are uneven, α = 0.5, β_c = 0.8 (Khayyer et al. 2009)"
+            }
+            Knob::ShiftingAsymmetry => "shifting and the asymmetry test together",
         }
     }
 
@@ -196,6 +211,12 @@ impl Knob {
             | Knob::CgIdentity
             | Knob::MultigridF32
             | Knob::Cholesky => {}
+            Knob::Shifting => p.shifting = Some(Shifting::default()),
+            Knob::Asymmetry => p.free_surface.asymmetry = Some(Asymmetry::default()),
+            Knob::ShiftingAsymmetry => {
+                p.shifting = Some(Shifting::default());
+                p.free_surface.asymmetry = Some(Asymmetry::default());
+            }
             Knob::Courant01 => {
                 p.time_step = TimeStep::Courant {
                     courant: 0.1,

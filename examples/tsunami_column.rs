@@ -76,6 +76,10 @@ struct Options {
     /// Switch on the free-surface asymmetry test (`FreeSurfaceCriterion::asymmetry`).
     #[arg(long)]
     asymmetry: bool,
+    /// Compressibility α of the pressure equation (1/Pa) (default: the case's, water's
+    /// 4.5e-10); 1/(ρ c²) with c a chosen speed of sound.
+    #[arg(long)]
+    compressibility: Option<f64>,
 }
 
 /// The pressure solvers the example offers.
@@ -130,6 +134,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             distance: d,
             ..params.collision.unwrap_or_default()
         });
+    }
+    if let Some(a) = o.compressibility {
+        params.compressibility = a;
     }
     if o.shifting {
         params.shifting = Some(mps::Shifting::default());
@@ -260,6 +267,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "fluid particles that left the domain (thrown over the tank's walls, removed): {}",
         sim.left_domain()
     );
+    if let Some(e) = &failure {
+        let _ = writeln!(summary, "the run stopped at t = {:.3} s: {e}", sim.time());
+    }
     let _ = writeln!(
         summary,
         "time in the stages [s]: explicit {:.1}, neighbours {:.1}, density and surface {:.1}, assembly {:.1}, solve {:.1} (of which preconditioner set-up {:.1}), correction {:.1}, measurement {:.1}",
