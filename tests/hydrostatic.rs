@@ -4,11 +4,18 @@
 use approx::assert_relative_eq;
 use glam::{DVec2, DVec3};
 use mps::scene::geometry::{BoxShape, Tank};
-use mps::{Parameters, Probe, Simulation, Vector};
+use mps::{Parameters, Probe, Shifting, Simulation, Vector};
 
 /// Runs still water of depth `h` in a tank and returns the time-averaged pressure of a
 /// probe at height `z_probe` over [t_settle, t_end], with the expected value.
-fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f64, f64) {
+fn settle<V: Vector>(
+    width: V,
+    h: f64,
+    l0: f64,
+    t_settle: f64,
+    t_end: f64,
+    shifting: Option<Shifting>,
+) -> (f64, f64) {
     let up = V::DIM - 1;
     let top = V::from_fn(|k| if k == up { h } else { width.get(k) });
     let tank_top = V::from_fn(|k| if k == up { 2.0 * h } else { width.get(k) });
@@ -16,6 +23,7 @@ fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f
     let probe_at = V::from_fn(|k| if k == up { z_probe } else { 0.5 * width.get(k) });
     let params = Parameters::<V> {
         l0,
+        shifting,
         ..Parameters::default()
     };
     let mut sim = Simulation::<V>::builder()
@@ -59,14 +67,34 @@ fn settle<V: Vector>(width: V, h: f64, l0: f64, t_settle: f64, t_end: f64) -> (f
 
 #[test]
 fn hydrostatic_2d_pressure_near_bottom_within_3_percent() {
-    let (p, expected) = settle(DVec2::new(0.4, 0.0), 0.2, 0.01, 1.0, 2.0);
+    let (p, expected) = settle(DVec2::new(0.4, 0.0), 0.2, 0.01, 1.0, 2.0, None);
     eprintln!("2D mean bottom pressure {p:.1} Pa, expected {expected:.1} Pa");
     assert_relative_eq!(p, expected, max_relative = 0.03);
 }
 
 #[test]
 fn hydrostatic_3d_pressure_near_bottom_within_3_percent() {
-    let (p, expected) = settle(DVec3::new(0.1, 0.1, 0.0), 0.2, 0.01, 0.5, 1.0);
+    let (p, expected) = settle(DVec3::new(0.1, 0.1, 0.0), 0.2, 0.01, 0.5, 1.0, None);
     eprintln!("3D mean bottom pressure {p:.1} Pa, expected {expected:.1} Pa");
     assert_relative_eq!(p, expected, max_relative = 0.03);
+}
+
+/// With particle shifting the packing stays even and the pressure near the bottom is
+/// hydrostatic within 1% in 2D and 3D (issue 12's target; standard MPS reads +2.1% and
+/// −1.0%, the tests above). The same scenes, both averaged over t ∈ [1, 2] s: shifting
+/// rearranges the initial lattice during the first second, and the 3D reading over
+/// [0.5, 1] s is still −1.8% (measured +0.65% in 2D and −0.62% in 3D over [1, 2] s).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn hydrostatic_with_shifting_within_1_percent() {
+    let s = Some(Shifting::default());
+    let (p2, e2) = settle(DVec2::new(0.4, 0.0), 0.2, 0.01, 1.0, 2.0, s);
+    let (p3, e3) = settle(DVec3::new(0.1, 0.1, 0.0), 0.2, 0.01, 1.0, 2.0, s);
+    eprintln!(
+        "with shifting: 2D {p2:.1} Pa ({:+.2}%), 3D {p3:.1} Pa ({:+.2}%), expected {e2:.1} Pa",
+        100.0 * (p2 / e2 - 1.0),
+        100.0 * (p3 / e3 - 1.0)
+    );
+    assert_relative_eq!(p2, e2, max_relative = 0.01);
+    assert_relative_eq!(p3, e3, max_relative = 0.01);
 }
