@@ -161,7 +161,7 @@ impl Knob {
             Knob::Courant04 => "Courant number 0.4",
             Knob::Shifting => "particle shifting, A = 2, at most 0.1 l0 a step (Lind et al. 2012)",
             Knob::Asymmetry => {
-                "free surface only where the neighbours are uneven, α = 0.5, β_c = 0.8 (Khayyer et al. 2009)"
+                "free surface only where the neighbours are uneven, α = 0.5, β_c = 0.9 (Khayyer et al. 2009)"
             }
             Knob::ShiftingAsymmetry => "shifting and the asymmetry test together",
         }

@@ -687,9 +687,9 @@ fn asymmetry_vector_on_a_flat_surface() {
         assert_abs_diff_eq!(f2 / flat, second, epsilon = 0.002);
         let deep = free_surface::asymmetry_vector(&ctx, at(-3.0 * l0)).length();
         assert_abs_diff_eq!(deep, 0.0, epsilon = 1e-12 * flat);
-        // Every particle flagged (n* = 0.9 n⁰ < β n⁰): the test keeps the top row and
+        // Every particle flagged (n* = 0.93 n⁰ < β n⁰): the test keeps the top row and
         // clears the interior.
-        let density = vec![0.9 * ctx.lattice().n0; pts.len()];
+        let density = vec![0.93 * ctx.lattice().n0; pts.len()];
         let mut surface = vec![true; pts.len()];
         free_surface::narrow_by_asymmetry(
             &Asymmetry::default(),
