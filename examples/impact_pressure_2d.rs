@@ -10,10 +10,14 @@
 //! sensor histories to `<out>/<config>.csv`, and prints, per sensor, the first time the
 //! reading passes 1 kPa and the peak of the raw history and of the history averaged over
 //! the sampling windows of 1, 5 and 20 kHz acquisition (a window's mean, as an ideal
-//! anti-aliased transducer reports it).
+//! anti-aliased transducer reports it). `sensor_0.01.png` plots the lowest sensor's raw
+//! history for every configuration.
 //!
 //! `cargo run --release --example impact_pressure_2d -- [--l0 M] [--out DIR]`
 //! (default l₀ = L/40 = 0.00365 m, out = out/impact_pressure_2d)
+
+#[path = "common/plot.rs"]
+mod plot;
 
 use mps::cases::{KO_COLUMN as L, dam_break_2d};
 use mps::glam::DVec2;
@@ -72,6 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     ];
     let mut report = String::new();
+    let mut lowest = Vec::new();
     for (name, shifting, asymmetry, alpha) in configs {
         let mut builder = dam_break_2d(o.l0);
         let mut p = *builder.parameters_ref();
@@ -138,6 +143,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rayon::current_num_threads(),
             failure.map_or(String::new(), |e| format!("; stopped: {e}"))
         );
+        lowest.push((
+            name,
+            t.iter()
+                .zip(&series[0])
+                .filter(|(t, _)| (0.2..=0.45).contains(*t))
+                .map(|(t, p)| (*t, *p))
+                .collect::<Vec<_>>(),
+        ));
         for (k, z) in HEIGHTS.iter().enumerate() {
             let s = &series[k];
             let first = t.iter().zip(s).find(|(_, p)| **p > 1000.0).map(|(t, _)| *t);
@@ -155,5 +168,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     print!("{report}");
     std::fs::write(o.out.join("summary.txt"), report)?;
+    let curves: Vec<plot::Series<'_>> = lowest
+        .iter()
+        .map(|(name, points)| plot::Series {
+            label: name,
+            points: points.clone(),
+            line: true,
+        })
+        .collect();
+    plot::lines(
+        &o.out.join("sensor_0.01.png"),
+        &format!("Far-wall sensor at z = 0.01 m, raw, l0 = {} m", o.l0),
+        "t [s]",
+        "p [Pa]",
+        &curves,
+    )?;
     Ok(())
 }

@@ -111,16 +111,18 @@ fn surge_front_runs_along_any_direction() {
 /// averaged over 0.5–2 s (the face extrapolation adds ρ g Δz from each fluid particle to
 /// the sensor's point, so the reading is the pressure at the wall itself). The run uses
 /// particle shifting, whose even packing carries the hydrostatic pressure to within 1%
-/// (measured 0.3–0.9%); standard MPS reads about 3% high at every sensor, the excess its
-/// disordered packing asks of the pressure (docs/validation.md). A point-velocity (LDV)
+/// (measured 0.3–0.9%); a second run of standard MPS is printed, not asserted: it reads
+/// about 3% high at every sensor, the excess its disordered packing asks of the pressure
+/// (docs/validation.md). A point-velocity (LDV)
 /// probe in the middle of the water reads |uₓ| + |u_z| below 0.05 m/s on average.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn wall_pressure_sensors_read_hydrostatic_pressure() {
     let (w, h, l0, rho, g) = (0.3, 0.2, 0.01, 1000.0, 9.81);
     let heights = [0.02, 0.05, 0.1, 0.15];
-    {
-        let shifting = Some(mps::Shifting::default());
+    // With shifting (asserted), then standard MPS (printed only: its excess is the
+    // scheme's, not the sensor's).
+    for shifting in [Some(mps::Shifting::default()), None] {
         let mut builder = Simulation::<DVec2>::builder()
             .parameters(Parameters {
                 l0,
@@ -155,7 +157,14 @@ fn wall_pressure_sensors_read_hydrostatic_pressure() {
         for (k, z) in heights.iter().enumerate() {
             let read = sums[k] / n as f64;
             let exact = rho * g * (h - z);
-            println!("sensor at z = {z}: {read:.1} Pa, ρ g (H − z) = {exact:.1} Pa");
+            println!(
+                "shifting {}: sensor at z = {z}: {read:.1} Pa, ρ g (H − z) = {exact:.1} Pa ({:+.2}%)",
+                shifting.is_some(),
+                100.0 * (read / exact - 1.0)
+            );
+        }
+        if shifting.is_none() {
+            continue;
         }
         for (k, z) in heights.iter().enumerate() {
             let exact = rho * g * (h - z);
