@@ -2,14 +2,16 @@
 //! whole-step time of one 3D scene — a block of about 20k fluid particles collapsing in a
 //! tank past a plate — with nothing extra, then with each effect switched on alone:
 //! viscosity (ν = 1e-6 m²/s), the collision correction, four probes, the plate as a
-//! measured obstacle (rather than a plain boundary), the CSV time series, and the CSV
-//! with a ParaView frame every step. `cargo bench --bench effects`.
+//! measured obstacle (rather than a plain boundary), a moving plate, particle shifting,
+//! the free-surface asymmetry test, the CSV time series, and the CSV with a ParaView
+//! frame every step. `cargo bench --bench effects`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use mps::dynamics::Kinematics;
+use mps::operators::free_surface::Asymmetry;
 use mps::scene::geometry::{BoxShape, Tank};
-use mps::{Collision, OutputConfig, Parameters, Probe, Simulation, SimulationBuilder};
+use mps::{Collision, OutputConfig, Parameters, Probe, Shifting, Simulation, SimulationBuilder};
 use std::time::Duration;
 
 const L0: f64 = 0.01;
@@ -85,6 +87,19 @@ fn benches(c: &mut Criterion) {
                 )
             }),
         ),
+        (
+            "shifting",
+            scene(Parameters {
+                shifting: Some(Shifting::default()),
+                ..base
+            })
+            .boundary(plate()),
+        ),
+        ("asymmetry", {
+            let mut p = base;
+            p.free_surface.asymmetry = Some(Asymmetry::default());
+            scene(p).boundary(plate())
+        }),
         (
             "csv_output",
             scene(base).boundary(plate()).output(OutputConfig {

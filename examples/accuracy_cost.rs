@@ -652,7 +652,7 @@ fn analyse(
     };
     for &case in cases {
         let (label, targets) = units(case);
-        let mut series = Vec::new();
+        let (mut series, mut notes): (Vec<Series<'_>>, Vec<Vec<String>>) = (Vec::new(), Vec::new());
         // Configurations that ran at every resolution of the case: only those are
         // recommended (a lucky coarse run of a configuration that fails when refined is
         // no recommendation).
@@ -671,22 +671,26 @@ fn analyse(
             if let Some(o) = order(&mine) {
                 let _ = writeln!(orders, "{case},{},{o:.2}", config.name());
             }
+            let finite: Vec<&&Row> = mine.iter().filter(|r| r.error.is_finite()).collect();
             series.push(Series {
                 label: config.name(),
-                points: mine
-                    .iter()
-                    .filter(|r| r.error.is_finite())
-                    .map(|r| (r.wall, r.error.max(1e-3)))
-                    .collect(),
+                points: finite.iter().map(|r| (r.wall, r.error.max(1e-3))).collect(),
                 line: true,
             });
+            notes.push(
+                finite
+                    .iter()
+                    .map(|r| format!(" {}", (r.l0 * 1e5).round() / 1e5))
+                    .collect(),
+            );
         }
-        plot::log_log(
+        plot::pareto(
             &out.join(format!("pareto_{case}.png")),
-            &format!("{case}: error against cost ({threads} threads)"),
+            &format!("{case}: error against cost ({threads} threads), points labelled with l0 [m]"),
             "wall time [s]",
             label,
             &series,
+            &notes,
         )?;
         let _ = writeln!(
             rec,

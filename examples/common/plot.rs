@@ -117,6 +117,49 @@ pub fn log_log(
     y_label: &str,
     series: &[Series<'_>],
 ) -> Result<(), Box<dyn std::error::Error>> {
+    draw_log_log(path, title, x_label, y_label, series, None)
+}
+
+/// Like [`log_log`], with each point annotated by its text in `notes` (one vector per
+/// series, one text per point, e.g. its l₀) and the Pareto front of all the points (those
+/// that no other point beats in both coordinates) drawn as a thick grey line.
+#[allow(dead_code)]
+pub fn pareto(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series<'_>],
+    notes: &[Vec<String>],
+) -> Result<(), Box<dyn std::error::Error>> {
+    draw_log_log(path, title, x_label, y_label, series, Some(notes))
+}
+
+/// The points of `series` that no other point beats in both coordinates, by x.
+fn front(series: &[Series<'_>]) -> Vec<(f64, f64)> {
+    let mut all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite())
+        .collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for p in all {
+        if out.last().is_none_or(|q| p.1 < q.1) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn draw_log_log(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series<'_>],
+    notes: Option<&[Vec<String>]>,
+) -> Result<(), Box<dyn std::error::Error>> {
     register_font();
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -134,14 +177,26 @@ pub fn log_log(
         .y_desc(y_label)
         .label_style(("sans-serif", 15))
         .draw()?;
+    if notes.is_some() {
+        chart
+            .draw_series(LineSeries::new(
+                front(series),
+                RGBColor(160, 160, 160).stroke_width(6),
+            ))?
+            .label("Pareto front")
+            .legend(|(x, y)| {
+                PathElement::new(
+                    [(x, y), (x + 20, y)],
+                    RGBColor(160, 160, 160).stroke_width(6),
+                )
+            });
+    }
     for (k, s) in series.iter().enumerate() {
         let color = COLORS[k % COLORS.len()];
-        let points: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .copied()
-            .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+        let kept: Vec<usize> = (0..s.points.len())
+            .filter(|&i| s.points[i].0 > 0.0 && s.points[i].1 > 0.0)
             .collect();
+        let points: Vec<(f64, f64)> = kept.iter().map(|&i| s.points[i]).collect();
         if s.line {
             chart.draw_series(LineSeries::new(
                 points.iter().copied(),
@@ -152,6 +207,17 @@ pub fn log_log(
             .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?
             .label(s.label)
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        if let Some(text) = notes.and_then(|n| n.get(k)) {
+            chart.draw_series(kept.iter().filter_map(|&i| {
+                text.get(i).map(|t| {
+                    Text::new(
+                        t.clone(),
+                        s.points[i],
+                        ("sans-serif", 12).into_font().color(&color),
+                    )
+                })
+            }))?;
+        }
     }
     chart
         .configure_series_labels()
