@@ -265,3 +265,51 @@ fn erfc(x: f64) -> f64 {
                 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
     poly * (-x * x).exp()
 }
+
+/// A tank of water in an elevator: the whole tank, a moving obstacle, rises with a
+/// constant acceleration a = g from rest (z = ½ a t²). In the tank's frame the water
+/// feels g + a, so the floor carries ρ (g + a) H W (W = 0.2 m wide, H = 0.1 m deep, per
+/// metre in 2D; the side walls' loads cancel). The face pressure's extrapolation from the
+/// fluid to the wall must use g less the tank's acceleration: with g alone the floor
+/// loses ρ a Δz W over the distance Δz from the fluid to its faces (measured −5.3% with
+/// the acceleration left out). Over 0.2–0.4 s (after the start's transient), with
+/// particle shifting (hydrostatic within 1%), the mean vertical force is within 2% of
+/// ρ (g + a) H W (measured −0.2%).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn an_accelerating_tank_loads_its_floor_with_the_apparent_gravity() {
+    let (w, h, l0, rho, g) = (0.2, 0.1, 0.01, 1000.0, 9.81);
+    let a = g;
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            shifting: Some(mps::Shifting::default()),
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)))
+        .moving_obstacle(
+            "tank",
+            Tank::new(DVec2::ZERO, DVec2::new(w, 2.0 * h), 4.0 * l0),
+            move |t: f64| {
+                Kinematics::translation(DVec2::new(0.0, 0.5 * a * t * t), DVec2::new(0.0, a * t))
+            },
+        )
+        .domain(Aabb::new(DVec2::new(-0.1, -0.1), DVec2::new(0.3, 2.2)))
+        .build()
+        .unwrap();
+    let (mut sum, mut n) = (0.0, 0);
+    while sim.time() < 0.4 {
+        sim.step().unwrap();
+        if sim.time() >= 0.2 {
+            sum -= sim.obstacle("tank").unwrap().force().y;
+            n += 1;
+        }
+    }
+    let mean = sum / n as f64;
+    let exact = rho * (g + a) * h * w;
+    println!(
+        "floor force {mean:.1} N/m, ρ (g + a) H W = {exact:.1} N/m ({:+.2}%)",
+        100.0 * (mean / exact - 1.0)
+    );
+    assert_relative_eq!(mean, exact, max_relative = 0.02);
+}

@@ -21,6 +21,9 @@ pub(crate) struct MovingBody<V: Vector> {
     pub reference: Vec<V>,
     /// Each obstacle face's area vector on the body as built (turned with the body).
     pub faces: Vec<V>,
+    /// The time and the centre's velocity of the last placement (a prescribed body's
+    /// acceleration over a step is the change of its velocity since then).
+    pub last: Option<(f64, V)>,
 }
 
 /// What moves a body: a prescribed motion, or the fluid and gravity.
@@ -79,7 +82,7 @@ impl<V: Vector> Bodies<V> {
     ) -> Result<(), PlaceError> {
         let mut vmax: f64 = 0.0;
         self.fastest = 0;
-        for (k, b) in self.list.iter().enumerate() {
+        for (k, b) in self.list.iter_mut().enumerate() {
             let kin: Kinematics<V> = b.drive.kinematics(t);
             if kin.first_non_finite().is_some() {
                 return Err(PlaceError::NonFinite {
@@ -109,6 +112,18 @@ impl<V: Vector> Bodies<V> {
             if let Some(o) = b.obstacle {
                 for (face, &area) in obstacles[o].particles.faces.iter_mut().zip(&b.faces) {
                     face.1 = kin.rotate(area);
+                }
+                // A prescribed obstacle's face pressure subtracts the centre's mean
+                // acceleration over the step, (v(t) − v(t₀))/(t − t₀) (Adami et al. 2012,
+                // eq. 27 for a moving wall); placing it back in time (a failed step
+                // undone) keeps the acceleration and only moves the reference.
+                if matches!(b.drive, Drive::Prescribed(_)) {
+                    if let Some((t0, v0)) = b.last
+                        && t > t0
+                    {
+                        obstacles[o].acceleration = (kin.velocity - v0) * (1.0 / (t - t0));
+                    }
+                    b.last = Some((t, kin.velocity));
                 }
             }
         }

@@ -196,9 +196,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
 
     /// Adds a named obstacle that moves as `motion` prescribes, its pressure force
     /// measured every step (see [`moving_boundary`](Self::moving_boundary) for how a
-    /// solid moves). Its face pressure is extrapolated from the fluid with g alone, not
-    /// g less the obstacle's acceleration (which a motion does not give): a fast-
-    /// accelerating obstacle's force misses ρ a·d over the half spacing d to its faces.
+    /// solid moves). Its face pressure is extrapolated from the fluid with g less the
+    /// obstacle's acceleration, the change of the motion's centre velocity over each step
+    /// (a rotating obstacle's faces see the centre's acceleration, not their own).
     pub fn moving_obstacle(
         self,
         name: impl Into<String>,
@@ -690,6 +690,7 @@ fn moving_bodies<V: Vector>(
             particles,
             reference,
             faces,
+            last: None,
         });
     }
     let floating = list
