@@ -6,18 +6,22 @@
 //! holds one run's summary.txt; the committed page: `docs/results/convergence/`).
 //!
 //! Errors, as the summary states them against the experiment: the smoothed peak force
-//! (%), the RMS force error over [onset, onset + 1.6 s] (N), the RMS velocity error over
+//! (%), the raw peak (the series' largest force against the record's, %), the RMS force error over [onset, onset + 1.6 s] (N), the RMS velocity error over
 //! the record (m/s; the averaging-sphere probe and the point probe where the run has
 //! it), the force onset (s), and the negative peak's depth (N) and time on the
 //! experiment's clock (s).
-//! The observed order p is the least-squares slope of log |error| against log l₀
+//! The observed order p is the least-squares slope of log |error| against log l₀ over
+//! the runs that state the error (at least three)
 //! (error ∝ l₀ᵖ; p > 0 means the error falls with l₀, p ≤ 0 that it does not converge
 //! over the range).
 
 #[path = "common/plot.rs"]
 mod plot;
+#[path = "common/series.rs"]
+mod series;
 
 use plot::Series;
+use series::read_table;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -36,6 +40,7 @@ struct Run {
     l0: f64,
     name: String,
     peak: f64,
+    raw_peak: f64,
     rms_force: f64,
     rms_velocity: f64,
     rms_point: f64,
@@ -65,7 +70,22 @@ fn parse(dir: &std::path::Path) -> Result<Run, Box<dyn std::error::Error>> {
     let (sim, exp) = l.split_once("; experiment").unwrap_or(("", ""));
     let negative = after(sim, "(aligned") - after(exp, "N at");
     let negative_force = after(sim, "negative peak:") - after(exp, "");
+    // The raw (unsmoothed) peak from the run's series against the measured raw peak.
+    let raw_peak = match std::fs::read_to_string(dir.join("series.csv")) {
+        Ok(series) => {
+            let sim = series
+                .lines()
+                .skip(1)
+                .filter_map(|l| l.split(',').nth(1)?.parse::<f64>().ok())
+                .fold(f64::NEG_INFINITY, f64::max);
+            let (_, fe) = read_table(include_str!("../tests/data/yeh_petroff_force.txt"));
+            let exp = fe.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            100.0 * (sim - exp) / exp
+        }
+        Err(_) => f64::NAN,
+    };
     Ok(Run {
+        raw_peak,
         l0: after(line("tsunami_column"), "l0 ="),
         name: dir
             .file_name()
@@ -80,14 +100,16 @@ fn parse(dir: &std::path::Path) -> Result<Run, Box<dyn std::error::Error>> {
     })
 }
 
-/// Least-squares slope of log |e| against log l₀ over the finite, non-zero points.
+/// Least-squares slope of log |e| against log l₀ over the finite, non-zero points (at
+/// least three).
 fn order(points: &[(f64, f64)]) -> f64 {
     let p: Vec<(f64, f64)> = points
         .iter()
         .filter(|(l, e)| e.is_finite() && *e != 0.0 && *l > 0.0)
         .map(|(l, e)| (l.ln(), e.abs().ln()))
         .collect();
-    if p.len() < 2 {
+    // Two points give a slope but no sign of whether it is an order.
+    if p.len() < 3 {
         return f64::NAN;
     }
     let n = p.len() as f64;
@@ -110,8 +132,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect::<Result<Vec<_>, _>>()?;
     runs.sort_by(|a, b| b.l0.total_cmp(&a.l0));
     type Field = fn(&Run) -> f64;
-    let fields: [(&str, Field); 7] = [
-        ("peak force error [%]", |r| r.peak),
+    let fields: [(&str, Field); 8] = [
+        ("peak force error (0.02 s average) [%]", |r| r.peak),
+        ("raw peak force error [%]", |r| r.raw_peak),
         ("RMS force error [N]", |r| r.rms_force),
         ("RMS velocity error, sphere probe [m/s]", |r| r.rms_velocity),
         ("RMS velocity error, point probe [m/s]", |r| r.rms_point),
