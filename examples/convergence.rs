@@ -6,14 +6,13 @@
 //! holds one run's summary.txt; the committed page: `docs/results/convergence/`).
 //!
 //! Errors, as the summary states them against the experiment: the smoothed peak force
-//! (%), the raw peak (the series' largest force against the record's, %), the RMS force error over [onset, onset + 1.6 s] (N), the RMS velocity error over
-//! the record (m/s; the averaging-sphere probe and the point probe where the run has
-//! it), the force onset (s), and the negative peak's depth (N) and time on the
-//! experiment's clock (s).
+//! (%), the raw peak (the series' largest force against the record's, %), the RMS force
+//! error over [onset, onset + 1.6 s] (N), the RMS velocity error over the record (m/s;
+//! the averaging-sphere probe and the point probe where the run has it), the force
+//! onset (s), and the negative peak's depth (N) and time on the experiment's clock (s).
 //! The observed order p is the least-squares slope of log |error| against log l₀ over
-//! the runs that state the error (at least three)
-//! (error ∝ l₀ᵖ; p > 0 means the error falls with l₀, p ≤ 0 that it does not converge
-//! over the range).
+//! the runs that state the error, at least three (error ∝ l₀ᵖ; p > 0 means the error
+//! falls with l₀, p ≤ 0 that it does not converge over the range).
 
 #[path = "common/plot.rs"]
 mod plot;
