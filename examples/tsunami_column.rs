@@ -340,7 +340,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let (rms, _) = rms_difference((&t, &u), (&tv, &ue), -arrival, window, false);
             let _ = writeln!(
                 summary,
-                "velocity at the probe {TSUNAMI_PROBE} (radius {probe_radius} m): bore arrives at {arrival:.3} s (u >= 0.5 m/s); aligned RMS velocity error {rms:.3} m/s over the record"
+                "velocity at the probe {TSUNAMI_PROBE} (radius {probe_radius:.5} m): bore arrives at {arrival:.3} s (u >= 0.5 m/s); aligned RMS velocity error {rms:.3} m/s over the record"
             );
         }
         None => {
@@ -402,7 +402,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 line: false,
             },
             Series {
-                label: &format!("mps, mean within {probe_radius} m"),
+                label: &format!("mps, mean within {probe_radius:.5} m"),
                 points: t
                     .iter()
                     .zip(&u)
