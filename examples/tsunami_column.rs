@@ -412,6 +412,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .collect(),
                 line: true,
             },
+            Series {
+                label: "mps, point probe (fluid only, within re)",
+                points: t
+                    .iter()
+                    .zip(&u_point)
+                    .step_by(every)
+                    .filter(|(a, _)| **a >= arrival_time - 0.1)
+                    .map(|(a, b)| (a - arrival_time, *b))
+                    .collect(),
+                line: true,
+            },
         ],
     )?;
     println!("wrote {}", o.out.display());
