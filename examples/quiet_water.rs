@@ -31,6 +31,8 @@ struct Config {
     asymmetry: bool,
     shifting: bool,
     mixed: bool,
+    /// An artificial compressibility α = 1/(ρc²) in place of water's.
+    compressible: bool,
 }
 
 fn parameters(c: &Config) -> Parameters<DVec2> {
@@ -46,6 +48,9 @@ fn parameters(c: &Config) -> Parameters<DVec2> {
     }
     if c.mixed {
         p.source = PressureSource::Mixed { relaxation: 0.01 };
+    }
+    if c.compressible {
+        p.compressibility = 1.0 / (RHO * 30.0f64.powi(2));
     }
     p
 }
@@ -161,36 +166,49 @@ fn main() {
             asymmetry: false,
             shifting: false,
             mixed: false,
+            compressible: false,
         },
         Config {
             name: "asymmetry",
             asymmetry: true,
             shifting: false,
             mixed: false,
+            compressible: false,
         },
         Config {
             name: "shifting",
             asymmetry: false,
             shifting: true,
             mixed: false,
+            compressible: false,
         },
         Config {
             name: "asymmetry+shifting",
             asymmetry: true,
             shifting: true,
             mixed: false,
+            compressible: false,
         },
         Config {
             name: "mixed source",
             asymmetry: false,
             shifting: false,
             mixed: true,
+            compressible: false,
+        },
+        Config {
+            name: "compressible c=30",
+            asymmetry: false,
+            shifting: false,
+            mixed: false,
+            compressible: true,
         },
         Config {
             name: "all three",
             asymmetry: true,
             shifting: true,
             mixed: true,
+            compressible: false,
         },
     ];
     let hydro = RHO * G * (H - 0.5 * L0);
