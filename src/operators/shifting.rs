@@ -9,7 +9,7 @@
 //! free surface the concentration falls for want of neighbours, not because of a void:
 //! there only the shift along the surface is kept, δr ← δr − (δr·n̂)n̂ with n̂ the unit
 //! vector of the neighbour-distribution vector Fᵢ
-//! ([`asymmetry_vector`](crate::operators::free_surface::asymmetry_vector)).
+//! ([`asymmetry_vector`]).
 
 use crate::operators::OperatorContext;
 use crate::operators::free_surface::asymmetry_vector;
