@@ -24,7 +24,7 @@ use mps::pressure::solver::{
 use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Collision, Parameters, PressureSource, Shifting, Simulation, TimeStep, Vector};
 use plot::Series;
-use series::{first_crossing, moving_average, peak, read_table, rms_difference};
+use series::{first_crossing, moving_average, observed_order, peak, read_table, rms_difference};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -512,24 +512,11 @@ fn read_rows(text: &str) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
     Ok(rows)
 }
 
-/// Least-squares slope of log(error) against log(l₀) over the finite points.
+/// The observed order over a configuration's runs (the error is positive where it is
+/// finite, so |e| is e).
 fn order(rows: &[&Row]) -> Option<f64> {
-    let pts: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r.error.is_finite() && r.error > 0.0)
-        .map(|r| (r.l0.ln(), r.error.ln()))
-        .collect();
-    if pts.len() < 2 {
-        return None;
-    }
-    let n = pts.len() as f64;
-    let (mx, my) = (
-        pts.iter().map(|p| p.0).sum::<f64>() / n,
-        pts.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
+    let points: Vec<(f64, f64)> = rows.iter().map(|r| (r.l0, r.error)).collect();
+    observed_order(&points, 2)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -20,7 +20,7 @@ mod plot;
 mod series;
 
 use plot::Series;
-use series::read_table;
+use series::{observed_order, read_table};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -99,28 +99,6 @@ fn parse(dir: &std::path::Path) -> Result<Run, Box<dyn std::error::Error>> {
     })
 }
 
-/// Least-squares slope of log |e| against log l₀ over the finite, non-zero points (at
-/// least three).
-fn order(points: &[(f64, f64)]) -> f64 {
-    let p: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|(l, e)| e.is_finite() && *e != 0.0 && *l > 0.0)
-        .map(|(l, e)| (l.ln(), e.abs().ln()))
-        .collect();
-    // Two points give a slope but no sign of whether it is an order.
-    if p.len() < 3 {
-        return f64::NAN;
-    }
-    let n = p.len() as f64;
-    let (mx, my) = (
-        p.iter().map(|q| q.0).sum::<f64>() / n,
-        p.iter().map(|q| q.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
-    let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
-    sxy / sxx
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
@@ -166,7 +144,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let _ = write!(md, "| observed order p (error ∝ l₀ᵖ) | |");
     for (_, f) in &fields {
         let points: Vec<(f64, f64)> = runs.iter().map(|r| (r.l0, f(r))).collect();
-        let _ = write!(md, " {:.2} |", order(&points));
+        // Two points give a slope but no sign of whether it is an order.
+        let p = observed_order(&points, 3).unwrap_or(f64::NAN);
+        let _ = write!(md, " {p:.2} |");
     }
     md.push('\n');
     std::fs::write(o.out.join("convergence.csv"), csv)?;

@@ -129,3 +129,25 @@ pub fn column_level(xs: impl IntoIterator<Item = f64>, x: f64, width: f64, cell:
         .count();
     count as f64 * cell / width
 }
+
+/// The observed order of convergence: the least-squares slope p of log |e| against log l₀
+/// (e ∝ l₀ᵖ) over the `(l₀, e)` points with a finite, non-zero error, or `None` with fewer
+/// than `min_points` such points (or no spread in l₀).
+pub fn observed_order(points: &[(f64, f64)], min_points: usize) -> Option<f64> {
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(l, e)| e.is_finite() && *e != 0.0 && *l > 0.0)
+        .map(|(l, e)| (l.ln(), e.abs().ln()))
+        .collect();
+    if p.len() < min_points.max(2) {
+        return None;
+    }
+    let n = p.len() as f64;
+    let (mx, my) = (
+        p.iter().map(|q| q.0).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
+    let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
