@@ -298,6 +298,46 @@ fn tsunami_column_coarse_through_reflected_wave() {
     );
 }
 
+/// Side of the closed box (m) and its spacing l₀ (m).
+const CLOSED_BOX: f64 = 0.2;
+const CLOSED_L0: f64 = 0.01;
+
+/// The closed box's parameters: collision correction and the mixed source (γ = 0.01).
+fn closed_box_parameters() -> Parameters<DVec2> {
+    Parameters {
+        l0: CLOSED_L0,
+        collision: Some(Collision::default()),
+        source: PressureSource::Mixed { relaxation: 0.01 },
+        ..Parameters::default()
+    }
+}
+
+/// A square box of side `CLOSED_BOX` completely full of water, walled 4 l₀ thick.
+fn closed_box(params: Parameters<DVec2>) -> Simulation<DVec2> {
+    let (a, l0) = (CLOSED_BOX, params.l0);
+    let inner = BoxShape::new(DVec2::ZERO, DVec2::splat(a));
+    let shell = Difference(
+        BoxShape::new(DVec2::splat(-4.0 * l0), DVec2::splat(a + 4.0 * l0)),
+        inner,
+    );
+    Simulation::<DVec2>::builder()
+        .parameters(params)
+        .boundary(shell)
+        .fluid(inner)
+        .build()
+        .unwrap()
+}
+
+/// The cavity of the closed box.
+fn closed_box_cavity() -> Cavity<DVec2> {
+    Cavity {
+        min: DVec2::ZERO,
+        max: DVec2::splat(CLOSED_BOX),
+        open_top: false,
+        obstacle: None,
+    }
+}
+
 /// A closed box completely full of water: no free surface, so the pressure equation has
 /// no Dirichlet particle and its matrix (without compressibility) is singular. The
 /// treatment (`Simulation::step`, stage 4): every cluster of rows with no free-surface
@@ -317,32 +357,9 @@ fn tsunami_column_coarse_through_reflected_wave() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn closed_box_full_of_water_runs() {
-    let (w, h, l0) = (0.2, 0.2, 0.01);
-    let inner = BoxShape::new(DVec2::ZERO, DVec2::new(w, h));
-    let shell = Difference(
-        BoxShape::new(
-            DVec2::splat(-4.0 * l0),
-            DVec2::new(w + 4.0 * l0, h + 4.0 * l0),
-        ),
-        inner,
-    );
-    let mut sim = Simulation::<DVec2>::builder()
-        .parameters(Parameters {
-            l0,
-            collision: Some(Collision::default()),
-            source: PressureSource::Mixed { relaxation: 0.01 },
-            ..Parameters::default()
-        })
-        .boundary(shell)
-        .fluid(inner)
-        .build()
-        .unwrap();
-    let cavity = Cavity {
-        min: DVec2::ZERO,
-        max: DVec2::new(w, h),
-        open_top: false,
-        obstacle: None,
-    };
+    let h = CLOSED_BOX;
+    let mut sim = closed_box(closed_box_parameters());
+    let cavity = closed_box_cavity();
     let m = run_checked(
         "closed box full of water",
         &mut sim,
@@ -364,35 +381,12 @@ fn closed_box_full_of_water_runs() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn closed_box_is_hydrostatic_with_asymmetry_and_shifting() {
-    let (w, h, l0) = (0.2, 0.2, 0.01);
-    let inner = BoxShape::new(DVec2::ZERO, DVec2::new(w, h));
-    let shell = Difference(
-        BoxShape::new(
-            DVec2::splat(-4.0 * l0),
-            DVec2::new(w + 4.0 * l0, h + 4.0 * l0),
-        ),
-        inner,
-    );
-    let mut params = Parameters {
-        l0,
-        collision: Some(Collision::default()),
-        source: PressureSource::Mixed { relaxation: 0.01 },
-        shifting: Some(Shifting::default()),
-        ..Parameters::default()
-    };
+    let (h, l0) = (CLOSED_BOX, CLOSED_L0);
+    let mut params = closed_box_parameters();
+    params.shifting = Some(Shifting::default());
     params.free_surface.asymmetry = Some(Asymmetry::default());
-    let mut sim = Simulation::<DVec2>::builder()
-        .parameters(params)
-        .boundary(shell)
-        .fluid(inner)
-        .build()
-        .unwrap();
-    let cavity = Cavity {
-        min: DVec2::ZERO,
-        max: DVec2::new(w, h),
-        open_top: false,
-        obstacle: None,
-    };
+    let mut sim = closed_box(params);
+    let cavity = closed_box_cavity();
     run_checked(
         "closed box, asymmetry and shifting",
         &mut sim,
