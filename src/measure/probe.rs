@@ -354,16 +354,22 @@ impl<V: Vector> Probe<V> {
     }
 }
 
+/// The most points a sensor's disc is sampled at (3D).
+const DISC_POINTS: usize = 24;
+
 /// Points spread evenly over a disc of `diameter` centred at `point` with normal `n`
 /// (unit): 5 at the centres of equal parts of the diameter in 2D; in 3D 24, 8 angles on
-/// each of 3 rings of equal area.
-fn disc_points<V: Vector>(point: V, n: V, diameter: f64) -> Vec<V> {
+/// each of 3 rings of equal area. Returns the points (in a fixed array, so that sampling
+/// a sensor allocates nothing) and how many there are.
+fn disc_points<V: Vector>(point: V, n: V, diameter: f64) -> ([V; DISC_POINTS], usize) {
     let radius = 0.5 * diameter;
+    let mut pts = [V::ZERO; DISC_POINTS];
     if V::DIM == 2 {
         let t = V::from_fn(|k| if k == 0 { -n.get(1) } else { n.get(0) });
-        (0..5)
-            .map(|k| point + t * ((k as f64 + 0.5) / 5.0 * diameter - radius))
-            .collect()
+        for (k, p) in pts.iter_mut().take(5).enumerate() {
+            *p = point + t * ((k as f64 + 0.5) / 5.0 * diameter - radius);
+        }
+        (pts, 5)
     } else {
         // Two tangents: the axis least aligned with n, made orthogonal to it, and n × t1.
         let axis = (0..3)
@@ -374,15 +380,14 @@ fn disc_points<V: Vector>(point: V, n: V, diameter: f64) -> Vec<V> {
         let t1 = t1 * (1.0 / t1.length());
         let c = crate::space::cross(crate::space::to3(n), crate::space::to3(t1));
         let t2 = V::from_fn(|k| c[k]);
-        let mut pts = Vec::with_capacity(24);
         for ring in 0..3 {
             let rho = radius * ((ring as f64 + 0.5) / 3.0).sqrt();
             for a in 0..8 {
                 let phi = std::f64::consts::TAU * (a as f64 + 0.5 * ring as f64) / 8.0;
-                pts.push(point + t1 * (rho * phi.cos()) + t2 * (rho * phi.sin()));
+                pts[8 * ring + a] = point + t1 * (rho * phi.cos()) + t2 * (rho * phi.sin());
             }
         }
-        pts
+        (pts, DISC_POINTS)
     }
 }
 
@@ -390,9 +395,10 @@ fn disc_points<V: Vector>(point: V, n: V, diameter: f64) -> Vec<V> {
 /// [`ProbeKind::WallPressure`]).
 fn wall_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, normal: V, diameter: f64) -> f64 {
     let n = normal * (1.0 / normal.length());
-    let samples = disc_points(point, n, diameter);
+    let (points, count) = disc_points(point, n, diameter);
+    let samples = &points[..count];
     let reach = 0.5 * diameter + s.re;
-    let (mut sum, mut weight) = (vec![0.0; samples.len()], vec![0.0; samples.len()]);
+    let (mut sum, mut weight) = ([0.0; DISC_POINTS], [0.0; DISC_POINTS]);
     for (j, r) in s.positions[..s.fluid].iter().enumerate() {
         if (*r - point).length_squared() >= reach * reach {
             continue;
@@ -407,10 +413,10 @@ fn wall_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, normal: V, diameter
             }
         }
     }
-    let total: f64 = sum
+    let total: f64 = sum[..count]
         .iter()
-        .zip(&weight)
+        .zip(&weight[..count])
         .map(|(p, w)| if *w > 0.0 { (p / w).max(0.0) } else { 0.0 })
         .sum();
-    total / samples.len() as f64
+    total / count as f64
 }
