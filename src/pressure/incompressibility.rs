@@ -56,14 +56,16 @@ pub struct PressureSystem {
     pub(crate) spacing: f64,
     /// The compressibility part α ρ λ n⁰ / (2d Δt²) of every diagonal entry.
     pub(crate) diag_alpha: f64,
-    /// Union–find parents and per-cluster flags of [`PressureSystem::sealed_clusters`]
-    /// (reused for per-cluster counts by [`PressureSystem::gauge_sealed`]).
+    /// Union–find parents and per-cluster flags of [`PressureSystem::sealed_clusters`].
     parent: Vec<u32>,
     grounded: Vec<bool>,
+    /// Per sealed cluster (indexed by its label): a sum and a count (the source balance;
+    /// the gauge's top-layer pressure and size), the number of fluid rows and the top
+    /// height (the gauge's).
     cluster_sum: Vec<f64>,
     cluster_count: Vec<usize>,
-    /// Per sealed cluster, the lowest pressure of all its rows (the gauge's fallback).
-    cluster_any: Vec<f64>,
+    cluster_fluid: Vec<usize>,
+    cluster_top: Vec<f64>,
 }
 
 impl PressureSystem {
@@ -367,48 +369,45 @@ impl PressureSystem {
         height: impl Fn(usize) -> f64,
     ) {
         let rows = self.unknowns();
-        let has_fluid = |s: &Self, l: usize| s.cluster_count[l] > 0;
-        // Per cluster: the top height (cluster_any) and whether it has fluid rows.
-        self.cluster_any.clear();
-        self.cluster_any.resize(rows, f64::NEG_INFINITY);
+        self.cluster_fluid.clear();
+        self.cluster_fluid.resize(rows, 0);
+        for (r, &l) in label.iter().enumerate() {
+            if l != NO_ROW && (self.particle_of[r] as usize) < fluid {
+                self.cluster_fluid[l as usize] += 1;
+            }
+        }
+        // The rows that define the gauge: the fluid ones, or all of a cluster without fluid.
+        let gauged = |s: &Self, r: usize, l: usize| {
+            s.cluster_fluid[l] == 0 || (s.particle_of[r] as usize) < fluid
+        };
+        self.cluster_top.clear();
+        self.cluster_top.resize(rows, f64::NEG_INFINITY);
+        for (r, &l) in label.iter().enumerate() {
+            if l != NO_ROW && gauged(self, r, l as usize) {
+                let top = &mut self.cluster_top[l as usize];
+                *top = top.max(height(self.particle_of[r] as usize));
+            }
+        }
+        self.cluster_sum.clear();
+        self.cluster_sum.resize(rows, 0.0);
         self.cluster_count.clear();
         self.cluster_count.resize(rows, 0);
         for (r, &l) in label.iter().enumerate() {
-            if l != NO_ROW && (self.particle_of[r] as usize) < fluid {
-                self.cluster_count[l as usize] += 1;
-            }
-        }
-        let counts =
-            |s: &Self, r: usize, l: usize| !has_fluid(s, l) || (s.particle_of[r] as usize) < fluid;
-        for (r, &l) in label.iter().enumerate() {
-            if l != NO_ROW && counts(self, r, l as usize) {
-                let h = height(self.particle_of[r] as usize);
-                let top = &mut self.cluster_any[l as usize];
-                *top = top.max(h);
-            }
-        }
-        // The top layer's mean pressure (sum in cluster_sum, count in cluster_count).
-        self.cluster_sum.clear();
-        self.cluster_sum.resize(rows, 0.0);
-        let mut layer = std::mem::take(&mut self.parent);
-        layer.clear();
-        layer.resize(rows, 0);
-        for (r, &l) in label.iter().enumerate() {
-            if l != NO_ROW && counts(self, r, l as usize) {
-                let l = l as usize;
-                if height(self.particle_of[r] as usize) >= self.cluster_any[l] - band {
-                    self.cluster_sum[l] += x[r];
-                    layer[l] += 1;
-                }
+            let l = l as usize;
+            if l != NO_ROW as usize
+                && gauged(self, r, l)
+                && height(self.particle_of[r] as usize) >= self.cluster_top[l] - band
+            {
+                self.cluster_sum[l] += x[r];
+                self.cluster_count[l] += 1;
             }
         }
         for (r, &l) in label.iter().enumerate() {
             if l != NO_ROW {
                 let l = l as usize;
-                x[r] -= self.cluster_sum[l] / f64::from(layer[l].max(1));
+                x[r] -= self.cluster_sum[l] / self.cluster_count[l].max(1) as f64;
             }
         }
-        self.parent = layer;
     }
 
     /// ‖b − A x‖ / ‖b‖ (or ‖b − A x‖ when b = 0).
