@@ -387,6 +387,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ],
     )?;
     let arrival_time = arrival.unwrap_or(0.0);
+    // A velocity series on the record's clock (time since the bore's arrival).
+    let since_arrival = |v: &[f64]| -> Vec<(f64, f64)> {
+        t.iter()
+            .zip(v)
+            .step_by(every)
+            .filter(|(a, _)| **a >= arrival_time - 0.1)
+            .map(|(a, b)| (a - arrival_time, *b))
+            .collect()
+    };
     plot::lines(
         &o.out.join("velocity.png"),
         &format!(
@@ -403,24 +412,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             },
             Series {
                 label: &format!("mps, mean within {probe_radius:.5} m"),
-                points: t
-                    .iter()
-                    .zip(&u)
-                    .step_by(every)
-                    .filter(|(a, _)| **a >= arrival_time - 0.1)
-                    .map(|(a, b)| (a - arrival_time, *b))
-                    .collect(),
+                points: since_arrival(&u),
                 line: true,
             },
             Series {
                 label: "mps, point probe (fluid only, within re)",
-                points: t
-                    .iter()
-                    .zip(&u_point)
-                    .step_by(every)
-                    .filter(|(a, _)| **a >= arrival_time - 0.1)
-                    .map(|(a, b)| (a - arrival_time, *b))
-                    .collect(),
+                points: since_arrival(&u_point),
                 line: true,
             },
         ],
