@@ -12,10 +12,12 @@
 //!   of ρ g H; z_top is the top layer's height (where the sealed pressure is anchored).
 //!
 //! `cargo run --release --example quiet_water -- [--time T] [--out FILE] [--only NAME]
-//! [--profile]` (`--profile` prints the closed box's layer means).
+//! [--profile]` (`--profile` prints the still tank's RMS speed and the closed box's mean
+//! pressure layer by layer).
 
 use glam::DVec2;
 use mps::operators::free_surface::Asymmetry;
+use mps::operators::gradient::GradientForm;
 use mps::scene::geometry::{BoxShape, Difference, Tank};
 use mps::{Collision, Parameters, PressureSource, Shifting, Simulation};
 use std::io::Write;
@@ -33,6 +35,8 @@ struct Config {
     mixed: bool,
     /// An artificial compressibility α = 1/(ρc²) in place of water's.
     compressible: bool,
+    /// The pressure gradient's form.
+    gradient: GradientForm,
 }
 
 fn parameters(c: &Config) -> Parameters<DVec2> {
@@ -52,12 +56,13 @@ fn parameters(c: &Config) -> Parameters<DVec2> {
     if c.compressible {
         p.compressibility = 1.0 / (RHO * 30.0f64.powi(2));
     }
+    p.gradient = c.gradient;
     p
 }
 
 /// Still tank: (max speed, RMS speed over the last second, bottom pressure mean, its
 /// standard deviation in time).
-fn still(c: &Config, t_end: f64) -> Result<(f64, f64, f64, f64), mps::StepError> {
+fn still(c: &Config, t_end: f64, profile: bool) -> Result<(f64, f64, f64, f64), mps::StepError> {
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(parameters(c))
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(H, 2.0 * H), 4.0 * L0))
@@ -80,6 +85,25 @@ fn still(c: &Config, t_end: f64) -> Result<(f64, f64, f64, f64), mps::StepError>
                 .map(|u| u.length_squared())
                 .sum();
             rms.push(e / nf as f64);
+        }
+    }
+    if profile {
+        // The RMS speed of each 1 cm layer at the end: where the jitter is.
+        let layers = (H / L0).round() as usize + 1;
+        let (mut e, mut n) = (vec![0.0; layers], vec![0usize; layers]);
+        for (r, u) in sim.positions()[..nf].iter().zip(sim.velocities()) {
+            let k = ((r.y / L0).floor().max(0.0) as usize).min(layers - 1);
+            e[k] += u.length_squared();
+            n[k] += 1;
+        }
+        for k in (0..layers).filter(|&k| n[k] > 0) {
+            println!(
+                "  {} still tank, layer z = {:.3} m: {} particles, RMS speed {:.4} m/s",
+                c.name,
+                (k as f64 + 0.5) * L0,
+                n[k],
+                (e[k] / n[k] as f64).sqrt()
+            );
         }
     }
     let mean = p.iter().sum::<f64>() / p.len() as f64;
@@ -167,6 +191,7 @@ fn main() {
             shifting: false,
             mixed: false,
             compressible: false,
+            gradient: GradientForm::MinimumPressure,
         },
         Config {
             name: "asymmetry",
@@ -174,6 +199,7 @@ fn main() {
             shifting: false,
             mixed: false,
             compressible: false,
+            gradient: GradientForm::MinimumPressure,
         },
         Config {
             name: "shifting",
@@ -181,6 +207,7 @@ fn main() {
             shifting: true,
             mixed: false,
             compressible: false,
+            gradient: GradientForm::MinimumPressure,
         },
         Config {
             name: "asymmetry+shifting",
@@ -188,6 +215,7 @@ fn main() {
             shifting: true,
             mixed: false,
             compressible: false,
+            gradient: GradientForm::MinimumPressure,
         },
         Config {
             name: "mixed source",
@@ -195,6 +223,7 @@ fn main() {
             shifting: false,
             mixed: true,
             compressible: false,
+            gradient: GradientForm::MinimumPressure,
         },
         Config {
             name: "compressible c=30",
@@ -202,6 +231,25 @@ fn main() {
             shifting: false,
             mixed: false,
             compressible: true,
+            gradient: GradientForm::MinimumPressure,
+        },
+        // Shifting in place of the minimum-pressure gradient's anti-clustering: the
+        // consistent plain gradient, and the momentum-conserving CMPS.
+        Config {
+            name: "shifting, plain gradient",
+            asymmetry: false,
+            shifting: true,
+            mixed: false,
+            compressible: false,
+            gradient: GradientForm::Plain,
+        },
+        Config {
+            name: "shifting, CMPS gradient",
+            asymmetry: false,
+            shifting: true,
+            mixed: false,
+            compressible: false,
+            gradient: GradientForm::Corrected,
         },
         Config {
             name: "all three",
@@ -209,6 +257,7 @@ fn main() {
             shifting: true,
             mixed: true,
             compressible: false,
+            gradient: GradientForm::MinimumPressure,
         },
     ];
     let hydro = RHO * G * (H - 0.5 * L0);
@@ -222,7 +271,7 @@ fn main() {
         .filter(|c| only.as_deref().is_none_or(|o| o == c.name))
     {
         let clock = std::time::Instant::now();
-        let (vmax, rms, mean, sd) = match still(c, t_end) {
+        let (vmax, rms, mean, sd) = match still(c, t_end, profile) {
             Ok(r) => r,
             Err(e) => {
                 println!("{:<20} still tank failed: {e}", c.name);

@@ -66,11 +66,13 @@ impl Default for Asymmetry {
     /// rₑ = 2.1 l₀, 0.25 and 0.27 |F⁰| at rₑ = 3.1 l₀ (the crate's operator tests check
     /// them), so 0.5 separates the two at the usual radii with room for disorder;
     /// β_c = 0.9: the test is meant for interior particles whose n* dips a few per cent
-    /// below β n⁰ in a disordered packing, not for splashes. With β_c = 0.8 a jet
-    /// particle running into the corner of the Koshizuka & Oka dam break at l₀ = L/20
-    /// was taken for interior and the run ran away at the impact (t = 0.26 s); with 0.9
-    /// it runs to 0.6 s, and the closed box stays hydrostatic to 0.8% of ρ g H
-    /// (`cargo run --release --example impact_pressure_2d -- --l0 0.0073`, `quiet_water`).
+    /// below β n⁰ in a disordered packing, not for splashes. In the Koshizuka & Oka dam
+    /// break at l₀ = L/20 (`cargo run --release --example impact_pressure_2d -- --l0
+    /// 0.0073`) the shifting-and-asymmetry run reaches 0.6 s with 0.9; with `certain:
+    /// 0.8` in that example's configuration (the value tried first) a jet particle
+    /// running into the corner was taken for interior and the run ran away at the impact
+    /// (t = 0.26 s). The closed box stays hydrostatic to 0.8% of ρ g H with 0.9
+    /// (`quiet_water`).
     fn default() -> Self {
         Self {
             threshold: 0.5,
