@@ -197,7 +197,7 @@ impl Knob {
     fn apply<V: Vector>(self, p: &mut Parameters<V>) {
         match self {
             Knob::Standard => {}
-            Knob::Laplacian31 => p.laplacian_radius = 3.1,
+            Knob::Laplacian31 => p.laplacian_radius_over_l0 = 3.1,
             Knob::Cmps => p.gradient = GradientForm::Corrected,
             Knob::Mixed => p.source = PressureSource::Mixed { relaxation: 0.05 },
             Knob::HigherOrder => p.source = PressureSource::HigherOrder,

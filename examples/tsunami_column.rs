@@ -131,7 +131,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(d) = o.collision {
         params.collision = (d > 0.0).then(|| mps::Collision {
-            distance: d,
+            distance_over_l0: d,
             ..params.collision.unwrap_or_default()
         });
     }

@@ -63,7 +63,7 @@ pub fn tsunami_column_around(
         .parameters(Parameters {
             l0,
             collision: Some(Collision {
-                distance: 0.8,
+                distance_over_l0: 0.8,
                 restitution: 0.2,
             }),
             outflow: Outflow::Remove,

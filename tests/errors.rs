@@ -121,15 +121,18 @@ fn invalid_parameters_name_field_and_value() {
         ("viscosity", -1e-6)
     );
     assert_eq!(
-        invalid_field(Parameters { radius: 0.5, ..p }),
-        ("radius", 0.5)
+        invalid_field(Parameters {
+            radius_over_l0: 0.5,
+            ..p
+        }),
+        ("radius_over_l0", 0.5)
     );
     assert_eq!(
         invalid_field(Parameters {
-            laplacian_radius: 0.9,
+            laplacian_radius_over_l0: 0.9,
             ..p
         }),
-        ("laplacian_radius", 0.9)
+        ("laplacian_radius_over_l0", 0.9)
     );
     let mut fs = p.free_surface;
     fs.beta = 1.0;
@@ -288,7 +291,7 @@ fn too_few_boundary_layers() {
     );
     // rₑ,lap = 3.1 l₀ needs four.
     let p = Parameters {
-        laplacian_radius: 3.1,
+        laplacian_radius_over_l0: 3.1,
         ..params()
     };
     assert!(matches!(

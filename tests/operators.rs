@@ -459,7 +459,7 @@ fn collision_reverses_approach_with_restitution() {
             gravity: DVec2::ZERO,
             time_step: TimeStep::Fixed(1e-4),
             collision: Some(Collision {
-                distance: 0.5,
+                distance_over_l0: 0.5,
                 restitution: e,
             }),
             ..Parameters::default()

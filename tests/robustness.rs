@@ -52,8 +52,8 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
         } else {
             0.0
         },
-        radius: rng.hostile(1.5, 3.5),
-        laplacian_radius: rng.hostile(1.5, 4.0),
+        radius_over_l0: rng.hostile(1.5, 3.5),
+        laplacian_radius_over_l0: rng.hostile(1.5, 4.0),
         compressibility: if rng.next() < 0.2 {
             0.0
         } else {
@@ -94,7 +94,7 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
     };
     if rng.next() < 0.5 {
         p.collision = Some(Collision {
-            distance: rng.hostile(0.2, 0.9),
+            distance_over_l0: rng.hostile(0.2, 0.9),
             restitution: rng.hostile(0.0, 1.0),
         });
     }

@@ -381,8 +381,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         }
 
         // 3. The domain, the neighbour grid and the lattice constants.
-        let re = p.radius * l0;
-        let re_lap = p.laplacian_radius * l0;
+        let re = p.radius_over_l0 * l0;
+        let re_lap = p.laplacian_radius_over_l0 * l0;
         let rmax = re.max(re_lap);
         let bounds = filled.positions.iter().fold(
             Aabb::new(filled.positions[0], filled.positions[0]),

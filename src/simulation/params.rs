@@ -28,7 +28,7 @@ pub enum TimeStep {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Collision {
     /// δ: the collision distance as a fraction of l₀ (0 < δ < 1; 0.5 usual).
-    pub distance: f64,
+    pub distance_over_l0: f64,
     /// e: the coefficient of restitution (0 ≤ e ≤ 1; 0.2 usual).
     pub restitution: f64,
 }
@@ -36,7 +36,7 @@ pub struct Collision {
 impl Default for Collision {
     fn default() -> Self {
         Self {
-            distance: 0.5,
+            distance_over_l0: 0.5,
             restitution: 0.2,
         }
     }
@@ -45,7 +45,7 @@ impl Default for Collision {
 /// Particle shifting (Lind, Xu, Stansby & Rogers 2012, in MPS form): after the
 /// correction each fluid particle moves down the gradient of its concentration
 /// C = n/n⁰, δrᵢ = −D ∇Cᵢ with D = A l₀ |uᵢ| Δt and
-/// ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ, capped at `max` l₀. It evens out the
+/// ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ, capped at `max_over_l0` l₀. It evens out the
 /// particle distribution without moving the fluid. At the free surface (a flagged
 /// particle, or one with a flagged neighbour) only the shift along the surface is kept,
 /// the normal taken from the neighbour-distribution vector
@@ -58,14 +58,14 @@ pub struct Shifting {
     /// A: the dimensionless diffusion coefficient (Lind et al. use 1–6; 2 here).
     pub coefficient: f64,
     /// The largest shift of one step, as a fraction of l₀ (in (0, 0.5]; 0.1 here).
-    pub max: f64,
+    pub max_over_l0: f64,
 }
 
 impl Default for Shifting {
     fn default() -> Self {
         Self {
             coefficient: 2.0,
-            max: 0.1,
+            max_over_l0: 0.1,
         }
     }
 }
@@ -151,9 +151,12 @@ pub struct Parameters<V: Vector> {
     /// Kinematic viscosity ν (m²/s); the explicit ν∇²u stage runs only when ν > 0.
     pub viscosity: f64,
     /// Support radius of the number density and gradient, rₑ / l₀ (2.1 usual).
-    pub radius: f64,
-    /// Support radius of the Laplacian, rₑ,ₗₐₚ / l₀ (2.1 in 3D, 3.1 common in 2D).
-    pub laplacian_radius: f64,
+    pub radius_over_l0: f64,
+    /// Support radius of the Laplacian, rₑ,ₗₐₚ / l₀ (2.1 in 3D, 3.1 common in 2D). The
+    /// standard Laplacian is exact on the lattice only; in a shear flow, where layers
+    /// slide past each other, 2.1 l₀ leaves a viscous error that does not fall with l₀
+    /// (2.5% in plane Poiseuille flow, `tests/viscosity.rs`), 3.1 l₀ a smaller one.
+    pub laplacian_radius_over_l0: f64,
     /// Free-surface criterion (β and the optional neighbour-count ratio).
     pub free_surface: FreeSurfaceCriterion,
     /// The source term of the pressure equation (standard: the number-density deviation
@@ -195,8 +198,8 @@ impl<V: Vector> Default for Parameters<V> {
             density: 1000.0,
             gravity: V::unit(V::DIM - 1) * -9.81,
             viscosity: 0.0,
-            radius: 2.1,
-            laplacian_radius: 2.1,
+            radius_over_l0: 2.1,
+            laplacian_radius_over_l0: 2.1,
             free_surface: FreeSurfaceCriterion::default(),
             source: PressureSource::default(),
             compressibility: 4.5e-10,
@@ -236,7 +239,7 @@ fn check(
 impl<V: Vector> Parameters<V> {
     /// The largest support radius rₑ,max / l₀.
     pub fn max_radius(&self) -> f64 {
-        self.radius.max(self.laplacian_radius)
+        self.radius_over_l0.max(self.laplacian_radius_over_l0)
     }
 
     /// The least number of boundary layers for the support radius: floor(rₑ,max/l₀) + 1.
@@ -260,15 +263,15 @@ impl<V: Vector> Parameters<V> {
             "finite and >= 0",
         )?;
         check(
-            self.radius.is_finite() && self.radius >= 1.0,
-            "radius",
-            self.radius,
+            self.radius_over_l0.is_finite() && self.radius_over_l0 >= 1.0,
+            "radius_over_l0",
+            self.radius_over_l0,
             "finite and >= 1 (in units of l0)",
         )?;
         check(
-            self.laplacian_radius.is_finite() && self.laplacian_radius >= 1.0,
-            "laplacian_radius",
-            self.laplacian_radius,
+            self.laplacian_radius_over_l0.is_finite() && self.laplacian_radius_over_l0 >= 1.0,
+            "laplacian_radius_over_l0",
+            self.laplacian_radius_over_l0,
             "finite and >= 1 (in units of l0)",
         )?;
         let beta = self.free_surface.beta;
@@ -324,9 +327,9 @@ impl<V: Vector> Parameters<V> {
         }
         if let Some(c) = self.collision {
             check(
-                c.distance > 0.0 && c.distance < 1.0,
-                "collision.distance",
-                c.distance,
+                c.distance_over_l0 > 0.0 && c.distance_over_l0 < 1.0,
+                "collision.distance_over_l0",
+                c.distance_over_l0,
                 "in (0, 1)",
             )?;
             check(
@@ -344,9 +347,9 @@ impl<V: Vector> Parameters<V> {
                 "finite and > 0",
             )?;
             check(
-                s.max > 0.0 && s.max <= 0.5,
-                "shifting.max",
-                s.max,
+                s.max_over_l0 > 0.0 && s.max_over_l0 <= 0.5,
+                "shifting.max_over_l0",
+                s.max_over_l0,
                 "in (0, 0.5] (a fraction of l0)",
             )?;
         }

@@ -315,7 +315,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         self.correction_stage(dt);
         // 6. Collision correction (opt-in, Koshizuka et al. 1998).
         if let Some(c) = self.config.params.collision {
-            self.collide(c.distance * self.config.params.l0, c.restitution);
+            self.collide(c.distance_over_l0 * self.config.params.l0, c.restitution);
         }
         // 6½. Particle shifting (opt-in, Lind et al. 2012): δr = −A l₀ |u| Δt ∇C.
         if let Some(s) = self.config.params.shifting {
@@ -446,7 +446,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             surface: &self.state.surface,
             fluid: nf,
             coefficient: shifting.coefficient,
-            max: shifting.max * l0,
+            max: shifting.max_over_l0 * l0,
             l0,
             dt,
         };
