@@ -3,10 +3,11 @@
 //!
 //! `cargo run --release --example pressure_solvers [-- --sizes 3d:47,2d:280 --repeat 3]`
 //!
-//! Each system comes from a block of water n particles on a side collapsing in a tank
-//! twice as long (l₀ = 0.01 m, rₑ = 2.1 l₀), after 20 steps. Every solver solves it
-//! `--repeat` times from a zero start and from the state's own pressure (a warm start, as
-//! in a run); the table gives the median wall time of each.
+//! Each system is the one solved in the 20th step of a block of water n particles on a
+//! side collapsing in a tank twice as long (l₀ = 0.01 m, rₑ = 2.1 l₀)
+//! ([`Simulation::pressure_system`]). Every solver solves it `--repeat` times from a zero
+//! start and from the 19th step's pressure (a warm start, as in a run); the table gives
+//! the median wall time of each.
 //!
 //! The incomplete Cholesky factorisation IC(0) comes from the faer-precond crate, plugged
 //! in through the [`Preconditioner`] trait as any user's own preconditioner would be.
@@ -16,24 +17,18 @@ use faer::matrix_free::LinOp;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{MatMut, MatRef, Par};
 use glam::{DVec2, DVec3};
-use mps::operators::OperatorContext;
-use mps::operators::free_surface;
-use mps::operators::kernel::StandardKernel;
-use mps::operators::neighbors::{CellGrid, NeighborList};
-use mps::operators::number_density::number_density;
-use mps::pressure::incompressibility::{PoissonCoefficients, PressureSystem};
+use mps::pressure::incompressibility::PressureSystem;
 use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Cycle, Jacobi, LinearSolver, Multigrid, MultigridParams,
 };
 use mps::pressure::solver::{Preconditioner, SolveFailure};
-use mps::pressure::source::SourceInput;
 use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Simulation, Vector};
 use std::time::Instant;
 
-/// A block of water `n` particles on a side against the end wall of a tank twice as long,
-/// after 20 steps; returns the assembled pressure system and the state's pressure on its
-/// rows.
+/// A block of water `n` particles on a side against the end wall of a tank twice as long:
+/// the pressure system of its 20th step, the pressure of its 19th on the system's rows
+/// (the warm start a run gives the solver), and the fluid count.
 fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
     let l0 = 0.01;
     let side = n as f64 * l0;
@@ -52,62 +47,14 @@ fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
         .boundary(Tank::new(V::ZERO, tank, 3.0 * l0))
         .build()
         .expect("valid scene");
-    for _ in 0..20 {
+    for _ in 0..19 {
         sim.step().expect("warm-up step");
     }
-    let params = *sim.parameters();
-    let rows = sim.fluid_count() + sim.wall_count();
-    let (re, re_lap) = sim.radii();
-    let positions = sim.positions().to_vec();
-    let domain = sim.domain();
-    let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap)).expect("small grid");
-    let mut list = NeighborList::default();
-    grid.bin(&positions).expect("inside");
-    list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);
-    let mut density = Vec::new();
-    number_density(&list, &mut density);
-    let ctx = OperatorContext::new(
-        &positions,
-        &list,
-        sim.lattice(),
-        sim.lattice_laplacian(),
-        rows,
-    )
-    .expect("consistent context");
-    let mut surface = Vec::new();
-    free_surface::detect(
-        &params.free_surface,
-        &density,
-        &list,
-        ctx.lattice().n0,
-        ctx.lattice().neighbors,
-        &mut surface,
-    );
-    let dt = sim.next_dt();
-    let coeffs = PoissonCoefficients {
-        density: params.density,
-        dt,
-        compressibility: params.compressibility,
-        spacing: l0,
-    };
-    let input = SourceInput {
-        ctx,
-        kernel: &StandardKernel,
-        re,
-        velocities: sim.velocities(),
-        n_star: &density,
-        density: params.density,
-        dt,
-    };
-    let mut system = PressureSystem::default();
-    system.assemble(
-        &ctx,
-        &surface,
-        |i| params.source.evaluate(&input, i),
-        &coeffs,
-    );
+    let before = sim.pressures().to_vec();
+    sim.step().expect("20th step");
+    let system = sim.pressure_system().clone();
     let warm = (0..system.unknowns())
-        .map(|r| sim.pressures()[system.particle(r)])
+        .map(|r| before[system.particle(r)])
         .collect();
     (system, warm, sim.fluid_count())
 }

@@ -322,3 +322,31 @@ fn user_defined_preconditioner_runs_a_simulation() {
         assert_abs_diff_eq!(*a, *b, epsilon = 1e-5 * scale);
     }
 }
+
+/// `Simulation::pressure_system` is the system the step solved: solving a copy of it with
+/// Cholesky gives the run's pressures on every row (negative values cut at zero, as the
+/// step does for water that reaches a free surface).
+#[test]
+fn pressure_system_is_the_system_the_step_solved() {
+    let mut sim = mps::cases::dam_break_2d(KO_COLUMN / 10.0)
+        .solver(Cholesky::default())
+        .build()
+        .expect("valid scene");
+    assert_eq!(sim.pressure_system().unknowns(), 0, "empty before a step");
+    for _ in 0..30 {
+        sim.step().expect("step");
+    }
+    let system = sim.pressure_system().clone();
+    assert!(system.unknowns() > sim.fluid_count());
+    let mut x = vec![0.0; system.unknowns()];
+    Cholesky::default().solve(&system, &mut x).expect("solves");
+    let scale = x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    assert!(scale > 0.0);
+    for (r, p) in x.iter().enumerate() {
+        assert_abs_diff_eq!(
+            p.max(0.0),
+            sim.pressures()[system.particle(r)],
+            epsilon = 1e-9 * scale
+        );
+    }
+}

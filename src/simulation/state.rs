@@ -331,6 +331,15 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     pub fn probe_values(&self) -> &[f64] {
         &self.scene.probe_values
     }
+    /// The pressure Poisson system of the last step (paper eq. 11) as it was handed to
+    /// the solver: its rows, matrix and right-hand side (sealed clusters balanced). Empty
+    /// before the first step. For studying solvers on the systems of a real run: copy it
+    /// and solve it with any [`LinearSolver`](crate::pressure::solver::LinearSolver);
+    /// the solution, row by row, is [`Simulation::pressures`] at
+    /// [`PressureSystem::particle`].
+    pub fn pressure_system(&self) -> &PressureSystem {
+        &self.work.system
+    }
     /// The support radii rₑ and rₑ,ₗₐₚ (m).
     pub fn radii(&self) -> (f64, f64) {
         (self.config.re, self.config.re_lap)
