@@ -38,6 +38,9 @@ pub struct CellGrid<V: Vector> {
     start: Vec<u32>,
     /// Particle indices sorted by cell (stable: by index inside a cell).
     sorted: Vec<u32>,
+    /// The binned positions in the order of `sorted`, so that a search reads the
+    /// candidates of adjacent cells from contiguous memory.
+    sorted_positions: Vec<V>,
     /// The cell of each particle.
     cell_of: Vec<u32>,
     /// Insertion cursor per cell for the counting sort (kept to reuse its allocation).
@@ -66,6 +69,7 @@ impl<V: Vector> CellGrid<V> {
             dims,
             start: vec![0; cells + 1],
             sorted: Vec::new(),
+            sorted_positions: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
         })
@@ -156,6 +160,11 @@ impl<V: Vector> CellGrid<V> {
                 self.cursor[c as usize] += 1;
             }
         }
+        self.sorted_positions.resize(n - outside, V::ZERO);
+        self.sorted_positions
+            .par_iter_mut()
+            .zip(self.sorted.par_iter())
+            .for_each(|(q, &j)| *q = positions[j as usize]);
         outside
     }
 
@@ -177,25 +186,28 @@ impl<V: Vector> CellGrid<V> {
         self.coords(p).map(|c| self.linear(c))
     }
 
-    /// Calls `f(j, rⱼ − rᵢ, |rⱼ − rᵢ|²)` for every particle j ≠ i closer than `radius`
-    /// (at most the cell edge) to `p`, the position of particle `i`, in deterministic
-    /// order. Pass `i = usize::MAX` to query an arbitrary point.
+    /// Calls `f(j, rⱼ − rᵢ, |rⱼ − rᵢ|²)` for every binned particle j ≠ i closer than
+    /// `radius` (at most the cell edge) to `p`, the position of particle `i`, in
+    /// deterministic order (by cell, then by particle index), with the positions as they
+    /// were binned. Pass `i = usize::MAX` to query an arbitrary point.
+    ///
+    /// The cells along the last axis are adjacent in memory, so the 3ᵈ cells around `p`
+    /// are read as 3ᵈ⁻¹ contiguous runs of candidates.
     #[inline]
-    pub fn for_each_near(
-        &self,
-        positions: &[V],
-        i: usize,
-        p: V,
-        radius: f64,
-        mut f: impl FnMut(usize, V, f64),
-    ) {
+    pub fn for_each_near(&self, i: usize, p: V, radius: f64, mut f: impl FnMut(usize, V, f64)) {
         let r2max = radius * radius;
         let Some(c) = self.coords(p) else { return };
-        let offsets: &[[i64; 3]] = if V::DIM == 2 { &CELLS_2D } else { &CELLS_3D };
-        for o in offsets {
-            let mut cc = [0usize; 3];
+        let last = V::DIM - 1;
+        // The run of cells c[last] − 1 ..= c[last] + 1 along the last axis, clipped.
+        let (lo, hi) = (
+            c[last].saturating_sub(1),
+            (c[last] + 1).min(self.dims[last] - 1),
+        );
+        let runs: &[[i64; 3]] = if V::DIM == 2 { &RUNS_2D } else { &RUNS_3D };
+        for o in runs {
+            let mut cc = c;
             let mut inside = true;
-            for k in 0..V::DIM {
+            for k in 0..last {
                 let v = c[k] as i64 + o[k];
                 if v < 0 || v >= self.dims[k] as i64 {
                     inside = false;
@@ -206,14 +218,18 @@ impl<V: Vector> CellGrid<V> {
             if !inside {
                 continue;
             }
-            let lin = self.linear(cc);
-            let (a, b) = (self.start[lin] as usize, self.start[lin + 1] as usize);
-            for &j in &self.sorted[a..b] {
+            cc[last] = lo;
+            let first = self.linear(cc);
+            let (a, b) = (
+                self.start[first] as usize,
+                self.start[first + hi - lo + 1] as usize,
+            );
+            for (&j, &q) in self.sorted[a..b].iter().zip(&self.sorted_positions[a..b]) {
                 let j = j as usize;
                 if j == i {
                     continue;
                 }
-                let d = positions[j] - p;
+                let d = q - p;
                 let r2 = d.length_squared();
                 if r2 < r2max {
                     f(j, d, r2);
@@ -228,28 +244,20 @@ impl<V: Vector> CellGrid<V> {
     }
 }
 
-/// The 3ᵈ cell offsets, in a fixed order.
-const fn cell_offsets<const N: usize>(dim: usize) -> [[i64; 3]; N] {
-    let mut out = [[0i64; 3]; N];
-    let mut n = 0;
-    let mut a = -1;
-    while a <= 1 {
-        let mut b = -1;
-        while b <= 1 {
-            let mut c = if dim == 3 { -1 } else { 0 };
-            while c <= if dim == 3 { 1 } else { 0 } {
-                out[n] = [a, b, c];
-                n += 1;
-                c += 1;
-            }
-            b += 1;
-        }
-        a += 1;
-    }
-    out
-}
-const CELLS_2D: [[i64; 3]; 9] = cell_offsets(2);
-const CELLS_3D: [[i64; 3]; 27] = cell_offsets(3);
+/// The offsets of the 3ᵈ⁻¹ runs of cells along the last axis (the other axes' offsets),
+/// in a fixed order.
+const RUNS_2D: [[i64; 3]; 3] = [[-1, 0, 0], [0, 0, 0], [1, 0, 0]];
+const RUNS_3D: [[i64; 3]; 9] = [
+    [-1, -1, 0],
+    [-1, 0, 0],
+    [-1, 1, 0],
+    [0, -1, 0],
+    [0, 0, 0],
+    [0, 1, 0],
+    [1, -1, 0],
+    [1, 0, 0],
+    [1, 1, 0],
+];
 
 /// The neighbours of the first `rows` particles, in compressed rows, stored in blocks of
 /// 512 rows so that each block is searched and written in one pass by one task
@@ -281,6 +289,8 @@ impl NeighborList {
         re_lap: f64,
     ) {
         let rmax = re.max(re_lap);
+        // Equal radii (the default) need one weight per pair.
+        let same = re == re_lap;
         self.rows = rows;
         self.blocks
             .resize_with(rows.div_ceil(ROW_BLOCK), RowBlock::default);
@@ -292,12 +302,13 @@ impl NeighborList {
                 block.entries.clear();
                 block.offsets.push(0);
                 for i in b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(rows) {
-                    grid.for_each_near(positions, i, positions[i], rmax, |j, _, r2| {
+                    grid.for_each_near(i, positions[i], rmax, |j, _, r2| {
                         let r = r2.sqrt();
+                        let w = kernel.weight(r, re);
                         block.entries.push(Neighbor {
                             j: j as u32,
-                            w: kernel.weight(r, re),
-                            w_lap: kernel.weight(r, re_lap),
+                            w,
+                            w_lap: if same { w } else { kernel.weight(r, re_lap) },
                         });
                     });
                     block.offsets.push(block.entries.len() as u32);
@@ -325,30 +336,39 @@ impl NeighborList {
     }
 }
 
-/// Fills compressed rows in parallel: `f(i, row_i)` for each row, where row i is
-/// `data[offsets[i]..offsets[i + 1]]`. Rows are handed out in blocks of [`ROW_BLOCK`].
-pub(crate) fn par_fill_rows<T: Send>(
+/// Fills two arrays of compressed rows that share their offsets in parallel, in one
+/// pass: `f(i, a_i, b_i)` for each row, where row i of each is `[offsets[i]..offsets[i + 1]]`.
+/// Rows are handed out in blocks of [`ROW_BLOCK`].
+pub(crate) fn par_fill_rows<A: Send, B: Send>(
     offsets: &[usize],
-    data: &mut [T],
-    f: impl Fn(usize, &mut [T]) + Sync,
+    a: &mut [A],
+    b: &mut [B],
+    f: impl Fn(usize, &mut [A], &mut [B]) + Sync,
 ) {
     let rows = offsets.len() - 1;
     let mut blocks = Vec::with_capacity(rows / ROW_BLOCK + 1);
-    let mut rest = data;
+    let (mut rest_a, mut rest_b) = (a, b);
     let mut first = 0;
     while first < rows {
         let last = (first + ROW_BLOCK).min(rows);
-        let (head, tail) = rest.split_at_mut(offsets[last] - offsets[first]);
-        blocks.push((first, last, head));
-        rest = tail;
+        let len = offsets[last] - offsets[first];
+        let (head_a, tail_a) = rest_a.split_at_mut(len);
+        let (head_b, tail_b) = rest_b.split_at_mut(len);
+        blocks.push((first, last, head_a, head_b));
+        rest_a = tail_a;
+        rest_b = tail_b;
         first = last;
     }
-    blocks.into_par_iter().for_each(|(first, last, block)| {
-        let mut block = block;
-        for i in first..last {
-            let (row, tail) = block.split_at_mut(offsets[i + 1] - offsets[i]);
-            f(i, row);
-            block = tail;
-        }
-    });
+    blocks
+        .into_par_iter()
+        .for_each(|(first, last, mut block_a, mut block_b)| {
+            for i in first..last {
+                let len = offsets[i + 1] - offsets[i];
+                let (row_a, tail_a) = block_a.split_at_mut(len);
+                let (row_b, tail_b) = block_b.split_at_mut(len);
+                f(i, row_a, row_b);
+                block_a = tail_a;
+                block_b = tail_b;
+            }
+        });
 }

@@ -195,26 +195,26 @@ impl PressureSystem {
         let nnz = self.offsets[rows];
         self.cols.resize(nnz, 0);
         self.vals.resize(nnz, 0.0);
-        let coupled_rows = |r: usize| {
-            ctx.neighbors
-                .of(particle_of[r] as usize)
-                .iter()
-                .filter(|nb| is_coupled(nb))
-                .filter_map(|nb| {
-                    let c = row_of[nb.j as usize];
-                    (c != NO_ROW).then_some((c, nb.w_lap))
-                })
-        };
-        par_fill_rows(&self.offsets, &mut self.cols, |r, row| {
-            for (slot, (c, _)) in row.iter_mut().zip(coupled_rows(r)) {
-                *slot = c;
-            }
-        });
-        par_fill_rows(&self.offsets, &mut self.vals, |r, row| {
-            for (slot, (_, w)) in row.iter_mut().zip(coupled_rows(r)) {
-                *slot = -w;
-            }
-        });
+        par_fill_rows(
+            &self.offsets,
+            &mut self.cols,
+            &mut self.vals,
+            |r, cols, vals| {
+                let coupled = ctx
+                    .neighbors
+                    .of(particle_of[r] as usize)
+                    .iter()
+                    .filter(|nb| is_coupled(nb))
+                    .filter_map(|nb| {
+                        let c = row_of[nb.j as usize];
+                        (c != NO_ROW).then_some((c, nb.w_lap))
+                    });
+                for ((col, val), (c, w)) in cols.iter_mut().zip(vals.iter_mut()).zip(coupled) {
+                    *col = c;
+                    *val = -w;
+                }
+            },
+        );
     }
 
     /// y = A x, rows in parallel (sequential below 16 384 rows, where
@@ -283,14 +283,18 @@ impl PressureSystem {
             }
             a
         }
+        // The pattern is symmetric, so each coupling is joined once, from its higher row;
+        // a cluster's root is its lowest row whatever the order of the joins.
         for r in 0..rows {
-            for e in self.offsets[r]..self.offsets[r + 1] {
-                let (a, b) = (
-                    find(&mut self.parent, r as u32),
-                    find(&mut self.parent, self.cols[e]),
-                );
+            let mut a = find(&mut self.parent, r as u32);
+            for &c in &self.cols[self.offsets[r]..self.offsets[r + 1]] {
+                if c >= r as u32 {
+                    continue;
+                }
+                let b = find(&mut self.parent, c);
                 if a != b {
                     self.parent[a.max(b) as usize] = a.min(b);
+                    a = a.min(b);
                 }
             }
         }
