@@ -301,8 +301,10 @@ impl NeighborList {
                 block.offsets.clear();
                 block.entries.clear();
                 block.offsets.push(0);
-                for i in b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(rows) {
-                    grid.for_each_near(i, positions[i], rmax, |j, _, r2| {
+                let first = b * ROW_BLOCK;
+                let last = (first + ROW_BLOCK).min(rows);
+                for (i, &p) in positions.iter().enumerate().take(last).skip(first) {
+                    grid.for_each_near(i, p, rmax, |j, _, r2| {
                         let r = r2.sqrt();
                         let w = kernel.weight(r, re);
                         block.entries.push(Neighbor {
