@@ -263,3 +263,65 @@ fn patch_forces_split_the_obstacle_force() {
         );
     }
 }
+
+/// The 3D sensor path (a disc of 24 sample points): sensors 2 cm across on the x = 0 wall
+/// of a still 3D tank (0.15 × 0.1 m, water H = 0.15 m deep, l₀ = 0.01 m, particle
+/// shifting), at 3 and 7.5 cm above the floor and facing +x, read the pressure of the
+/// water next to them: the mean over 0.5–2 s is within 1% of ρ g (H − z) of the pressure
+/// probe (radius 2.1 l₀) at the same height in the middle of the tank, the bound the 2D
+/// sensors meet against the exact value (0.3–0.9%; measured here 0.2% and 0.7%). In still water the pressure does not
+/// vary along x, and the sensor's face extrapolation adds ρ g Δz from each fluid particle
+/// to its point, so what is left is the field's own scatter. Against hydrostatics the
+/// field of this small shifted 3D tank itself reads 1.6–3.2% low (printed; both sensor
+/// and probe), which is the scheme's deficit, not the sensor's.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn wall_pressure_sensors_read_the_pressure_next_to_them_in_3d() {
+    use glam::DVec3;
+    let (h, l0, rho, g) = (0.15, 0.01, 1000.0, 9.81);
+    let heights = [0.03, 0.075];
+    let mut builder = Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            shifting: Some(mps::Shifting::default()),
+            ..Parameters::default()
+        })
+        .boundary(Tank::new(DVec3::ZERO, DVec3::new(0.15, 0.1, 0.3), 4.0 * l0))
+        .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.15, 0.1, h)));
+    for (k, z) in heights.iter().enumerate() {
+        builder = builder
+            .probe(Probe::wall_pressure(
+                format!("sensor{k}"),
+                DVec3::new(0.0, 0.05, *z),
+                DVec3::X,
+                0.02,
+            ))
+            .probe(Probe::pressure_within(
+                format!("centre{k}"),
+                DVec3::new(0.075, 0.05, *z),
+                2.1 * l0,
+            ));
+    }
+    let mut sim = builder.build().unwrap();
+    let mut sums = [0.0; 4];
+    let mut n = 0;
+    while sim.time() < 2.0 {
+        sim.step().unwrap();
+        if sim.time() >= 0.5 {
+            for (s, v) in sums.iter_mut().zip(sim.probe_values()) {
+                *s += v;
+            }
+            n += 1;
+        }
+    }
+    for (k, z) in heights.iter().enumerate() {
+        let (sensor, centre) = (sums[2 * k] / n as f64, sums[2 * k + 1] / n as f64);
+        let exact = rho * g * (h - z);
+        println!(
+            "3D, z = {z}: sensor {sensor:.1} Pa ({:+.2}% of ρ g (H − z)), centre probe {centre:.1} Pa ({:+.2}%)",
+            100.0 * (sensor / exact - 1.0),
+            100.0 * (centre / exact - 1.0)
+        );
+        assert_abs_diff_eq!(sensor, centre, epsilon = 0.01 * exact);
+    }
+}
