@@ -143,19 +143,9 @@ fn wall_pressure_sensors_read_hydrostatic_pressure() {
             .probe(Probe::point_velocity("ldv", DVec2::new(0.15, 0.1)))
             .build()
             .unwrap();
-        let mut sums = [0.0; 6];
-        let mut n = 0;
-        while sim.time() < 2.0 {
-            sim.step().unwrap();
-            if sim.time() >= 0.5 {
-                for (s, v) in sums.iter_mut().zip(sim.probe_values()) {
-                    *s += v.abs();
-                }
-                n += 1;
-            }
-        }
+        let means = mean_abs_readings(&mut sim, 0.5, 2.0);
         for (k, z) in heights.iter().enumerate() {
-            let read = sums[k] / n as f64;
+            let read = means[k];
             let exact = rho * g * (h - z);
             println!(
                 "shifting {}: sensor at z = {z}: {read:.1} Pa, ρ g (H − z) = {exact:.1} Pa ({:+.2}%)",
@@ -168,9 +158,9 @@ fn wall_pressure_sensors_read_hydrostatic_pressure() {
         }
         for (k, z) in heights.iter().enumerate() {
             let exact = rho * g * (h - z);
-            assert_abs_diff_eq!(sums[k] / n as f64, exact, epsilon = 0.02 * exact);
+            assert_abs_diff_eq!(means[k], exact, epsilon = 0.02 * exact);
         }
-        let u = (sums[4] + sums[5]) / n as f64;
+        let u = means[4] + means[5];
         println!("LDV: mean |ux| + |uy| = {u:.4} m/s");
         assert!(u < 0.05);
     }
@@ -303,19 +293,9 @@ fn wall_pressure_sensors_read_the_pressure_next_to_them_in_3d() {
             ));
     }
     let mut sim = builder.build().unwrap();
-    let mut sums = [0.0; 4];
-    let mut n = 0;
-    while sim.time() < 2.0 {
-        sim.step().unwrap();
-        if sim.time() >= 0.5 {
-            for (s, v) in sums.iter_mut().zip(sim.probe_values()) {
-                *s += v;
-            }
-            n += 1;
-        }
-    }
+    let means = mean_abs_readings(&mut sim, 0.5, 2.0);
     for (k, z) in heights.iter().enumerate() {
-        let (sensor, centre) = (sums[2 * k] / n as f64, sums[2 * k + 1] / n as f64);
+        let (sensor, centre) = (means[2 * k], means[2 * k + 1]);
         let exact = rho * g * (h - z);
         println!(
             "3D, z = {z}: sensor {sensor:.1} Pa ({:+.2}% of ρ g (H − z)), centre probe {centre:.1} Pa ({:+.2}%)",
@@ -324,4 +304,21 @@ fn wall_pressure_sensors_read_the_pressure_next_to_them_in_3d() {
         );
         assert_abs_diff_eq!(sensor, centre, epsilon = 0.01 * exact);
     }
+}
+
+/// Steps `sim` to `until` and returns the mean of each probe value's magnitude over the
+/// steps that end at or after `from`.
+fn mean_abs_readings<V: mps::Vector>(sim: &mut Simulation<V>, from: f64, until: f64) -> Vec<f64> {
+    let mut sums = vec![0.0; sim.probe_values().len()];
+    let mut n = 0;
+    while sim.time() < until {
+        sim.step().unwrap();
+        if sim.time() >= from {
+            for (s, v) in sums.iter_mut().zip(sim.probe_values()) {
+                *s += v.abs();
+            }
+            n += 1;
+        }
+    }
+    sums.iter().map(|s| s / n as f64).collect()
 }
