@@ -39,6 +39,16 @@ struct Config {
     gradient: GradientForm,
 }
 
+/// Standard MPS: every remedy off, the minimum-pressure gradient.
+const STANDARD: Config = Config {
+    name: "standard",
+    asymmetry: false,
+    shifting: false,
+    mixed: false,
+    compressible: false,
+    gradient: GradientForm::MinimumPressure,
+};
+
 fn parameters(c: &Config) -> Parameters<DVec2> {
     let mut p = Parameters {
         l0: L0,
@@ -185,79 +195,53 @@ fn main() {
     let t_end: f64 = arg("--time").map_or(10.0, |v| v.parse().expect("--time is a number"));
     let out = arg("--out").cloned();
     let configs = [
-        Config {
-            name: "standard",
-            asymmetry: false,
-            shifting: false,
-            mixed: false,
-            compressible: false,
-            gradient: GradientForm::MinimumPressure,
-        },
+        STANDARD,
         Config {
             name: "asymmetry",
             asymmetry: true,
-            shifting: false,
-            mixed: false,
-            compressible: false,
-            gradient: GradientForm::MinimumPressure,
+            ..STANDARD
         },
         Config {
             name: "shifting",
-            asymmetry: false,
             shifting: true,
-            mixed: false,
-            compressible: false,
-            gradient: GradientForm::MinimumPressure,
+            ..STANDARD
         },
         Config {
             name: "asymmetry+shifting",
             asymmetry: true,
             shifting: true,
-            mixed: false,
-            compressible: false,
-            gradient: GradientForm::MinimumPressure,
+            ..STANDARD
         },
         Config {
             name: "mixed source",
-            asymmetry: false,
-            shifting: false,
             mixed: true,
-            compressible: false,
-            gradient: GradientForm::MinimumPressure,
+            ..STANDARD
         },
         Config {
             name: "compressible c=30",
-            asymmetry: false,
-            shifting: false,
-            mixed: false,
             compressible: true,
-            gradient: GradientForm::MinimumPressure,
+            ..STANDARD
         },
         // Shifting in place of the minimum-pressure gradient's anti-clustering: the
         // consistent plain gradient, and the momentum-conserving CMPS.
         Config {
             name: "shifting, plain gradient",
-            asymmetry: false,
             shifting: true,
-            mixed: false,
-            compressible: false,
             gradient: GradientForm::Plain,
+            ..STANDARD
         },
         Config {
             name: "shifting, CMPS gradient",
-            asymmetry: false,
             shifting: true,
-            mixed: false,
-            compressible: false,
             gradient: GradientForm::Corrected,
+            ..STANDARD
         },
         Config {
             name: "all three",
             asymmetry: true,
             shifting: true,
             mixed: true,
-            compressible: false,
-            gradient: GradientForm::MinimumPressure,
+            ..STANDARD
         },
     ];
     let hydro = RHO * G * (H - 0.5 * L0);

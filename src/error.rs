@@ -60,7 +60,7 @@ pub enum BuildError {
     },
     /// The boundary has fewer particle layers than the kernel support needs.
     #[error(
-        "`{field}` gives {layers} boundary layers, {required} are needed (radius {radius} l0 needs floor(radius) + 1; `boundary_layers` may ask for more)"
+        "`{field}` gives {layers} boundary layers, {required} are needed (radius {radius_over_l0} l0 needs floor(radius) + 1; `boundary_layers` may ask for more)"
     )]
     TooFewBoundaryLayers {
         /// The parameter or shape that set the thickness.
@@ -69,8 +69,8 @@ pub enum BuildError {
         layers: usize,
         /// Layers needed: floor(rₑ,max / l₀) + 1, or `boundary_layers` when set.
         required: usize,
-        /// The largest support radius in units of l₀.
-        radius: f64,
+        /// The largest support radius rₑ,max / l₀.
+        radius_over_l0: f64,
     },
     /// A particle of the scene lies outside the domain given to the builder.
     #[error("particle at {position:?} lies outside the domain {lower:?}..{upper:?}")]

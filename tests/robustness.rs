@@ -109,7 +109,7 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
     let speed = DVec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)) * rng.range(0.0, 2.0);
     // Thick enough for the kernel in most cases, too thin in some.
     let layers = if rng.next() < 0.85 {
-        p.max_radius().floor() + 1.5
+        p.max_radius_over_l0().floor() + 1.5
     } else {
         rng.range(0.5, 3.0)
     };

@@ -311,7 +311,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                         field: format!("{} thickness ({t} m){asked}", s.name),
                         layers: have,
                         required: layers,
-                        radius: p.max_radius(),
+                        radius_over_l0: p.max_radius_over_l0(),
                     });
                 }
             }

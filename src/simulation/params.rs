@@ -238,13 +238,13 @@ fn check(
 
 impl<V: Vector> Parameters<V> {
     /// The largest support radius rₑ,max / l₀.
-    pub fn max_radius(&self) -> f64 {
+    pub fn max_radius_over_l0(&self) -> f64 {
         self.radius_over_l0.max(self.laplacian_radius_over_l0)
     }
 
     /// The least number of boundary layers for the support radius: floor(rₑ,max/l₀) + 1.
     pub fn required_layers(&self) -> usize {
-        self.max_radius().floor() as usize + 1
+        self.max_radius_over_l0().floor() as usize + 1
     }
 
     /// Checks every parameter; the error names the field and the value.
@@ -384,7 +384,7 @@ impl<V: Vector> Parameters<V> {
                     field: "boundary_layers".into(),
                     layers,
                     required,
-                    radius: self.max_radius(),
+                    radius_over_l0: self.max_radius_over_l0(),
                 });
             }
         }

@@ -334,9 +334,11 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// The pressure Poisson system of the last step (paper eq. 11) as it was handed to
     /// the solver: its rows, matrix and right-hand side (sealed clusters balanced). Empty
     /// before the first step. For studying solvers on the systems of a real run: copy it
-    /// and solve it with any [`LinearSolver`](crate::pressure::solver::LinearSolver);
-    /// the solution, row by row, is [`Simulation::pressures`] at
-    /// [`PressureSystem::particle`].
+    /// and solve it with any [`LinearSolver`](crate::pressure::solver::LinearSolver).
+    /// Its solution, row by row, is [`Simulation::pressures`] at
+    /// [`PressureSystem::particle`] after the step's two adjustments: negative values are
+    /// cut at zero, and a sealed cluster (no free surface in reach) is shifted by its
+    /// gauge instead.
     pub fn pressure_system(&self) -> &PressureSystem {
         &self.work.system
     }
