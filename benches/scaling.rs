@@ -118,7 +118,7 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
                     &ctx,
                     &surface,
                     |i| params.source.evaluate(&input, i),
-                    |_, nb| nb.w_lap,
+                    |_, nb| nb.w,
                     &coeffs,
                 )
             })

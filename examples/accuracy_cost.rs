@@ -56,6 +56,9 @@ struct Options {
     /// Add the new rows to the output folder's table instead of replacing it.
     #[arg(long)]
     append: bool,
+    /// Comma-separated resolutions l0 (m) of the column case, coarse to fine.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.02, 0.015, 0.0125])]
+    column_l0: Vec<f64>,
 }
 
 /// The knobs the study turns, one at a time from each case's defaults.
@@ -547,6 +550,12 @@ fn order(rows: &[&Row]) -> Option<f64> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
     let (out, quick, from, only, append) = (o.out, o.quick, o.from, o.configs, o.append);
+    if let Some(bad) = o.column_l0.iter().find(|&&l0| !(l0 > 0.0 && l0 <= 0.05)) {
+        return Err(format!(
+            "--column-l0: {bad} m is not a resolution of the column case (0 < l0 <= 0.05 m)"
+        )
+        .into());
+    }
     let cases: Vec<&str> = ["hydrostatic", "dam_break", "column"]
         .into_iter()
         .filter(|c| {
@@ -560,7 +569,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let all = match case {
             "hydrostatic" => vec![0.02, 0.01, 0.005],
             "dam_break" => vec![KO_COLUMN / 10.0, KO_COLUMN / 20.0, KO_COLUMN / 40.0],
-            _ => vec![0.04, 0.03, 0.025],
+            _ => o.column_l0.clone(),
         };
         if quick { all[..1].to_vec() } else { all }
     };
@@ -660,7 +669,7 @@ fn analyse(
             "surge-front RMS error vs experiment [%]",
             vec![20.0, 17.0, 16.0],
         ),
-        _ => ("peak-force error [%]", vec![40.0, 25.0, 15.0]),
+        _ => ("peak-force error [%]", vec![40.0, 25.0, 15.0, 10.0, 5.0]),
     };
     for &case in cases {
         let (label, targets) = units(case);

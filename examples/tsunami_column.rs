@@ -47,8 +47,9 @@ struct Options {
     /// The pressure solver.
     #[arg(long, value_enum, default_value_t = SolverName::Multigrid)]
     solver: SolverName,
-    /// The conjugate gradient's relative tolerance.
-    #[arg(long, default_value_t = 1e-8)]
+    /// The conjugate gradient's relative tolerance (default: the case's,
+    /// `cases::TSUNAMI_TOLERANCE`, 1e-6).
+    #[arg(long, default_value_t = mps::cases::TSUNAMI_TOLERANCE)]
     tol: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]

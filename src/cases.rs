@@ -1,6 +1,7 @@
 //! Ready-made validation scenes (the validation ladder of the repository's docs/validation.md), as builders the caller can extend.
 
 use crate::measure::probe::Probe;
+use crate::pressure::solver::ConjugateGradient;
 use crate::scene::FluidOverlap;
 use crate::scene::geometry::{Aabb, BoxShape, Tank};
 use crate::simulation::params::{Collision, Outflow, Parameters};
@@ -32,6 +33,15 @@ pub fn dam_break_2d(l0: f64) -> SimulationBuilder<DVec2> {
 /// centreline, 0.026 m above the floor (m).
 pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
 
+/// The relative residual ‖b − A P‖/‖b‖ to which [`tsunami_column`] solves the pressure
+/// equation: 1e-6, two orders of magnitude below the library's default (1e-8). The
+/// equation's source, the number-density deviation (n⁰ − n*)/n⁰, is itself known to
+/// about 1e-3 from step to step, so a residual a thousand times smaller changes no
+/// measured quantity of the case: at l₀ = 0.015 m to 2.5 s, with 1e-8 and 1e-6, the peak
+/// force −16.4% and −15.3%, the RMS force error 4.30 and 4.29 N, the RMS velocity error
+/// 0.424 m/s both (docs/performance.md), with 9.1 CG iterations a step instead of 12.5.
+pub const TSUNAMI_TOLERANCE: f64 = 1e-6;
+
 /// The dam-break bore on a tall square column (Yeh & Petroff; Arnason 2005; the paper's §4):
 /// tank 1.6 × 0.61 × 0.75 m; water 0.4 × 0.61 × 0.3 m at the upstream end (the gate at
 /// x = 0.4 m is gone at t = 0); a 0.01 m wet bed downstream (where the lattice has a point
@@ -44,7 +54,8 @@ pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
 /// leaves the experiment: it falls outside the tank, leaves the domain and is removed
 /// ([`Outflow::Remove`], counted by [`Simulation::left_domain`]). The collision correction is on (δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
 /// impact on the column throws particles at the walls faster than the pressure alone
-/// stops them at coarse resolutions.
+/// stops them at coarse resolutions. The pressure is solved by CG with the multigrid
+/// preconditioner to the relative residual [`TSUNAMI_TOLERANCE`].
 pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
     let column = BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
     tsunami_column_around(l0, probe_radius, column)
@@ -86,6 +97,7 @@ pub fn tsunami_column_around(
             DVec3::new(length + 0.5, width + 0.5, 5.0),
         ))
         .probe(Probe::velocity("ldv", TSUNAMI_PROBE, probe_radius))
+        .solver(ConjugateGradient::multigrid().tolerance(TSUNAMI_TOLERANCE))
 }
 
 /// The piston wave flume of [`solitary_wave_2d`]: still water of depth `depth` from the

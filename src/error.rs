@@ -149,6 +149,17 @@ pub enum BuildError {
         /// Number of fluid particles inside.
         count: usize,
     },
+    /// A moving or floating body received no boundary particle, so it would move nothing
+    /// and touch nothing: it lies outside the domain, inside another solid, or outside the
+    /// cavity of a [`Tank`](crate::scene::geometry::Tank), whose outside is dry (carries
+    /// no particles for any solid).
+    #[error(
+        "body `{name}` has no boundary particle: it lies outside the domain, inside another solid, or outside a tank's cavity (a tank's outside carries no particles)"
+    )]
+    BodyWithoutParticles {
+        /// The body's name.
+        name: String,
+    },
     /// An output file or folder cannot be written (or, when resuming, the existing output
     /// does not belong to the checkpoint).
     #[error("cannot write output `{path}`: {source}")]

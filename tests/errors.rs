@@ -640,3 +640,19 @@ fn indefinite_pressure_matrix_is_reported() {
         "{r:?}"
     );
 }
+
+/// A floating body that gets no boundary particle (here: placed outside the tank, whose
+/// outside is dry) is rejected at build, with its name.
+#[test]
+fn body_without_particles() {
+    use mps::dynamics::Floating;
+    let outside = BoxShape::new(DVec2::new(0.6, 0.1), DVec2::new(0.7, 0.2));
+    let r = scene(water(), tank())
+        .floating("raft", outside, Floating::Density(500.0))
+        .domain(Aabb::new(DVec2::splat(-0.2), DVec2::new(1.0, 0.6)))
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::BodyWithoutParticles { ref name }) if name == "raft"),
+        "{r:?}"
+    );
+}

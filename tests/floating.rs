@@ -121,3 +121,173 @@ fn a_resumed_run_keeps_the_floating_body_bit_for_bit() {
     assert_eq!(resumed.positions(), straight.positions());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A heavy square (0.1 m, 2000 kg/m³) released in air turned by 30°, its lowest corner
+/// 2.5 l₀ above a dry floor (the scene's water, l₀ = 0.01 m, stands in a cup of its own
+/// at the far end): it lands on that corner at about 0.7 m/s and tips over onto the face
+/// on the side of its centre (0.018 m beside the corner). A rigid square landing so on a
+/// frictionless floor: the inelastic impulse at the corner, j = v / (1/m + r²/I) with
+/// r ≈ 0.017 m the corner's lever and I = m s²/6, spins it at j r / I ≈ 6 rad/s, so it
+/// turns its 30° (0.52 rad) in under 0.1 s and lies flat about 0.15 s after release
+/// (gravity's torque adds). Asserted: flat (within 2°) before 0.3 s, still flat and at
+/// rest at 1 s (its lowest corner within l₀ of the floor, slower than 0.05 m/s), never
+/// below the floor. A contact that only moves the body, and does not turn it, holds it
+/// on its corner at its 30°.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 1 s run: release tier")]
+fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
+    use mps::dynamics::Floating;
+    use mps::scene::geometry::{BoxShape, Conforming, Rotated, Tank};
+    use mps::{FluidOverlap, Parameters, Simulation};
+    let (l0, width, side, turn) = (0.01, 0.6, 0.1, 30f64.to_radians());
+    // The lowest corner lies (side/2)(sin θ + cos θ) below the centre.
+    let reach = 0.5 * side * (turn.sin() + turn.cos());
+    let center = DVec2::new(0.2, reach + 2.5 * l0);
+    let half = DVec2::splat(0.5 * side);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::new(0.45, 0.0), DVec2::new(0.53, 0.04)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(width, 0.4), 4.0 * l0))
+        .boundary(BoxShape::new(DVec2::new(0.41, 0.0), DVec2::new(0.45, 0.1)))
+        .boundary(BoxShape::new(DVec2::new(0.53, 0.0), DVec2::new(0.57, 0.1)))
+        .floating(
+            "box",
+            Conforming(Rotated::planar(
+                BoxShape::new(center - half, center + half),
+                center,
+                turn,
+            )),
+            Floating::Density(2000.0),
+        )
+        .fluid_overlap(FluidOverlap::Remove)
+        .build()
+        .unwrap();
+    let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .map(|(a, b)| DVec2::new(a, b) * (0.5 * side));
+    let lowest_corner = |sim: &Simulation<DVec2>| {
+        let body = sim.body("box").unwrap();
+        corners
+            .iter()
+            .map(|&c| body.place(center + DVec2::from_angle(turn).rotate(c)).y)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let angle = |sim: &Simulation<DVec2>| {
+        let r = sim.body("box").unwrap().rotation;
+        (turn + r[1][0].atan2(r[0][0])).to_degrees()
+    };
+    let mut lowest = f64::INFINITY;
+    let mut flat_at = None;
+    while sim.time() < 1.0 {
+        sim.step().unwrap();
+        lowest = lowest.min(lowest_corner(&sim));
+        if flat_at.is_none() && angle(&sim).abs() < 2.0 {
+            flat_at = Some(sim.time());
+        }
+    }
+    let flat_at = flat_at.expect("the box never lay flat");
+    assert!(flat_at < 0.3, "the box lay flat only at {flat_at} s");
+    let body = sim.body("box").unwrap();
+    let end_angle = angle(&sim);
+    assert!(
+        end_angle.abs() < 2.0,
+        "the box lies at {end_angle}° to the floor"
+    );
+    assert!(lowest >= 0.0, "a corner entered the floor: {lowest} m");
+    let end = lowest_corner(&sim);
+    assert!(
+        end < l0,
+        "the box does not rest on the floor: lowest corner at {end} m"
+    );
+    let speed = body.velocity.length();
+    assert!(speed < 0.05, "still moving at {speed} m/s");
+}
+
+/// Two heavy squares (0.08 m, 2000 kg/m³), one above the other with 3 l₀ of water
+/// between, l₀ = 0.01 m: both sink, the lower one onto the floor and the upper one onto
+/// the lower one, where it rests at 0.8 s (the two within l₀ of each other, the upper
+/// one slower than 0.05 m/s). The contacts are frictionless, so the water's jitter later
+/// slides the upper one off, and it tips over the lower one's edge: through all of it,
+/// to 2.5 s, every particle of either body stays at least 0.45 l₀ outside the other body
+/// and above the floor (the contact keeps the surfaces, l₀/2 outside the particles,
+/// apart: l₀/2, less the slack of its finite-difference normal).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 2.5 s run: release tier")]
+fn a_heavy_box_lands_on_another_without_entering_it() {
+    use mps::dynamics::Floating;
+    use mps::scene::geometry::{BoxShape, Shape, Tank};
+    use mps::{FluidOverlap, Parameters, Simulation};
+    let (l0, width, depth, side) = (0.01, 0.6, 0.35, 0.08);
+    let square = |bottom: f64| {
+        BoxShape::new(
+            DVec2::new(0.5 * (width - side), bottom),
+            DVec2::new(0.5 * (width + side), bottom + side),
+        )
+    };
+    let (low, high) = (2.0 * l0, 2.0 * l0 + side + 3.0 * l0);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(width, depth)))
+        .boundary(Tank::new(
+            DVec2::ZERO,
+            DVec2::new(width, 2.0 * depth),
+            4.0 * l0,
+        ))
+        .floating("lower", square(low), Floating::Density(2000.0))
+        .floating("upper", square(high), Floating::Density(2000.0))
+        .fluid_overlap(FluidOverlap::Remove)
+        .build()
+        .unwrap();
+    let shapes = [("lower", square(low)), ("upper", square(high))];
+    // The least signed distance of one body's particles to the other body, and the
+    // lowest particle of the two.
+    let separation = |sim: &Simulation<DVec2>| {
+        let mut least = f64::INFINITY;
+        let mut lowest = f64::INFINITY;
+        for (k, (name, _)) in shapes.iter().enumerate() {
+            let (other, shape) = &shapes[1 - k];
+            let pose = sim.body(other).unwrap();
+            for &i in sim.body_particles(name).unwrap() {
+                let q = sim.positions()[i as usize];
+                least = least.min(shape.signed_distance(pose.locate(q)));
+                lowest = lowest.min(q.y);
+            }
+        }
+        (least, lowest)
+    };
+    let gap = |sim: &Simulation<DVec2>| {
+        let (a, b) = (sim.body("lower").unwrap(), sim.body("upper").unwrap());
+        (high + b.displacement.y) - (low + side + a.displacement.y)
+    };
+    let (mut least, mut lowest) = (f64::INFINITY, f64::INFINITY);
+    let mut resting = None;
+    while sim.time() < 2.5 {
+        sim.step().unwrap();
+        let (s, z) = separation(&sim);
+        least = least.min(s);
+        lowest = lowest.min(z);
+        if resting.is_none() && sim.time() >= 0.8 {
+            let (a, b) = (sim.body("lower").unwrap(), sim.body("upper").unwrap());
+            resting = Some((gap(&sim), (b.velocity - a.velocity).length()));
+        }
+    }
+    let (g, speed) = resting.unwrap();
+    assert!((0.0..l0).contains(&g), "the gap at 0.8 s is {g} m");
+    assert!(
+        speed < 0.05,
+        "the upper box moves at {speed} m/s on the lower one"
+    );
+    assert!(
+        least > 0.45 * l0,
+        "a body's particle came within {least} m of the other's surface"
+    );
+    assert!(
+        lowest > 0.45 * l0,
+        "a body's particle came within {lowest} m of the floor"
+    );
+}

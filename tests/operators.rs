@@ -279,7 +279,7 @@ fn conjugate_gradient_and_cholesky_agree() {
         &ctx,
         &surface,
         |i| source.evaluate(&input, i),
-        |_, nb| nb.w_lap,
+        |_, nb| nb.w,
         &coeffs,
     );
     assert!(system.unknowns() > 100);
@@ -582,7 +582,8 @@ fn collision_reverses_approach_with_restitution() {
 
 /// Random particle clouds (2D and 3D, uniform in a box, some pairs far closer than l₀):
 /// the cell-grid neighbour list holds exactly the pairs a brute-force search finds within
-/// the larger radius, with both weights, each row in the same order for any rebuild.
+/// the larger radius, with the weight of each radius, each row in the same order for any
+/// rebuild; with equal radii one set of entries serves both.
 fn neighbour_list_matches_brute_force<V: Vector>(seed: u64) {
     let mut state = seed;
     let mut next = move || {
@@ -606,10 +607,12 @@ fn neighbour_list_matches_brute_force<V: Vector>(seed: u64) {
                 .filter(|&j| j != i && (pts[j] - pts[i]).length() < re_lap)
                 .collect();
             let mut got: Vec<usize> = list.of(i).iter().map(|nb| nb.j as usize).collect();
-            for nb in list.of(i) {
+            assert_eq!(list.laplacian_of(i).len(), list.of(i).len());
+            for (nb, lap) in list.of(i).iter().zip(list.laplacian_of(i)) {
                 let r = (pts[nb.j as usize] - pts[i]).length();
+                assert_eq!(lap.j, nb.j);
                 assert_eq!(nb.w, StandardKernel.weight(r, re));
-                assert_eq!(nb.w_lap, StandardKernel.weight(r, re_lap));
+                assert_eq!(lap.w, StandardKernel.weight(r, re_lap));
             }
             expected.sort_unstable();
             got.sort_unstable();
@@ -621,6 +624,14 @@ fn neighbour_list_matches_brute_force<V: Vector>(seed: u64) {
         again.rebuild(&grid, &pts, rows, &StandardKernel, re, re_lap);
         for i in 0..rows {
             assert_eq!(again.of(i), list.of(i));
+            assert_eq!(again.laplacian_of(i), list.laplacian_of(i));
+        }
+        // Equal radii: one set of entries serves both.
+        let mut single = NeighborList::default();
+        single.rebuild(&grid, &pts, rows, &StandardKernel, re_lap, re_lap);
+        for i in 0..rows {
+            assert_eq!(single.laplacian_of(i), single.of(i));
+            assert_eq!(single.of(i), list.laplacian_of(i));
         }
     }
 }
@@ -663,13 +674,7 @@ fn sealed_cluster_is_found_balanced_and_gauged() {
         spacing: l0,
     };
     let mut system = PressureSystem::default();
-    system.assemble(
-        &ctx,
-        &surface,
-        |i| 1.0 + pts[i].y,
-        |_, nb| nb.w_lap,
-        &coeffs,
-    );
+    system.assemble(&ctx, &surface, |i| 1.0 + pts[i].y, |_, nb| nb.w, &coeffs);
     let mut label = Vec::new();
     let sealed = system.sealed_clusters(&mut label);
     assert_eq!(sealed, 36, "the whole first block and nothing else");

@@ -1,6 +1,7 @@
 //! The moving bodies of a run: which particles each one carries, and where they are at
 //! a given time.
 
+use crate::dynamics::contact;
 use crate::dynamics::floating::FloatingState;
 use crate::dynamics::motion::{Kinematics, SharedMotion};
 use crate::scene::obstacle::Obstacle;
@@ -162,16 +163,17 @@ impl<V: Vector> Bodies<V> {
     }
 
     /// Stage 10: advances every floating body by `dt` under `gravity` and its obstacle's
-    /// force and torque, then keeps it out of the other solids (see
-    /// [`contact`](Self::contact)); the obstacles' pivots and accelerations follow.
-    /// Particles `..wall_end` are fluid and wall particles (a body's wall layer).
+    /// force and torque, then resolves its contacts with the other solids and bodies
+    /// (`dynamics::contact`); the solids' poses, and the obstacles' pivots and
+    /// accelerations, follow. Particles `..wall_end` are fluid and wall particles (a
+    /// body's wall layer).
     pub fn advance_floating(
         &mut self,
         dt: f64,
         gravity: V,
         l0: f64,
         wall_end: usize,
-        solids: &Solids<V>,
+        solids: &mut Solids<V>,
         obstacles: &mut [Obstacle<V>],
     ) {
         for b in &mut self.list {
@@ -179,24 +181,9 @@ impl<V: Vector> Bodies<V> {
                 continue;
             };
             s.advance(dt, obstacles[o].force, obstacles[o].torque, gravity);
-            for _ in 0..4 {
-                let Some((depth, q, k)) = deepest_contact(
-                    (&b.particles, &b.reference),
-                    s.kinematics(),
-                    b.solid,
-                    solids,
-                    wall_end,
-                    l0,
-                ) else {
-                    break;
-                };
-                let n = solids.normal(k, q, 1e-3 * l0);
-                if n == V::ZERO {
-                    break;
-                }
-                s.push(n * depth, n);
-            }
+            solids.poses[b.solid] = Some(s.kinematics());
         }
+        contact::resolve(&mut self.list, solids, wall_end, l0);
         self.sync_obstacles(obstacles);
     }
 
@@ -220,33 +207,4 @@ impl<V: Vector> Bodies<V> {
             }
         }
     }
-}
-
-/// The deepest wall particle of a body (its `particles` at `reference` on the body as
-/// built, placed by `kin`) inside the l₀/2 margin of another solid than its own, `own`:
-/// how deep, where, and which solid. The body's surface lies l₀/2 outside its wall
-/// particles, so a wall particle closer than l₀/2 to another solid puts the two surfaces
-/// through each other.
-fn deepest_contact<V: Vector>(
-    (particles, reference): (&[u32], &[V]),
-    kin: Kinematics<V>,
-    own: usize,
-    solids: &Solids<V>,
-    wall_end: usize,
-    l0: f64,
-) -> Option<(f64, V, usize)> {
-    let mut deepest: Option<(f64, V, usize)> = None;
-    for (&i, &p) in particles.iter().zip(reference) {
-        if i as usize >= wall_end {
-            continue;
-        }
-        let q = kin.place(p);
-        for k in (0..solids.len()).filter(|&k| k != own) {
-            let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
-            if depth > deepest.map_or(0.0, |d| d.0) {
-                deepest = Some((depth, q, k));
-            }
-        }
-    }
-    deepest
 }

@@ -16,11 +16,11 @@
 //! (the added-mass limit of partitioned schemes); it needs no second pressure solve.
 //!
 //! Contact: after each update the body's wall particles must stay l₀/2 or more outside
-//! every other solid (its surface on or outside theirs). Where one is closer, the body is
-//! moved out along that solid's normal and its velocity into the solid is removed (a
-//! perfectly inelastic contact), so a heavy body comes to rest on the floor instead of
-//! passing through it. The turn is not changed by a contact, so a body resting on another
-//! floating body, which the squeezed water turns, is not held (a known limit).
+//! every other solid (its surface on or outside theirs). Where they do not, impulses at
+//! the contact points stop the approach, turning the body as well as moving it, and the
+//! body is moved out (see [`contact`](crate::dynamics::contact)), so a heavy body comes
+//! to rest on the floor instead of passing through it, and one that lands on a corner
+//! tips over onto a face.
 
 use crate::dynamics::motion::Kinematics;
 use crate::space::{Vector, cross, to3};
@@ -175,13 +175,39 @@ impl<V: Vector> FloatingState<V> {
         self.rotation = mat_mul(&rotation(self.omega.map(|w| w * dt)), &self.rotation);
     }
 
-    /// Moves the body by `shift` and removes its velocity along `normal` (unit) where
-    /// the velocity points against it (a perfectly inelastic contact).
-    pub fn push(&mut self, shift: V, normal: V) {
-        self.displacement += shift;
-        let un = self.velocity.dot(normal);
-        if un < 0.0 {
-            self.velocity -= normal * un;
+    /// The inverse inertia about the centre of mass in the world frame, R I⁻¹ Rᵀ.
+    fn world_inverse_inertia(&self) -> M3 {
+        let r = &self.rotation;
+        mat_mul(&mat_mul(r, &self.inverse_inertia), &transpose(r))
+    }
+
+    /// The velocity of the body's point now at `q`, V + ω × (q − x).
+    pub fn velocity_at(&self, q: V) -> V {
+        let turn = cross(self.omega, to3(q - self.position()));
+        self.velocity + V::from_fn(|k| turn[k])
+    }
+
+    /// K = 1/m + n·((I⁻¹ (r × n)) × r), r = q − x: the change of the normal velocity at
+    /// `q` per unit impulse along the unit normal `n` there.
+    pub fn inverse_effective_mass(&self, q: V, n: V) -> f64 {
+        let (r, n3) = (to3(q - self.position()), to3(n));
+        let turn = cross(mat_vec(&self.world_inverse_inertia(), cross(r, n3)), r);
+        1.0 / self.mass + (0..3).map(|k| n3[k] * turn[k]).sum::<f64>()
+    }
+
+    /// Applies the impulse `j` (N s) at the point now at `q`: V += j/m, ω += I⁻¹ (r × j).
+    pub fn apply_impulse(&mut self, q: V, j: V) {
+        self.velocity += j * (1.0 / self.mass);
+        let spin = mat_vec(
+            &self.world_inverse_inertia(),
+            cross(to3(q - self.position()), to3(j)),
+        );
+        for (w, dw) in self.omega.iter_mut().zip(spin) {
+            *w += dw;
+        }
+        if V::DIM == 2 {
+            self.omega[0] = 0.0;
+            self.omega[1] = 0.0;
         }
     }
 

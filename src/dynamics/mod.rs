@@ -5,6 +5,7 @@
 //! after the step's measurements (stage 10).
 
 pub(crate) mod body;
+pub(crate) mod contact;
 pub(crate) mod floating;
 pub mod motion;
 

@@ -98,9 +98,9 @@ impl HigherOrderLaplacian {
         let ri = ctx.positions[i];
         let s: f64 = ctx
             .neighbors
-            .of(i)
+            .laplacian_of(i)
             .iter()
-            .filter(|nb| nb.w_lap != 0.0)
+            .filter(|nb| nb.w != 0.0)
             .map(|nb| {
                 let j = nb.j as usize;
                 (phi[j] - phi[i]) * self.weight(kernel, (ctx.positions[j] - ri).length())
@@ -115,9 +115,9 @@ impl HigherOrderLaplacian {
 pub fn laplacian_scalar<V: Vector>(ctx: &OperatorContext<'_, V>, phi: &[f64], i: usize) -> f64 {
     let s: f64 = ctx
         .neighbors
-        .of(i)
+        .laplacian_of(i)
         .iter()
-        .map(|nb| (phi[nb.j as usize] - phi[i]) * nb.w_lap)
+        .map(|nb| (phi[nb.j as usize] - phi[i]) * nb.w)
         .sum();
     s * laplacian_factor(ctx)
 }
@@ -127,8 +127,8 @@ pub fn laplacian_scalar<V: Vector>(ctx: &OperatorContext<'_, V>, phi: &[f64], i:
 #[inline]
 pub fn laplacian_vector<V: Vector>(ctx: &OperatorContext<'_, V>, u: &[V], i: usize) -> V {
     let mut s = V::ZERO;
-    for nb in ctx.neighbors.of(i) {
-        s += (u[nb.j as usize] - u[i]) * nb.w_lap;
+    for nb in ctx.neighbors.laplacian_of(i) {
+        s += (u[nb.j as usize] - u[i]) * nb.w;
     }
     s * laplacian_factor(ctx)
 }

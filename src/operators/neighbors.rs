@@ -17,15 +17,15 @@ const OUTSIDE: u32 = u32::MAX;
 /// Rows per parallel task when filling compressed rows.
 pub(crate) const ROW_BLOCK: usize = 512;
 
-/// One neighbour j of a particle i.
+/// One neighbour j of a particle i, with the weight of the pair: w(|rᵢⱼ|) for the
+/// number-density and gradient radius rₑ in [`NeighborList::of`], for the Laplacian
+/// radius rₑ,ₗₐₚ in [`NeighborList::laplacian_of`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Neighbor {
     /// Index of the neighbour particle j.
     pub j: u32,
-    /// w(|rᵢⱼ|) for the number-density and gradient radius rₑ.
+    /// The kernel weight w(|rᵢⱼ|) of the pair for the list's radius.
     pub w: f64,
-    /// w(|rᵢⱼ|) for the Laplacian radius rₑ,ₗₐₚ.
-    pub w_lap: f64,
 }
 
 /// A uniform grid of cubic cells of edge h over an axis-aligned domain.
@@ -265,20 +265,25 @@ const RUNS_3D: [[i64; 3]; 9] = [
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
     rows: usize,
+    /// Whether rₑ = rₑ,ₗₐₚ, so that one set of entries serves both radii.
+    same_radii: bool,
     blocks: Vec<RowBlock>,
 }
 
 /// The rows `b * ROW_BLOCK ..` of a [`NeighborList`]: row k is
-/// `entries[offsets[k]..offsets[k + 1]]`.
+/// `entries[offsets[k]..offsets[k + 1]]`, and the same range of `lap_entries` when the
+/// two radii differ (empty otherwise).
 #[derive(Clone, Debug, Default)]
 struct RowBlock {
     offsets: Vec<u32>,
     entries: Vec<Neighbor>,
+    lap_entries: Vec<Neighbor>,
 }
 
 impl NeighborList {
     /// Rebuilds the list for particles `0..rows` from a binned grid: every j within the
-    /// larger of `re` and `re_lap`, with both weights. The blocks' memory is reused.
+    /// larger of `re` and `re_lap`, with the weight for each radius (one weight when the
+    /// radii are equal). The blocks' memory is reused.
     pub fn rebuild<V: Vector, K: Kernel>(
         &mut self,
         grid: &CellGrid<V>,
@@ -291,6 +296,7 @@ impl NeighborList {
         let rmax = re.max(re_lap);
         // Equal radii (the default) need one weight per pair.
         let same = re == re_lap;
+        self.same_radii = same;
         self.rows = rows;
         self.blocks
             .resize_with(rows.div_ceil(ROW_BLOCK), RowBlock::default);
@@ -300,18 +306,23 @@ impl NeighborList {
             .for_each(|(b, block)| {
                 block.offsets.clear();
                 block.entries.clear();
+                block.lap_entries.clear();
                 block.offsets.push(0);
                 let first = b * ROW_BLOCK;
                 let last = (first + ROW_BLOCK).min(rows);
                 for (i, &p) in positions.iter().enumerate().take(last).skip(first) {
                     grid.for_each_near(i, p, rmax, |j, _, r2| {
-                        let r = r2.sqrt();
-                        let w = kernel.weight(r, re);
+                        let (r, j) = (r2.sqrt(), j as u32);
                         block.entries.push(Neighbor {
-                            j: j as u32,
-                            w,
-                            w_lap: if same { w } else { kernel.weight(r, re_lap) },
+                            j,
+                            w: kernel.weight(r, re),
                         });
+                        if !same {
+                            block.lap_entries.push(Neighbor {
+                                j,
+                                w: kernel.weight(r, re_lap),
+                            });
+                        }
                     });
                     block.offsets.push(block.entries.len() as u32);
                 }
@@ -324,12 +335,24 @@ impl NeighborList {
         self.rows
     }
 
-    /// The neighbours of particle `i`.
+    /// The neighbours of particle `i`, with the weights w(|rᵢⱼ|, rₑ).
     #[inline]
     pub fn of(&self, i: usize) -> &[Neighbor] {
         let block = &self.blocks[i / ROW_BLOCK];
         let k = i % ROW_BLOCK;
         &block.entries[block.offsets[k] as usize..block.offsets[k + 1] as usize]
+    }
+
+    /// The neighbours of particle `i` (the same ones, in the same order, as
+    /// [`NeighborList::of`]), with the Laplacian's weights w(|rᵢⱼ|, rₑ,ₗₐₚ).
+    #[inline]
+    pub fn laplacian_of(&self, i: usize) -> &[Neighbor] {
+        if self.same_radii {
+            return self.of(i);
+        }
+        let block = &self.blocks[i / ROW_BLOCK];
+        let k = i % ROW_BLOCK;
+        &block.lap_entries[block.offsets[k] as usize..block.offsets[k + 1] as usize]
     }
 
     /// Total number of stored pairs.

@@ -46,22 +46,22 @@ pub fn viscous_acceleration<V: Vector>(
     let (mut boundary_weight, mut mirror_weight) = (0.0, 0.0);
     // Σ w uⱼ and Σ w dⱼ uⱼ over boundary neighbours: zero for walls at rest.
     let (mut wall_velocity, mut mirror_velocity) = (V::ZERO, V::ZERO);
-    for nb in input.ctx.neighbors.of(i) {
+    for nb in input.ctx.neighbors.laplacian_of(i) {
         let j = nb.j as usize;
-        if nb.w_lap == 0.0 {
+        if nb.w == 0.0 {
             continue;
         }
         if j < input.fluid {
-            fluid_sum += (u[j] - ui) * nb.w_lap;
+            fluid_sum += (u[j] - ui) * nb.w;
         } else {
             // (uⱼ − uᵢ) with the mirrored uⱼ = u_w − (dⱼ/dᵢ)(uᵢ − u_w), u_w the wall's own
             // velocity: −(1 + dⱼ/dᵢ)(uᵢ − u_w), gathered as weights.
             let d = input.boundary_depth[j - input.fluid];
-            boundary_weight += nb.w_lap;
-            mirror_weight += nb.w_lap * d;
+            boundary_weight += nb.w;
+            mirror_weight += nb.w * d;
             if u[j] != V::ZERO {
-                wall_velocity += u[j] * nb.w_lap;
-                mirror_velocity += u[j] * (nb.w_lap * d);
+                wall_velocity += u[j] * nb.w;
+                mirror_velocity += u[j] * (nb.w * d);
             }
         }
     }

@@ -123,11 +123,12 @@ impl PressureSystem {
 
     /// Assembles the system from the surface flags (indexed by particle, for the rows of
     /// the neighbour list), the source sᵢ of each particle that owns a row (evaluated
-    /// only for those) and the Laplacian's weight of each coupled pair (i, neighbour):
-    /// [`Neighbor::w_lap`] for the standard Laplacian,
+    /// only for those) and the Laplacian's weight of each coupled pair (i, neighbour),
+    /// the neighbour taken from [`NeighborList::laplacian_of`](crate::operators::neighbors::NeighborList::laplacian_of): its
+    /// [`Neighbor::w`] for the standard Laplacian,
     /// [`HigherOrderLaplacian::weight`](crate::operators::laplacian::HigherOrderLaplacian::weight)
-    /// for the higher-order one. A pair couples when its `w_lap` is not zero (inside the
-    /// Laplacian radius) and the neighbour carries a pressure.
+    /// for the higher-order one. A pair couples when its kernel weight is not zero (inside
+    /// the Laplacian radius) and the neighbour carries a pressure.
     pub fn assemble<V: Vector>(
         &mut self,
         ctx: &OperatorContext<'_, V>,
@@ -157,7 +158,7 @@ impl PressureSystem {
 
         let row_of = &self.row_of;
         let particle_of = &self.particle_of;
-        let is_coupled = |nb: &Neighbor| nb.w_lap != 0.0 && ctx.has_pressure(nb.j as usize);
+        let is_coupled = |nb: &Neighbor| nb.w != 0.0 && ctx.has_pressure(nb.j as usize);
         self.offsets.resize(rows + 1, 0);
         self.offsets[0] = 0;
         self.diag.resize(rows, 0.0);
@@ -170,7 +171,12 @@ impl PressureSystem {
             .for_each(|(r, ((count, diag), rhs))| {
                 let i = particle_of[r] as usize;
                 let (mut c, mut s) = (0, diag_alpha);
-                for nb in ctx.neighbors.of(i).iter().filter(|nb| is_coupled(nb)) {
+                for nb in ctx
+                    .neighbors
+                    .laplacian_of(i)
+                    .iter()
+                    .filter(|nb| is_coupled(nb))
+                {
                     s += weight(i, nb);
                     if row_of[nb.j as usize] != NO_ROW {
                         c += 1;
@@ -206,7 +212,7 @@ impl PressureSystem {
                 let i = particle_of[r] as usize;
                 let coupled = ctx
                     .neighbors
-                    .of(i)
+                    .laplacian_of(i)
                     .iter()
                     .filter(|nb| is_coupled(nb))
                     .filter_map(|nb| {

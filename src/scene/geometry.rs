@@ -319,6 +319,11 @@ impl<V: Vector> Shape<V> for BoxShape<V> {
 
 /// An open-top tank: the solid walls and floor of thickness `thickness` around the inner
 /// cavity `[inner_min, inner_max]`; the walls end at the cavity's top.
+///
+/// A tank is the container of a scene: its outside is dry ([`Shape::wet_distance`] is
+/// negative everywhere outside the cavity), so no solid gets boundary particles there.
+/// A second tank beside or inside the first leaves everything outside its own cavity
+/// without boundary particles; build a cup inside a tank from boxes instead.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tank<V: Vector> {
     /// Lower corner of the cavity (the inside of the floor and walls).

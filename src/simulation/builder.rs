@@ -685,6 +685,12 @@ fn moving_bodies<V: Vector>(
             .filter(|&b| owners[b] == k)
             .map(|b| (fluid + b) as u32)
             .collect();
+        // A body without particles would move nothing and touch nothing.
+        if particles.is_empty() {
+            return Err(BuildError::BodyWithoutParticles {
+                name: s.name.clone(),
+            });
+        }
         let reference = particles
             .iter()
             .map(|&i| start.locate(positions[i as usize]))

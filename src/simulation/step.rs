@@ -229,8 +229,9 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
 
     /// Stage 10: advances every floating body by `dt` under gravity and its obstacle's
     /// force and torque, then keeps it out of the other solids: where one of its wall
-    /// particles is closer than l₀/2 to another solid (its surface inside theirs), the
-    /// body moves out along that solid's normal and loses its velocity into it.
+    /// particles is closer than l₀/2 to another solid (its surface inside theirs),
+    /// frictionless, inelastic impulses stop the approach, moving and turning the body,
+    /// and the body moves out along that solid's normal (`dynamics::contact`).
     fn float_bodies(&mut self, dt: f64) {
         let p = &self.config.params;
         self.scene.bodies.advance_floating(
@@ -238,7 +239,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             p.gravity,
             p.l0,
             self.state.fluid + self.state.wall,
-            &self.scene.solids,
+            &mut self.scene.solids,
             &mut self.scene.obstacles,
         );
     }
@@ -639,7 +640,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 ctx,
                 &self.state.surface,
                 |i| source.evaluate(&input, i),
-                |_, nb| nb.w_lap,
+                |_, nb| nb.w,
                 &coeffs,
             ),
             Some(hl) => {

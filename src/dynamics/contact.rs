@@ -1,0 +1,190 @@
+//! Contact of floating bodies with the other solids and with each other.
+//!
+//! A floating body's surface lies l₀/2 outside its wall particles, so a wall particle
+//! closer than l₀/2 to another solid puts the two surfaces through each other: that
+//! particle is a contact point, with the other solid's outward normal n. Contacts are
+//! frictionless and perfectly inelastic, resolved in two passes after the body's free
+//! motion (Catto 2005, sequential impulses; Erleben 2004, ch. 6):
+//!
+//! 1. **Velocity.** At each contact point q, the normal impulse λ ≥ 0 that stops the
+//!    approach of the two surfaces, (v_a(q) − v_b(q))·n ≥ 0, with
+//!    v(q) = V + ω × (q − x) and the effective mass 1/K, K = Σ 1/m + n·((I⁻¹ (r × n)) × r)
+//!    over the two bodies (a fixed or prescribed solid has no K term). The impulses of all
+//!    the contacts of a body are accumulated and clamped at zero, sweep after sweep
+//!    (projected Gauss–Seidel), so that a box resting on a face is held by all the points
+//!    of that face and does not rock, and a body landing on a corner turns.
+//! 2. **Position.** The deepest contact is moved out along n, by translation, split
+//!    between two floating bodies in proportion to their inverse masses; a few times, as
+//!    a contact resolved may reveal another.
+
+use crate::dynamics::body::{Drive, MovingBody};
+use crate::dynamics::floating::FloatingState;
+use crate::scene::penetration::Solids;
+use crate::space::Vector;
+
+/// Sweeps of the velocity pass.
+const VELOCITY_SWEEPS: usize = 8;
+/// Corrections of the position pass, per body.
+const POSITION_PASSES: usize = 4;
+
+/// One contact point of a floating body `a` with solid `other`.
+struct Contact<V: Vector> {
+    point: V,
+    /// Outward unit normal of the other solid at the point (towards `a`).
+    normal: V,
+    other: usize,
+    /// How far the two surfaces overlap (m).
+    depth: f64,
+}
+
+/// Resolves the contacts of every floating body of `list`, whose free motion over the
+/// step is done and whose poses are in `solids`; the poses follow the corrections.
+/// Particles `..wall_end` are wall particles (the bodies' outer layers).
+pub(crate) fn resolve<V: Vector>(
+    list: &mut [MovingBody<V>],
+    solids: &mut Solids<V>,
+    wall_end: usize,
+    l0: f64,
+) {
+    // The body that floats as solid k, if any.
+    let floating_body = |list: &[MovingBody<V>], k: usize| {
+        list.iter()
+            .position(|b| b.solid == k && matches!(b.drive, Drive::Floating(_)))
+    };
+    for a in 0..list.len() {
+        if !matches!(list[a].drive, Drive::Floating(_)) {
+            continue;
+        }
+        let contacts = contacts_of(&list[a], solids, wall_end, l0);
+        if contacts.is_empty() {
+            continue;
+        }
+        let others: Vec<Option<usize>> = contacts
+            .iter()
+            .map(|c| floating_body(list, c.other))
+            .collect();
+        let mut lambda = vec![0.0; contacts.len()];
+        for _ in 0..VELOCITY_SWEEPS {
+            for ((c, &other), total) in contacts.iter().zip(&others).zip(&mut lambda) {
+                let (sa, sb) = pair(list, a, other);
+                let v_other = match &sb {
+                    Some(sb) => sb.velocity_at(c.point),
+                    None => solids.poses[c.other].map_or(V::ZERO, |kin| kin.velocity_at(c.point)),
+                };
+                let approach = (sa.velocity_at(c.point) - v_other).dot(c.normal);
+                let k = sa.inverse_effective_mass(c.point, c.normal)
+                    + sb.as_ref()
+                        .map_or(0.0, |sb| sb.inverse_effective_mass(c.point, c.normal));
+                let next = (*total - approach / k).max(0.0);
+                let d = next - *total;
+                *total = next;
+                if d != 0.0 {
+                    sa.apply_impulse(c.point, c.normal * d);
+                    if let Some(sb) = sb {
+                        sb.apply_impulse(c.point, c.normal * -d);
+                    }
+                }
+            }
+        }
+        for _ in 0..POSITION_PASSES {
+            let Some(c) = contacts_of(&list[a], solids, wall_end, l0)
+                .into_iter()
+                .max_by(|x, y| x.depth.total_cmp(&y.depth))
+            else {
+                break;
+            };
+            let other = floating_body(list, c.other);
+            {
+                let (sa, sb) = pair(list, a, other);
+                let share = sb.as_ref().map_or(1.0, |sb| {
+                    let (ia, ib) = (1.0 / sa.mass, 1.0 / sb.mass);
+                    ia / (ia + ib)
+                });
+                sa.displacement += c.normal * (c.depth * share);
+                if let Some(sb) = sb {
+                    sb.displacement -= c.normal * (c.depth * (1.0 - share));
+                }
+            }
+            for body in std::iter::once(a).chain(other) {
+                solids.poses[list[body].solid] = Some(state(&list[body]).kinematics());
+            }
+        }
+    }
+    // The poses carry the velocities the contacts left.
+    for body in list
+        .iter()
+        .filter(|b| matches!(b.drive, Drive::Floating(_)))
+    {
+        solids.poses[body.solid] = Some(state(body).kinematics());
+    }
+}
+
+/// The floating state of body `a` (which floats).
+fn state<V: Vector>(body: &MovingBody<V>) -> &FloatingState<V> {
+    match &body.drive {
+        Drive::Floating(s) => s,
+        Drive::Prescribed(_) => unreachable!("contacts are resolved for floating bodies"),
+    }
+}
+
+/// The floating state of `body` (which floats), mutable.
+fn floating<V: Vector>(body: &mut MovingBody<V>) -> &mut FloatingState<V> {
+    match &mut body.drive {
+        Drive::Floating(s) => s,
+        Drive::Prescribed(_) => unreachable!("contacts are resolved for floating bodies"),
+    }
+}
+
+/// The floating states of bodies `a` and, when given, `b` ≠ `a`, both mutable.
+fn pair<V: Vector>(
+    list: &mut [MovingBody<V>],
+    a: usize,
+    b: Option<usize>,
+) -> (&mut FloatingState<V>, Option<&mut FloatingState<V>>) {
+    match b {
+        Some(b) if b != a => {
+            let (lo, hi) = list.split_at_mut(a.max(b));
+            let (first, second) = (&mut lo[a.min(b)], &mut hi[0]);
+            let (body_a, body_b) = if a < b {
+                (first, second)
+            } else {
+                (second, first)
+            };
+            (floating(body_a), Some(floating(body_b)))
+        }
+        _ => (floating(&mut list[a]), None),
+    }
+}
+
+/// The wall particles of floating body `body` within l₀/2 of another solid, where the
+/// body now is (its pose in `solids`).
+fn contacts_of<V: Vector>(
+    body: &MovingBody<V>,
+    solids: &Solids<V>,
+    wall_end: usize,
+    l0: f64,
+) -> Vec<Contact<V>> {
+    let kin = state(body).kinematics();
+    let mut out = Vec::new();
+    for (&i, &p) in body.particles.iter().zip(&body.reference) {
+        if i as usize >= wall_end {
+            continue;
+        }
+        let q = kin.place(p);
+        for k in (0..solids.len()).filter(|&k| k != body.solid) {
+            let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
+            if depth > 0.0 {
+                let normal = solids.normal(k, q, 1e-3 * l0);
+                if normal != V::ZERO {
+                    out.push(Contact {
+                        point: q,
+                        normal,
+                        other: k,
+                        depth,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
