@@ -656,3 +656,21 @@ fn body_without_particles() {
         "{r:?}"
     );
 }
+
+/// A contact friction coefficient that is negative or not finite is rejected at build.
+#[test]
+fn invalid_contact_friction() {
+    for mu in [-0.1, f64::NAN, f64::INFINITY] {
+        let r = scene(water(), tank()).contact_friction(mu).build();
+        assert!(
+            matches!(
+                r,
+                Err(BuildError::InvalidParameter {
+                    field: "contact_friction",
+                    ..
+                })
+            ),
+            "{mu}: {r:?}"
+        );
+    }
+}

@@ -208,11 +208,13 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
 /// Two heavy squares (0.08 m, 2000 kg/m³), one above the other with 3 l₀ of water
 /// between, l₀ = 0.01 m: both sink, the lower one onto the floor and the upper one onto
 /// the lower one, where it rests at 0.8 s (the two within l₀ of each other, the upper
-/// one slower than 0.05 m/s). The contacts are frictionless, so the water's jitter later
-/// slides the upper one off, and it tips over the lower one's edge: through all of it,
-/// to 2.5 s, every particle of either body stays at least 0.45 l₀ outside the other body
-/// and above the floor (the contact keeps the surfaces, l₀/2 outside the particles,
-/// apart: l₀/2, less the slack of its finite-difference normal).
+/// one slower than 0.05 m/s). It rests on the water between them, which the pressure
+/// holds about l₀/2 thick and which has no friction (contact friction acts only where
+/// the surfaces touch), so the water's jitter later slides it off, and it tips over the
+/// lower one's edge. Through all of it, to 2.5 s, every particle of either body stays at
+/// least 0.45 l₀ outside the other body and above the floor (the contact keeps the
+/// surfaces, l₀/2 outside the particles, apart: l₀/2, less the slack of its
+/// finite-difference normal).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 2.5 s run: release tier")]
 fn a_heavy_box_lands_on_another_without_entering_it() {
@@ -290,4 +292,64 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
         lowest > 0.45 * l0,
         "a body's particle came within {lowest} m of the floor"
     );
+}
+
+/// A dry box (0.1 m, 2000 kg/m³, l₀ = 0.01 m) standing on the floor under gravity tilted
+/// by β = 20° from the floor's normal (the scene's water stands in a cup of its own), with
+/// contact friction μ (`SimulationBuilder::contact_friction`): Coulomb's law says it
+/// sticks when μ ≥ tan β = 0.364 and otherwise slides at a = g (sin β − μ cos β), whatever
+/// its mass. After 0.35 s: with μ = 0.5 it has moved less than 0.01 l₀; with μ = 0.2 and
+/// μ = 0 (frictionless) its speed along the floor is within 2% of a t (0.529 and 1.174
+/// m/s), and it stays level (turned less than 1°) and on the floor.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "three 0.35 s runs: release tier")]
+fn friction_holds_a_box_on_a_tilted_floor_or_lets_it_slide_at_coulombs_rate() {
+    use mps::dynamics::Floating;
+    use mps::scene::geometry::{BoxShape, Tank};
+    use mps::{FluidOverlap, Parameters, Simulation};
+    let (l0, g, beta) = (0.01, 9.81, 20f64.to_radians());
+    let gravity = DVec2::new(g * beta.sin(), -g * beta.cos());
+    let run = |mu: f64| {
+        let mut sim = Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                gravity,
+                ..Parameters::default()
+            })
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.06, 0.04)))
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.7, 0.4), 4.0 * l0))
+            .boundary(BoxShape::new(DVec2::new(0.06, 0.0), DVec2::new(0.1, 0.1)))
+            .floating(
+                "box",
+                BoxShape::new(DVec2::new(0.15, 0.0), DVec2::new(0.25, 0.1)),
+                Floating::Density(2000.0),
+            )
+            .fluid_overlap(FluidOverlap::Remove)
+            .contact_friction(mu)
+            .build()
+            .unwrap();
+        sim.run_until(0.35).unwrap();
+        let t = sim.time();
+        let b = sim.body("box").unwrap();
+        let angle = b.rotation[1][0].atan2(b.rotation[0][0]).to_degrees();
+        (t, b.displacement, b.velocity, angle)
+    };
+    let (_, d, _, angle) = run(0.5);
+    assert!(
+        d.x.abs() < 0.01 * l0,
+        "with mu = 0.5 the box moved {} m",
+        d.x
+    );
+    assert!(angle.abs() < 1.0, "turned by {angle}°");
+    for mu in [0.2, 0.0] {
+        let (t, d, v, angle) = run(mu);
+        let expected = g * (beta.sin() - mu * beta.cos()) * t;
+        approx::assert_relative_eq!(v.x, expected, max_relative = 0.02);
+        assert!(angle.abs() < 1.0, "mu = {mu}: turned by {angle}°");
+        assert!(
+            d.y.abs() < 0.5 * l0,
+            "mu = {mu}: the box left the floor by {} m",
+            d.y
+        );
+    }
 }

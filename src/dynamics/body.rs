@@ -61,6 +61,8 @@ pub(crate) struct Bodies<V: Vector> {
     pub fastest: usize,
     /// How many of the bodies float.
     pub floating: usize,
+    /// The Coulomb friction coefficient μ of the floating bodies' contacts.
+    pub friction: f64,
 }
 
 impl<V: Vector> Bodies<V> {
@@ -183,7 +185,7 @@ impl<V: Vector> Bodies<V> {
             s.advance(dt, obstacles[o].force, obstacles[o].torque, gravity);
             solids.poses[b.solid] = Some(s.kinematics());
         }
-        contact::resolve(&mut self.list, solids, wall_end, l0);
+        contact::resolve(&mut self.list, solids, wall_end, l0, self.friction, dt);
         self.sync_obstacles(obstacles);
     }
 

@@ -3,8 +3,7 @@
 //! A floating body's surface lies l₀/2 outside its wall particles, so a wall particle
 //! closer than l₀/2 to another solid puts the two surfaces through each other: that
 //! particle is a contact point, with the other solid's outward normal n. Contacts are
-//! frictionless and perfectly inelastic, resolved in two passes after the body's free
-//! motion (Catto 2005, sequential impulses; Erleben 2004, ch. 6):
+//! perfectly inelastic, resolved in two passes after the body's free motion (Catto 2005, sequential impulses; Erleben 2004, ch. 6):
 //!
 //! 1. **Velocity.** At each contact point q, the normal impulse λ ≥ 0 that stops the
 //!    approach of the two surfaces, (v_a(q) − v_b(q))·n ≥ 0, with
@@ -12,10 +11,16 @@
 //!    over the two bodies (a fixed or prescribed solid has no K term). The impulses of all
 //!    the contacts of a body are accumulated and clamped at zero, sweep after sweep
 //!    (projected Gauss–Seidel), so that a box resting on a face is held by all the points
-//!    of that face and does not rock, and a body landing on a corner turns.
-//! 2. **Position.** The deepest contact is moved out along n, by translation, split
-//!    between two floating bodies in proportion to their inverse masses; a few times, as
-//!    a contact resolved may reveal another.
+//!    of that face and does not rock, and a body landing on a corner turns. With a
+//!    friction coefficient μ > 0 each contact also takes a tangential impulse J_t that
+//!    stops its sliding, accumulated the same way and clamped to |J_t| ≤ μ λ (Coulomb's
+//!    cone): a contact sticks while that suffices and slides with friction μ λ otherwise.
+//!    (Contacts are frictionless and perfectly inelastic by default.)
+//! 2. **Position.** The pose, which the free motion moved with the velocity before the
+//!    contacts, is moved on by the contacts' change of velocity times Δt (as if it had
+//!    moved with the velocity after them). Then the deepest contact is moved out along n,
+//!    by translation, split between two floating bodies in proportion to their inverse
+//!    masses; a few times, as a contact resolved may reveal another.
 
 use crate::dynamics::body::{Drive, MovingBody};
 use crate::dynamics::floating::FloatingState;
@@ -39,18 +44,29 @@ struct Contact<V: Vector> {
 
 /// Resolves the contacts of every floating body of `list`, whose free motion over the
 /// step is done and whose poses are in `solids`; the poses follow the corrections.
-/// Particles `..wall_end` are wall particles (the bodies' outer layers).
+/// Particles `..wall_end` are wall particles (the bodies' outer layers); `friction` is
+/// the Coulomb coefficient μ.
 pub(crate) fn resolve<V: Vector>(
     list: &mut [MovingBody<V>],
     solids: &mut Solids<V>,
     wall_end: usize,
     l0: f64,
+    friction: f64,
+    dt: f64,
 ) {
     // The body that floats as solid k, if any.
     let floating_body = |list: &[MovingBody<V>], k: usize| {
         list.iter()
             .position(|b| b.solid == k && matches!(b.drive, Drive::Floating(_)))
     };
+    // The velocities of the free motion, whose drift the contacts' changes correct.
+    let free: Vec<Option<(V, [f64; 3])>> = list
+        .iter()
+        .map(|b| match &b.drive {
+            Drive::Floating(s) => Some((s.velocity, s.omega)),
+            Drive::Prescribed(_) => None,
+        })
+        .collect();
     for a in 0..list.len() {
         if !matches!(list[a].drive, Drive::Floating(_)) {
             continue;
@@ -63,28 +79,65 @@ pub(crate) fn resolve<V: Vector>(
             .iter()
             .map(|c| floating_body(list, c.other))
             .collect();
+        // Accumulated normal and tangential impulses of each contact.
         let mut lambda = vec![0.0; contacts.len()];
+        let mut tangential = vec![V::ZERO; contacts.len()];
         for _ in 0..VELOCITY_SWEEPS {
-            for ((c, &other), total) in contacts.iter().zip(&others).zip(&mut lambda) {
-                let (sa, sb) = pair(list, a, other);
-                let v_other = match &sb {
-                    Some(sb) => sb.velocity_at(c.point),
-                    None => solids.poses[c.other].map_or(V::ZERO, |kin| kin.velocity_at(c.point)),
+            for (((c, &other), total), shear) in contacts
+                .iter()
+                .zip(&others)
+                .zip(&mut lambda)
+                .zip(&mut tangential)
+            {
+                let (sa, mut sb) = pair(list, a, other);
+                let relative = |sa: &FloatingState<V>, sb: &Option<&mut FloatingState<V>>| {
+                    let v_other = match sb {
+                        Some(sb) => sb.velocity_at(c.point),
+                        None => {
+                            solids.poses[c.other].map_or(V::ZERO, |kin| kin.velocity_at(c.point))
+                        }
+                    };
+                    sa.velocity_at(c.point) - v_other
                 };
-                let approach = (sa.velocity_at(c.point) - v_other).dot(c.normal);
-                let k = sa.inverse_effective_mass(c.point, c.normal)
-                    + sb.as_ref()
-                        .map_or(0.0, |sb| sb.inverse_effective_mass(c.point, c.normal));
-                let next = (*total - approach / k).max(0.0);
+                let k = |sa: &FloatingState<V>, sb: &Option<&mut FloatingState<V>>, n: V| {
+                    sa.inverse_effective_mass(c.point, n)
+                        + sb.as_ref()
+                            .map_or(0.0, |sb| sb.inverse_effective_mass(c.point, n))
+                };
+                let approach = relative(sa, &sb).dot(c.normal);
+                let next = (*total - approach / k(sa, &sb, c.normal)).max(0.0);
                 let d = next - *total;
                 *total = next;
-                if d != 0.0 {
-                    sa.apply_impulse(c.point, c.normal * d);
-                    if let Some(sb) = sb {
-                        sb.apply_impulse(c.point, c.normal * -d);
+                apply(sa, &mut sb, c.point, c.normal * d);
+                if friction > 0.0 {
+                    let v = relative(sa, &sb);
+                    let slip = v - c.normal * v.dot(c.normal);
+                    let speed = slip.length();
+                    if speed > 0.0 {
+                        let t = slip * (1.0 / speed);
+                        let mut next = *shear - t * (speed / k(sa, &sb, t));
+                        let bound = friction * *total;
+                        let size = next.length();
+                        if size > bound {
+                            next = next * (bound / size);
+                        }
+                        apply(sa, &mut sb, c.point, next - *shear);
+                        *shear = next;
                     }
                 }
             }
+        }
+    }
+    // The pose moves with the velocity the contacts left, not with the free one: a body
+    // held by friction does not creep by g Δt² a step.
+    for (body, free) in list.iter_mut().zip(free) {
+        if let (Some((v, w)), Drive::Floating(s)) = (free, &mut body.drive) {
+            s.redrift(v, w, dt);
+        }
+    }
+    for a in 0..list.len() {
+        if !matches!(list[a].drive, Drive::Floating(_)) {
+            continue;
         }
         for _ in 0..POSITION_PASSES {
             let Some(c) = contacts_of(&list[a], solids, wall_end, l0)
@@ -124,6 +177,17 @@ fn state<V: Vector>(body: &MovingBody<V>) -> &FloatingState<V> {
     match &body.drive {
         Drive::Floating(s) => s,
         Drive::Prescribed(_) => unreachable!("contacts are resolved for floating bodies"),
+    }
+}
+
+/// Applies the impulse `j` at `q` to body `sa`, and −`j` to `sb` when it floats.
+fn apply<V: Vector>(sa: &mut FloatingState<V>, sb: &mut Option<&mut FloatingState<V>>, q: V, j: V) {
+    if j == V::ZERO {
+        return;
+    }
+    sa.apply_impulse(q, j);
+    if let Some(sb) = sb {
+        sb.apply_impulse(q, j * -1.0);
     }
 }
 

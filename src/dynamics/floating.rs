@@ -195,6 +195,20 @@ impl<V: Vector> FloatingState<V> {
         1.0 / self.mass + (0..3).map(|k| n3[k] * turn[k]).sum::<f64>()
     }
 
+    /// Moves the pose on by what the velocity gained since it was `velocity` and `omega`,
+    /// over `dt`: as if the last [`advance`](Self::advance) had moved it with the velocity
+    /// it has now.
+    pub fn redrift(&mut self, velocity: V, omega: [f64; 3], dt: f64) {
+        let dv = self.velocity - velocity;
+        let dw: [f64; 3] = std::array::from_fn(|k| (self.omega[k] - omega[k]) * dt);
+        if dv == V::ZERO && dw == [0.0; 3] {
+            return;
+        }
+        self.displacement += dv * dt;
+        // The turn about the centre of mass: R ← exp(Δω Δt) R (exact in the plane).
+        self.rotation = mat_mul(&rotation(dw), &self.rotation);
+    }
+
     /// Applies the impulse `j` (N s) at the point now at `q`: V += j/m, ω += I⁻¹ (r × j).
     pub fn apply_impulse(&mut self, q: V, j: V) {
         self.velocity += j * (1.0 / self.mass);

@@ -48,6 +48,8 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     hooks: Box<dyn StepHooks<V>>,
     /// Surface patches: (obstacle, patch name, region).
     patches: Vec<(String, String, Aabb<V>)>,
+    /// Coulomb friction coefficient μ of the floating bodies' contacts.
+    contact_friction: f64,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
@@ -127,6 +129,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             lattice_origin: self.lattice_origin,
             hooks: self.hooks,
             patches: self.patches,
+            contact_friction: self.contact_friction,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -179,6 +182,15 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             Box::new(shape),
             Movement::Floating(floating),
         )
+    }
+    /// The Coulomb friction coefficient μ of the floating bodies' contacts with the other
+    /// solids and with each other (default 0: frictionless). A contact's tangential
+    /// impulse stops its sliding while it needs at most μ times the normal impulse, and
+    /// is μ times it while the contact slides (`dynamics::contact`). `build()` rejects a
+    /// value that is negative or not finite.
+    pub fn contact_friction(mut self, mu: f64) -> Self {
+        self.contact_friction = mu;
+        self
     }
     /// Adds a named patch of obstacle `obstacle`'s surface: the wetted faces of its wall
     /// particles inside `region` (a face of a column, a band of a wall), whose force
@@ -254,6 +266,13 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let p = self.params;
         p.validate()?;
         self.solver.validate()?;
+        if !(self.contact_friction.is_finite() && self.contact_friction >= 0.0) {
+            return Err(BuildError::InvalidParameter {
+                field: "contact_friction",
+                value: self.contact_friction,
+                expected: "finite and >= 0",
+            });
+        }
         let l0 = p.l0;
         for (k, (f, _)) in self.fluids.iter().enumerate() {
             f.validate().map_err(|reason| BuildError::InvalidShape {
@@ -450,6 +469,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             &obstacles,
             lattice,
         )?;
+        bodies.friction = self.contact_friction;
         bodies.sync_obstacles(&mut obstacles);
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
@@ -516,6 +536,15 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             format!("columns = {}", header.join(", ")),
         ]
         .join("\n");
+        // Only when set, so that the fingerprints of frictionless scenes are as before.
+        let fingerprint = if self.contact_friction != 0.0 {
+            format!(
+                "{fingerprint}\ncontact friction = {:?}",
+                self.contact_friction
+            )
+        } else {
+            fingerprint
+        };
         let (mut positions, mut pressure, mut time, mut steps) =
             (filled.positions, vec![0.0; n], 0.0, 0);
         let mut max_speed = initial_speed;
@@ -723,6 +752,7 @@ fn moving_bodies<V: Vector>(
         max_speed: 0.0,
         fastest: 0,
         floating,
+        friction: 0.0,
     })
 }
 
@@ -819,6 +849,7 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             lattice_origin: V::ZERO,
             hooks: Box::new(()),
             patches: Vec::new(),
+            contact_friction: 0.0,
         }
     }
 }
