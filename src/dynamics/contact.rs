@@ -43,7 +43,7 @@ struct Contact<V: Vector> {
 }
 
 /// Resolves the contacts of every floating body of `list`, whose free motion over the
-/// step is done and whose poses are in `solids`; the poses follow the corrections.
+/// step `dt` is done and whose poses are in `solids`; the poses follow the corrections.
 /// Particles `..wall_end` are wall particles (the bodies' outer layers); `friction` is
 /// the Coulomb coefficient μ.
 pub(crate) fn resolve<V: Vector>(
@@ -54,11 +54,9 @@ pub(crate) fn resolve<V: Vector>(
     friction: f64,
     dt: f64,
 ) {
-    // The body that floats as solid k, if any.
-    let floating_body = |list: &[MovingBody<V>], k: usize| {
-        list.iter()
-            .position(|b| b.solid == k && matches!(b.drive, Drive::Floating(_)))
-    };
+    let floating: Vec<usize> = (0..list.len())
+        .filter(|&a| matches!(list[a].drive, Drive::Floating(_)))
+        .collect();
     // The velocities of the free motion, whose drift the contacts' changes correct.
     let free: Vec<Option<(V, [f64; 3])>> = list
         .iter()
@@ -67,65 +65,10 @@ pub(crate) fn resolve<V: Vector>(
             Drive::Prescribed(_) => None,
         })
         .collect();
-    for a in 0..list.len() {
-        if !matches!(list[a].drive, Drive::Floating(_)) {
-            continue;
-        }
+    for &a in &floating {
         let contacts = contacts_of(&list[a], solids, wall_end, l0);
-        if contacts.is_empty() {
-            continue;
-        }
-        let others: Vec<Option<usize>> = contacts
-            .iter()
-            .map(|c| floating_body(list, c.other))
-            .collect();
-        // Accumulated normal and tangential impulses of each contact.
-        let mut lambda = vec![0.0; contacts.len()];
-        let mut tangential = vec![V::ZERO; contacts.len()];
-        for _ in 0..VELOCITY_SWEEPS {
-            for (((c, &other), total), shear) in contacts
-                .iter()
-                .zip(&others)
-                .zip(&mut lambda)
-                .zip(&mut tangential)
-            {
-                let (sa, mut sb) = pair(list, a, other);
-                let relative = |sa: &FloatingState<V>, sb: &Option<&mut FloatingState<V>>| {
-                    let v_other = match sb {
-                        Some(sb) => sb.velocity_at(c.point),
-                        None => {
-                            solids.poses[c.other].map_or(V::ZERO, |kin| kin.velocity_at(c.point))
-                        }
-                    };
-                    sa.velocity_at(c.point) - v_other
-                };
-                let k = |sa: &FloatingState<V>, sb: &Option<&mut FloatingState<V>>, n: V| {
-                    sa.inverse_effective_mass(c.point, n)
-                        + sb.as_ref()
-                            .map_or(0.0, |sb| sb.inverse_effective_mass(c.point, n))
-                };
-                let approach = relative(sa, &sb).dot(c.normal);
-                let next = (*total - approach / k(sa, &sb, c.normal)).max(0.0);
-                let d = next - *total;
-                *total = next;
-                apply(sa, &mut sb, c.point, c.normal * d);
-                if friction > 0.0 {
-                    let v = relative(sa, &sb);
-                    let slip = v - c.normal * v.dot(c.normal);
-                    let speed = slip.length();
-                    if speed > 0.0 {
-                        let t = slip * (1.0 / speed);
-                        let mut next = *shear - t * (speed / k(sa, &sb, t));
-                        let bound = friction * *total;
-                        let size = next.length();
-                        if size > bound {
-                            next = next * (bound / size);
-                        }
-                        apply(sa, &mut sb, c.point, next - *shear);
-                        *shear = next;
-                    }
-                }
-            }
+        if !contacts.is_empty() {
+            stop_approach(list, a, &contacts, solids, friction);
         }
     }
     // The pose moves with the velocity the contacts left, not with the free one: a body
@@ -133,46 +76,117 @@ pub(crate) fn resolve<V: Vector>(
     for (body, free) in list.iter_mut().zip(free) {
         if let (Some((v, w)), Drive::Floating(s)) = (free, &mut body.drive) {
             s.redrift(v, w, dt);
+            solids.poses[body.solid] = Some(s.kinematics());
         }
     }
-    for a in 0..list.len() {
-        if !matches!(list[a].drive, Drive::Floating(_)) {
-            continue;
-        }
-        for _ in 0..POSITION_PASSES {
-            let Some(c) = contacts_of(&list[a], solids, wall_end, l0)
-                .into_iter()
-                .max_by(|x, y| x.depth.total_cmp(&y.depth))
-            else {
-                break;
-            };
-            let other = floating_body(list, c.other);
-            {
-                let (sa, sb) = pair(list, a, other);
-                let share = sb.as_ref().map_or(1.0, |sb| {
-                    let (ia, ib) = (1.0 / sa.mass, 1.0 / sb.mass);
-                    ia / (ia + ib)
-                });
-                sa.displacement += c.normal * (c.depth * share);
-                if let Some(sb) = sb {
-                    sb.displacement -= c.normal * (c.depth * (1.0 - share));
-                }
-            }
-            for body in std::iter::once(a).chain(other) {
-                solids.poses[list[body].solid] = Some(state(&list[body]).kinematics());
-            }
-        }
-    }
-    // The poses carry the velocities the contacts left.
-    for body in list
-        .iter()
-        .filter(|b| matches!(b.drive, Drive::Floating(_)))
-    {
-        solids.poses[body.solid] = Some(state(body).kinematics());
+    for &a in &floating {
+        push_out(list, a, solids, wall_end, l0);
     }
 }
 
-/// The floating state of body `a` (which floats).
+/// The body that floats as solid `k`, if any.
+fn floating_body<V: Vector>(list: &[MovingBody<V>], k: usize) -> Option<usize> {
+    list.iter()
+        .position(|b| b.solid == k && matches!(b.drive, Drive::Floating(_)))
+}
+
+/// Pass 1 for body `a`: the sweeps of normal (and, with `friction`, tangential) impulses
+/// over its `contacts`.
+fn stop_approach<V: Vector>(
+    list: &mut [MovingBody<V>],
+    a: usize,
+    contacts: &[Contact<V>],
+    solids: &Solids<V>,
+    friction: f64,
+) {
+    let others: Vec<Option<usize>> = contacts
+        .iter()
+        .map(|c| floating_body(list, c.other))
+        .collect();
+    // Accumulated normal and tangential impulses of each contact.
+    let mut lambda = vec![0.0; contacts.len()];
+    let mut tangential = vec![V::ZERO; contacts.len()];
+    for _ in 0..VELOCITY_SWEEPS {
+        for (((c, &other), total), shear) in contacts
+            .iter()
+            .zip(&others)
+            .zip(&mut lambda)
+            .zip(&mut tangential)
+        {
+            let (sa, mut sb) = pair(list, a, other);
+            // The velocity of a's point q relative to the other solid's point there.
+            let relative = |sa: &FloatingState<V>, sb: &Option<&mut FloatingState<V>>| {
+                let v_other = match sb {
+                    Some(sb) => sb.velocity_at(c.point),
+                    None => solids.poses[c.other].map_or(V::ZERO, |kin| kin.velocity_at(c.point)),
+                };
+                sa.velocity_at(c.point) - v_other
+            };
+            // K along the direction n, both bodies' terms.
+            let k = |sa: &FloatingState<V>, sb: &Option<&mut FloatingState<V>>, n: V| {
+                sa.inverse_effective_mass(c.point, n)
+                    + sb.as_ref()
+                        .map_or(0.0, |sb| sb.inverse_effective_mass(c.point, n))
+            };
+            let approach = relative(sa, &sb).dot(c.normal);
+            let next = (*total - approach / k(sa, &sb, c.normal)).max(0.0);
+            apply(sa, &mut sb, c.point, c.normal * (next - *total));
+            *total = next;
+            if friction > 0.0 {
+                let v = relative(sa, &sb);
+                let slip = v - c.normal * v.dot(c.normal);
+                let speed = slip.length();
+                if speed > 0.0 {
+                    let t = slip * (1.0 / speed);
+                    let mut next = *shear - t * (speed / k(sa, &sb, t));
+                    // Coulomb's cone: |J_t| ≤ μ λ.
+                    let (size, bound) = (next.length(), friction * *total);
+                    if size > bound {
+                        next = next * (bound / size);
+                    }
+                    apply(sa, &mut sb, c.point, next - *shear);
+                    *shear = next;
+                }
+            }
+        }
+    }
+}
+
+/// Pass 2 for body `a`: moves its deepest contact out along the normal (sharing the move
+/// with a floating other body by inverse mass), a few times.
+fn push_out<V: Vector>(
+    list: &mut [MovingBody<V>],
+    a: usize,
+    solids: &mut Solids<V>,
+    wall_end: usize,
+    l0: f64,
+) {
+    for _ in 0..POSITION_PASSES {
+        let Some(c) = contacts_of(&list[a], solids, wall_end, l0)
+            .into_iter()
+            .max_by(|x, y| x.depth.total_cmp(&y.depth))
+        else {
+            return;
+        };
+        let other = floating_body(list, c.other);
+        {
+            let (sa, sb) = pair(list, a, other);
+            let share = sb.as_ref().map_or(1.0, |sb| {
+                let (ia, ib) = (1.0 / sa.mass, 1.0 / sb.mass);
+                ia / (ia + ib)
+            });
+            sa.displacement += c.normal * (c.depth * share);
+            if let Some(sb) = sb {
+                sb.displacement -= c.normal * (c.depth * (1.0 - share));
+            }
+        }
+        for body in std::iter::once(a).chain(other) {
+            solids.poses[list[body].solid] = Some(state(&list[body]).kinematics());
+        }
+    }
+}
+
+/// The floating state of `body` (which floats).
 fn state<V: Vector>(body: &MovingBody<V>) -> &FloatingState<V> {
     match &body.drive {
         Drive::Floating(s) => s,
