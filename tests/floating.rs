@@ -178,16 +178,18 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
         let r = sim.body("box").unwrap().rotation;
         (turn + r[1][0].atan2(r[0][0])).to_degrees()
     };
-    let mut lowest = f64::INFINITY;
+    let (mut lowest, mut spin) = (f64::INFINITY, 0.0f64);
     let mut flat_at = None;
     while sim.time() < 1.0 {
         sim.step().unwrap();
         lowest = lowest.min(lowest_corner(&sim));
+        spin = spin.max(sim.body("box").unwrap().angular_velocity[2].abs());
         if flat_at.is_none() && angle(&sim).abs() < 2.0 {
             flat_at = Some(sim.time());
         }
     }
     let flat_at = flat_at.expect("the box never lay flat");
+    println!("corner landing: flat at {flat_at:.3} s, largest spin {spin:.2} rad/s");
     assert!(flat_at < 0.3, "the box lay flat only at {flat_at} s");
     let body = sim.body("box").unwrap();
     let end_angle = angle(&sim);
@@ -279,6 +281,12 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
         }
     }
     let (g, speed) = resting.unwrap();
+    println!(
+        "stack: at 0.8 s gap {:.3} l0, relative speed {speed:.3} m/s; closest {:.3} l0 to the other, {:.3} l0 to the floor",
+        g / l0,
+        least / l0,
+        lowest / l0
+    );
     assert!((0.0..l0).contains(&g), "the gap at 0.8 s is {g} m");
     assert!(
         speed < 0.05,
@@ -334,7 +342,8 @@ fn friction_holds_a_box_on_a_tilted_floor_or_lets_it_slide_at_coulombs_rate() {
         let angle = b.rotation[1][0].atan2(b.rotation[0][0]).to_degrees();
         (t, b.displacement, b.velocity, angle)
     };
-    let (_, d, _, angle) = run(0.5);
+    let (t, d, _, angle) = run(0.5);
+    println!("friction 0.5: moved {:.2e} m in {t:.3} s", d.x);
     assert!(
         d.x.abs() < 0.01 * l0,
         "with mu = 0.5 the box moved {} m",
@@ -344,6 +353,10 @@ fn friction_holds_a_box_on_a_tilted_floor_or_lets_it_slide_at_coulombs_rate() {
     for mu in [0.2, 0.0] {
         let (t, d, v, angle) = run(mu);
         let expected = g * (beta.sin() - mu * beta.cos()) * t;
+        println!(
+            "friction {mu}: {:.4} m/s at {t:.3} s against {expected:.4}",
+            v.x
+        );
         approx::assert_relative_eq!(v.x, expected, max_relative = 0.02);
         assert!(angle.abs() < 1.0, "mu = {mu}: turned by {angle}°");
         assert!(

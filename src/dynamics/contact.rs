@@ -162,11 +162,18 @@ fn push_out<V: Vector>(
     l0: f64,
 ) {
     for _ in 0..POSITION_PASSES {
-        let Some(c) = contacts_of(&list[a], solids, wall_end, l0)
-            .into_iter()
-            .max_by(|x, y| x.depth.total_cmp(&y.depth))
-        else {
+        let Some((point, other, depth)) = deepest(&list[a], solids, wall_end, l0) else {
             return;
+        };
+        let normal = solids.normal(other, point, 1e-3 * l0);
+        if normal == V::ZERO {
+            return;
+        }
+        let c = Contact {
+            point,
+            normal,
+            other,
+            depth,
         };
         let other = floating_body(list, c.other);
         {
@@ -234,16 +241,16 @@ fn pair<V: Vector>(
     }
 }
 
-/// The wall particles of floating body `body` within l₀/2 of another solid, where the
-/// body now is (its pose in `solids`).
-fn contacts_of<V: Vector>(
+/// Calls `f(q, k, depth)` for every wall particle of floating body `body`, now at `q`,
+/// within l₀/2 of another solid `k` (by `depth` > 0), where the body now is.
+fn for_each_overlap<V: Vector>(
     body: &MovingBody<V>,
     solids: &Solids<V>,
     wall_end: usize,
     l0: f64,
-) -> Vec<Contact<V>> {
+    mut f: impl FnMut(V, usize, f64),
+) {
     let kin = state(body).kinematics();
-    let mut out = Vec::new();
     for (&i, &p) in body.particles.iter().zip(&body.reference) {
         if i as usize >= wall_end {
             continue;
@@ -252,17 +259,47 @@ fn contacts_of<V: Vector>(
         for k in (0..solids.len()).filter(|&k| k != body.solid) {
             let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
             if depth > 0.0 {
-                let normal = solids.normal(k, q, 1e-3 * l0);
-                if normal != V::ZERO {
-                    out.push(Contact {
-                        point: q,
-                        normal,
-                        other: k,
-                        depth,
-                    });
-                }
+                f(q, k, depth);
             }
         }
     }
+}
+
+/// The contact point, other solid and depth of `body`'s deepest overlap, if any.
+fn deepest<V: Vector>(
+    body: &MovingBody<V>,
+    solids: &Solids<V>,
+    wall_end: usize,
+    l0: f64,
+) -> Option<(V, usize, f64)> {
+    let mut out: Option<(V, usize, f64)> = None;
+    for_each_overlap(body, solids, wall_end, l0, |q, k, depth| {
+        if out.is_none_or(|o| depth > o.2) {
+            out = Some((q, k, depth));
+        }
+    });
+    out
+}
+
+/// The contacts of floating body `body`: its overlaps with the other solids' normals
+/// (an overlap where a solid has no normal is left out).
+fn contacts_of<V: Vector>(
+    body: &MovingBody<V>,
+    solids: &Solids<V>,
+    wall_end: usize,
+    l0: f64,
+) -> Vec<Contact<V>> {
+    let mut out = Vec::new();
+    for_each_overlap(body, solids, wall_end, l0, |point, other, depth| {
+        let normal = solids.normal(other, point, 1e-3 * l0);
+        if normal != V::ZERO {
+            out.push(Contact {
+                point,
+                normal,
+                other,
+                depth,
+            });
+        }
+    });
     out
 }

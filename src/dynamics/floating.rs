@@ -159,18 +159,16 @@ impl<V: Vector> FloatingState<V> {
         self.acceleration = a;
         self.velocity += a * dt;
         let r = &self.rotation;
-        let rt = transpose(r);
-        let world_inertia = mat_mul(&mat_mul(r, &self.inertia), &rt);
-        let world_inverse = mat_mul(&mat_mul(r, &self.inverse_inertia), &rt);
+        let world_inertia = mat_mul(&mat_mul(r, &self.inertia), &transpose(r));
         let gyro = cross(self.omega, mat_vec(&world_inertia, self.omega));
-        let alpha = mat_vec(&world_inverse, std::array::from_fn(|k| torque[k] - gyro[k]));
+        let alpha = mat_vec(
+            &self.world_inverse_inertia(),
+            std::array::from_fn(|k| torque[k] - gyro[k]),
+        );
         for (w, a) in self.omega.iter_mut().zip(alpha) {
             *w += dt * a;
         }
-        if V::DIM == 2 {
-            self.omega[0] = 0.0;
-            self.omega[1] = 0.0;
-        }
+        self.keep_in_plane();
         self.displacement += self.velocity * dt;
         self.rotation = mat_mul(&rotation(self.omega.map(|w| w * dt)), &self.rotation);
     }
@@ -183,8 +181,15 @@ impl<V: Vector> FloatingState<V> {
 
     /// The velocity of the body's point now at `q`, V + ω × (q − x).
     pub fn velocity_at(&self, q: V) -> V {
-        let turn = cross(self.omega, to3(q - self.position()));
-        self.velocity + V::from_fn(|k| turn[k])
+        self.kinematics().velocity_at(q)
+    }
+
+    /// In 2D only the turn in the plane moves.
+    fn keep_in_plane(&mut self) {
+        if V::DIM == 2 {
+            self.omega[0] = 0.0;
+            self.omega[1] = 0.0;
+        }
     }
 
     /// K = 1/m + n·((I⁻¹ (r × n)) × r), r = q − x: the change of the normal velocity at
@@ -219,10 +224,7 @@ impl<V: Vector> FloatingState<V> {
         for (w, dw) in self.omega.iter_mut().zip(spin) {
             *w += dw;
         }
-        if V::DIM == 2 {
-            self.omega[0] = 0.0;
-            self.omega[1] = 0.0;
-        }
+        self.keep_in_plane();
     }
 
     /// The state as numbers, for checkpoints: displacement, rotation, velocity, ω and
