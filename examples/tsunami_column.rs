@@ -89,6 +89,10 @@ struct Options {
     /// 4.5e-10); 1/(ρ c²) with c a chosen speed of sound.
     #[arg(long)]
     compressibility: Option<f64>,
+    /// Re-sort the fluid in memory by cell every this many steps
+    /// (`Parameters::sort_fluid_every`; default: the case's); 0 switches it off.
+    #[arg(long)]
+    sort_every: Option<u32>,
 }
 
 /// The pressure solvers the example offers.
@@ -146,6 +150,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(a) = o.compressibility {
         params.compressibility = a;
+    }
+    if let Some(k) = o.sort_every {
+        params.sort_fluid_every = (k > 0).then_some(k);
     }
     if o.shifting {
         params.shifting = Some(mps::Shifting::default());

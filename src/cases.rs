@@ -42,6 +42,16 @@ pub const TSUNAMI_PROBE: DVec3 = DVec3::new(0.814, 0.30, 0.026);
 /// 0.424 m/s both (docs/performance.md), with 9.1 CG iterations a step instead of 12.5.
 pub const TSUNAMI_TOLERANCE: f64 = 1e-6;
 
+/// How often the column case re-sorts its fluid in memory by cell
+/// ([`Parameters::sort_fluid_every`]), in steps. At the Courant number 0.2 no particle
+/// moves more than 0.2 l₀ a step, so in 10 steps at most 2 l₀, about one cell (2.1 l₀):
+/// the order never drifts by more than a cell, and the sort (a stable parallel sort of
+/// the fluid, a few milliseconds) costs under 1% of the steps it serves. At
+/// l₀ = 0.015 m to 2.5 s the run takes 213 and 227 s sorted against 240 and 275 s
+/// unsorted (one after the other on the 2-core development machine), with the same peak
+/// force and RMS errors within 0.06 N (docs/performance.md).
+pub const TSUNAMI_SORT_EVERY: u32 = 10;
+
 /// The dam-break bore on a tall square column (Yeh & Petroff; Arnason 2005; the paper's §4):
 /// tank 1.6 × 0.61 × 0.75 m; water 0.4 × 0.61 × 0.3 m at the upstream end (the gate at
 /// x = 0.4 m is gone at t = 0); a 0.01 m wet bed downstream (where the lattice has a point
@@ -55,7 +65,9 @@ pub const TSUNAMI_TOLERANCE: f64 = 1e-6;
 /// ([`Outflow::Remove`], counted by [`Simulation::left_domain`]). The collision correction is on (δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
 /// impact on the column throws particles at the walls faster than the pressure alone
 /// stops them at coarse resolutions. The pressure is solved by CG with the multigrid
-/// preconditioner to the relative residual [`TSUNAMI_TOLERANCE`].
+/// preconditioner to the relative residual [`TSUNAMI_TOLERANCE`]. The fluid is re-sorted
+/// in memory by cell every [`TSUNAMI_SORT_EVERY`] steps, so its particles' indices change
+/// during the run (each one's build index is [`Simulation::fluid_ids`]).
 pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
     let column = BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
     tsunami_column_around(l0, probe_radius, column)
@@ -78,6 +90,7 @@ pub fn tsunami_column_around(
                 restitution: 0.2,
             }),
             outflow: Outflow::Remove,
+            sort_fluid_every: Some(TSUNAMI_SORT_EVERY),
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.4, width, 0.3)))

@@ -73,6 +73,13 @@ fn invalid_parameters_name_field_and_value() {
     assert_eq!(invalid_field(retry(0, 0.5)), ("retry.attempts", 0.0));
     assert_eq!(invalid_field(retry(2, 1.0)), ("retry.factor", 1.0));
     assert_eq!(invalid_field(retry(2, 0.0)), ("retry.factor", 0.0));
+    assert_eq!(
+        invalid_field(Parameters {
+            sort_fluid_every: Some(0),
+            ..p
+        }),
+        ("sort_fluid_every", 0.0)
+    );
     let limit = |speed_limit| Parameters { speed_limit, ..p };
     assert_eq!(
         invalid_field(limit(mps::SpeedLimit::Scene { factor: 0.5 })),

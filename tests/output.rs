@@ -34,7 +34,16 @@ fn csv_and_frames_are_written_and_complete() {
         time_series: true,
         frame_interval: Some(0.01),
     };
-    let mut sim = builder(0.02).output(config).build().expect("valid");
+    // The fluid re-sorted by cell every step, so that the frames' ids are not the indices.
+    let mut sim = builder(0.02)
+        .parameters(Parameters {
+            l0: 0.02,
+            sort_fluid_every: Some(1),
+            ..Parameters::default()
+        })
+        .output(config)
+        .build()
+        .expect("valid");
     sim.run_until(0.05).expect("runs");
     let csv = std::fs::read_to_string(dir.join("series.csv")).expect("csv");
     let mut lines = csv.lines();
@@ -65,6 +74,7 @@ fn csv_and_frames_are_written_and_complete() {
             "number_density",
             "kind",
             "free_surface",
+            "id",
         ] {
             assert!(vtu.contains(&format!("Name=\"{field}\"")), "{field}");
         }
@@ -108,6 +118,17 @@ fn csv_and_frames_are_written_and_complete() {
         })
         .collect();
     assert_eq!(kind, expected);
+    // Each particle's index at build: the fluid's ids, then the boundary's indices.
+    let ids = array("id").into_vec::<u32>().expect("u32");
+    let nf = sim.fluid_count();
+    assert_eq!(&ids[..nf], sim.fluid_ids());
+    assert!(
+        ids[..nf]
+            .iter()
+            .enumerate()
+            .any(|(i, &id)| id as usize != i)
+    );
+    assert!((nf..ids.len()).all(|i| ids[i] as usize == i));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

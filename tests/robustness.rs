@@ -207,8 +207,9 @@ fn random_parameters_and_scenes_never_panic() {
 }
 
 /// A dam break of 20 000 fluid particles (large enough that the pressure matrix product
-/// runs in parallel), 30 steps, with collisions: the state must be bit-identical when run
-/// twice and when run on 1 and on 2 threads.
+/// runs in parallel), 30 steps, with collisions and the fluid re-sorted by cell every 7
+/// steps (a parallel sort): the state and the particles' ids must be bit-identical when
+/// run twice and when run on 1 and on 2 threads.
 #[test]
 fn runs_are_bit_identical_across_repeats_and_thread_counts() {
     let run = |threads: usize| {
@@ -222,6 +223,7 @@ fn runs_are_bit_identical_across_repeats_and_thread_counts() {
                 .parameters(Parameters {
                     l0: l / 100.0,
                     collision: Some(Collision::default()),
+                    sort_fluid_every: Some(7),
                     ..Parameters::default()
                 })
                 .build()
@@ -242,6 +244,7 @@ fn runs_are_bit_identical_across_repeats_and_thread_counts() {
                     .iter()
                     .map(|p| p.to_bits())
                     .collect::<Vec<_>>(),
+                sim.fluid_ids().to_vec(),
             )
         })
     };

@@ -1,13 +1,14 @@
 //! Checkpoints: the full particle state of a run, saved and resumed bit for bit.
 //!
 //! The file holds the state that the next step reads — positions, velocities, pressures
-//! (the warm start of the solver), time, step count and |u|max — after a header naming
-//! the format, the dimension and the particle counts. It also records what the run was
-//! made with (a fingerprint: the dimension, the particle counts as built, every parameter,
-//! the kernel, the solver, the obstacles and probes) and how far its output had got (the
-//! rows of the time series and the frames written), so that a resumed run refuses another
-//! scene and continues its output instead of overwriting it. It ends with an FNV-1a
-//! checksum of everything before it. The scene itself is rebuilt by the same builder.
+//! (the warm start of the solver), the fluid particles' build indices, time, step count
+//! and |u|max — after a header naming the format, the dimension and the particle counts.
+//! It also records what the run was made with (a fingerprint: the dimension, the particle
+//! counts as built, every parameter, the kernel, the solver, the obstacles and probes) and
+//! how far its output had got (the rows of the time series and the frames written), so
+//! that a resumed run refuses another scene and continues its output instead of
+//! overwriting it. It ends with an FNV-1a checksum of everything before it. The scene
+//! itself is rebuilt by the same builder.
 
 use crate::space::Vector;
 use std::borrow::Cow;
@@ -16,7 +17,7 @@ use std::sync::Arc;
 use thiserror::Error;
 
 const MAGIC: &[u8; 8] = b"MPSCKPT\0";
-const VERSION: u32 = 3;
+const VERSION: u32 = 4;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, Clone, Error)]
@@ -102,6 +103,8 @@ pub(crate) struct State<'a, V: Vector> {
     pub positions: Cow<'a, [V]>,
     pub velocities: Cow<'a, [V]>,
     pub pressure: Cow<'a, [f64]>,
+    /// The fluid particles' indices at build, in their current order.
+    pub ids: Cow<'a, [u32]>,
 }
 
 /// The first line that differs between two fingerprints, as a `Changed` error.
@@ -172,6 +175,9 @@ pub(crate) fn save<V: Vector>(path: &Path, s: &State<'_, V>) -> Result<(), Check
     }
     for p in s.pressure.iter() {
         b.extend_from_slice(&p.to_le_bytes());
+    }
+    for id in s.ids.iter() {
+        b.extend_from_slice(&id.to_le_bytes());
     }
     let sum = fnv1a(&b);
     b.extend_from_slice(&sum.to_le_bytes());
@@ -286,7 +292,7 @@ pub(crate) fn load<V: Vector>(
     for _ in 0..bodies_n {
         bodies.push(r.f64().ok_or_else(truncated)?);
     }
-    if body.len() - r.at != 8 * n * (2 * dim + 1) {
+    if body.len() - r.at != 8 * n * (2 * dim + 1) + 4 * nf {
         return Err(corrupt("length does not match the particle count"));
     }
     let mut vector = || -> V {
@@ -299,6 +305,10 @@ pub(crate) fn load<V: Vector>(
     let positions: Vec<V> = (0..n).map(|_| vector()).collect();
     let velocities: Vec<V> = (0..n).map(|_| vector()).collect();
     let pressure: Vec<f64> = (0..n).map(|_| r.f64().expect("length checked")).collect();
+    let ids: Vec<u32> = (0..nf).map(|_| r.u32().expect("length checked")).collect();
+    if ids.iter().any(|&id| id as usize >= fluid) {
+        return Err(corrupt("a fluid particle's id is out of range"));
+    }
     Ok(State {
         fluid: nf,
         wall,
@@ -315,5 +325,6 @@ pub(crate) fn load<V: Vector>(
         positions: Cow::Owned(positions),
         velocities: Cow::Owned(velocities),
         pressure: Cow::Owned(pressure),
+        ids: Cow::Owned(ids),
     })
 }

@@ -47,6 +47,11 @@ pub(crate) struct Frame<'a, V: Vector> {
     pub pressure: &'a [f64],
     pub density: &'a [f64],
     pub surface: &'a [bool],
+    /// The fluid particles' indices at build.
+    pub ids: &'a [u32],
+    /// How many fluid particles the run was built with (the wall and dummy particles'
+    /// ids follow them).
+    pub fluid_at_build: usize,
     pub fluid: usize,
     pub wall: usize,
 }
@@ -271,6 +276,13 @@ fn vtu<V: Vector>(f: &Frame<'_, V>) -> io::Result<Vec<u8>> {
         .map(|i| u8::from(f.surface.get(i).copied().unwrap_or(false)))
         .collect();
     let pressure = f64s(&mut f.pressure.iter().copied());
+    let ids: Vec<u8> = f
+        .ids
+        .iter()
+        .copied()
+        .chain((f.fluid..n).map(|i| (i - f.fluid + f.fluid_at_build) as u32))
+        .flat_map(u32::to_le_bytes)
+        .collect();
     let connectivity: Vec<u8> = (0..n as i64).flat_map(i64::to_le_bytes).collect();
     let offsets: Vec<u8> = (1..=n as i64).flat_map(i64::to_le_bytes).collect();
     // VTK_VERTEX = 1.
@@ -287,6 +299,7 @@ fn vtu<V: Vector>(f: &Frame<'_, V>) -> io::Result<Vec<u8>> {
     array(&mut out, "Float64", "number_density", 1, &density);
     array(&mut out, "Int32", "kind", 1, &kind);
     array(&mut out, "UInt8", "free_surface", 1, &surface);
+    array(&mut out, "UInt32", "id", 1, &ids);
     out.push_str("</PointData>\n<Points>\n");
     array(&mut out, "Float64", "positions", 3, &xyz(f.positions));
     out.push_str("</Points>\n<Cells>\n");

@@ -186,6 +186,13 @@ impl<V: Vector> CellGrid<V> {
         self.coords(p).map(|c| self.linear(c))
     }
 
+    /// The linear index of the cell holding `p` (the order in which the grid stores its
+    /// cells), or `u32::MAX` outside the domain.
+    #[inline]
+    pub fn cell_key(&self, p: V) -> u32 {
+        self.cell_index(p).map_or(OUTSIDE, |c| c as u32)
+    }
+
     /// Calls `f(j, rⱼ − rᵢ, |rⱼ − rᵢ|²)` for every binned particle j ≠ i closer than
     /// `radius` (at most the cell edge) to `p`, the position of particle `i`, in
     /// deterministic order (by cell, then by particle index), with the positions as they

@@ -548,6 +548,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let (mut positions, mut pressure, mut time, mut steps) =
             (filled.positions, vec![0.0; n], 0.0, 0);
         let mut max_speed = initial_speed;
+        let mut ids: Vec<u32> = (0..filled.fluid as u32).collect();
         let (mut fluid, mut obstacles, mut progress) = (filled.fluid, obstacles, None);
         let resuming = self.resume.is_some();
         if let Some(resume) = &self.resume {
@@ -561,6 +562,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 s.pressure.into_owned(),
             );
             (time, steps, max_speed) = (s.time, s.steps, s.max_speed);
+            ids = s.ids.into_owned();
             let gone = fluid - s.fluid;
             fluid = s.fluid;
             for o in &mut obstacles {
@@ -612,6 +614,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 pressure,
                 density: Vec::new(),
                 surface: Vec::new(),
+                ids,
                 fluid,
                 wall: filled.wall,
                 time,
@@ -642,6 +645,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 shift: Vec::new(),
                 start: Default::default(),
                 row: Vec::new(),
+                sort: Default::default(),
             },
             solver: self.solver,
             hooks: self.hooks,

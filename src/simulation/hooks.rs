@@ -18,7 +18,8 @@ pub enum Stage {
     /// 5–7. The correction (paper eq. 12), the collision correction and the guard: uⁿ⁺¹
     /// and rⁿ⁺¹.
     Correction,
-    /// 8–9. The step has committed: time and step count advanced, measurements taken.
+    /// 8–11. The step has committed: time and step count advanced, measurements taken,
+    /// the fluid re-sorted when due.
     Committed,
 }
 
@@ -42,6 +43,8 @@ pub struct StageView<'a, V: Vector> {
     pub pressures: &'a [f64],
     /// The number of fluid particles (indices `0..fluid`).
     pub fluid: usize,
+    /// Each fluid particle's index at build ([`Simulation::fluid_ids`](crate::Simulation::fluid_ids)).
+    pub fluid_ids: &'a [u32],
 }
 
 /// User hooks into the step. Every method has a default that does nothing; implement
@@ -85,6 +88,11 @@ pub trait StepHooks<V: Vector>: Send + Sync {
     /// An extra body force per unit mass (m/s²) on fluid particle `i` at rⁿᵢ = `r`, added
     /// to g in the explicit stage; `t` is the time at the start of the step. Called in
     /// parallel, for every fluid particle, when [`StepHooks::has_body_force`] is `true`.
+    /// `i` is the particle's current index, which changes when the fluid is re-sorted
+    /// ([`Parameters::sort_fluid_every`](crate::Parameters::sort_fluid_every)) or loses
+    /// particles ([`Outflow::Remove`](crate::Outflow::Remove)): a force that belongs to
+    /// particular particles looks them up by [`StageView::fluid_ids`] (kept from the last
+    /// [`Stage::Committed`]).
     fn body_force(&self, t: f64, i: usize, r: V) -> V {
         let _ = (t, i, r);
         V::ZERO

@@ -18,7 +18,8 @@ pub enum ParticleKind {
 pub struct StageTimes {
     /// Explicit stage (gravity, viscosity and its neighbour search).
     pub explicit: f64,
-    /// Neighbour search at r*.
+    /// Neighbour search at r*, and the fluid's sort by cell when one is due
+    /// ([`Parameters::sort_fluid_every`](crate::Parameters::sort_fluid_every)).
     pub neighbors: f64,
     /// Number density and free-surface detection.
     pub density: f64,

@@ -4,6 +4,7 @@
 pub mod builder;
 pub mod hooks;
 mod info;
+mod memory_order;
 pub mod params;
 mod state;
 mod step;

@@ -191,6 +191,12 @@ pub struct Parameters<V: Vector> {
     /// The retry of a step that failed numerically, if any (off by default: a failed step
     /// is an error).
     pub retry: Option<Retry>,
+    /// Re-sort the fluid particles in memory by neighbour-search cell every this many
+    /// steps (`None`: never, the default). Particles that are close in space then lie
+    /// close in memory, so the neighbour search, the assembly and the solver's matrix
+    /// product read memory in order. Sorting renumbers the fluid particles: each
+    /// particle's index at build is [`Simulation::fluid_ids`](crate::Simulation::fluid_ids).
+    pub sort_fluid_every: Option<u32>,
     /// Build `Parameters` with `..Parameters::default()`: fields will be added.
     pub non_exhaustive: NonExhaustive,
 }
@@ -219,6 +225,7 @@ impl<V: Vector> Default for Parameters<V> {
             outflow: Outflow::Error,
             speed_limit: SpeedLimit::default(),
             retry: None,
+            sort_fluid_every: None,
             non_exhaustive: NonExhaustive(()),
         }
     }
@@ -381,6 +388,9 @@ impl<V: Vector> Parameters<V> {
                 r.factor,
                 "in (0, 1)",
             )?;
+        }
+        if let Some(k) = self.sort_fluid_every {
+            check(k >= 1, "sort_fluid_every", f64::from(k), ">= 1")?;
         }
         if let Some(layers) = self.boundary_layers {
             let required = self.required_layers();

@@ -18,6 +18,7 @@ use crate::scene::obstacle::Obstacle;
 use crate::scene::penetration::Solids;
 use crate::simulation::hooks::StepHooks;
 use crate::simulation::info::ParticleKind;
+use crate::simulation::memory_order::FluidSort;
 use crate::simulation::params::Parameters;
 use crate::space::Vector;
 
@@ -64,6 +65,9 @@ pub(crate) struct Particles<V: Vector> {
     pub(crate) density: Vec<f64>,
     /// Free-surface flags of the fluid and wall particles at the last step.
     pub(crate) surface: Vec<bool>,
+    /// The index each fluid particle had at build (they change order when the fluid is
+    /// sorted by cell, and shift when particles leave the domain).
+    pub(crate) ids: Vec<u32>,
     pub(crate) fluid: usize,
     pub(crate) wall: usize,
     pub(crate) time: f64,
@@ -119,6 +123,8 @@ pub(crate) struct Workspace<V: Vector> {
     pub(crate) start: Snapshot<V>,
     /// One CSV row.
     pub(crate) row: Vec<f64>,
+    /// The buffers of the fluid's sort by cell.
+    pub(crate) sort: FluidSort<V>,
 }
 
 /// A running MPS simulation, generic over the dimension (`DVec2` or `DVec3`) and the
@@ -179,6 +185,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 positions: std::borrow::Cow::Borrowed(&self.state.positions),
                 velocities: std::borrow::Cow::Borrowed(&self.state.velocities),
                 pressure: std::borrow::Cow::Borrowed(&self.state.pressure),
+                ids: std::borrow::Cow::Borrowed(&self.state.ids),
             },
         )
     }
@@ -236,6 +243,14 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// Total number of particles.
     pub fn particle_count(&self) -> usize {
         self.state.positions.len()
+    }
+    /// The index each fluid particle had when the simulation was built, in the current
+    /// order of the fluid. It is `0, 1, 2, …` until the fluid is re-sorted in memory
+    /// ([`Parameters::sort_fluid_every`]) or a particle leaves the domain
+    /// ([`Outflow::Remove`](crate::Outflow::Remove)); follow a particle through a run by
+    /// its id, not by its index.
+    pub fn fluid_ids(&self) -> &[u32] {
+        &self.state.ids
     }
     /// Number of fluid particles (indices `0..fluid_count()`).
     pub fn fluid_count(&self) -> usize {

@@ -194,6 +194,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             velocities: &self.state.velocities,
             pressures: &self.state.pressure,
             fluid: self.state.fluid,
+            fluid_ids: &self.state.ids,
         };
         self.hooks.after_stage(&view);
     }
@@ -343,8 +344,17 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             Outflow::Error => 0,
             Outflow::Remove => self.remove_outside(),
         };
-        self.notify(Stage::Committed, step, self.state.time, dt);
         clock.lap(|t| &mut t.measurement);
+        // 11. The fluid re-sorted in memory by cell, when due (opt-in, `memory_order`).
+        if let Some(k) = self.config.params.sort_fluid_every
+            && step % u64::from(k) == 0
+        {
+            self.sort_fluid_by_cell();
+            let neighbors = clock.times.neighbors;
+            clock.lap(|t| &mut t.neighbors);
+            clock.times.neighbors += neighbors;
+        }
+        self.notify(Stage::Committed, step, self.state.time, dt);
         Ok(StepInfo {
             step,
             time: self.state.time,
@@ -602,6 +612,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         compact(&mut self.state.pressure, &keep);
         compact(&mut self.state.density, &keep);
         compact(&mut self.state.surface, &keep);
+        compact(&mut self.state.ids, &keep);
         self.state.fluid -= gone;
         self.state.left_domain += gone;
         for o in &mut self.scene.obstacles {
@@ -818,6 +829,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 pressure: &self.state.pressure,
                 density: &self.state.density,
                 surface: &self.state.surface,
+                ids: &self.state.ids,
+                fluid_at_build: self.state.fluid + self.state.left_domain,
                 fluid: self.state.fluid,
                 wall: self.state.wall,
             })
