@@ -68,6 +68,11 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
         let domain = sim.domain();
         let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap)).expect("small grid");
         let mut list = NeighborList::default();
+        // Each part's input is made once outside its bench too, so that a filtered run
+        // (`cargo bench --bench scaling -- solve_cold`) finds the inputs of the parts it
+        // runs.
+        grid.bin(&positions).expect("inside");
+        list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);
         group.bench_function(BenchmarkId::new("neighbours", nf), |b| {
             b.iter(|| {
                 grid.bin(&positions).expect("inside");
@@ -75,6 +80,7 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
             })
         });
         let mut density = Vec::new();
+        number_density(&list, &mut density);
         group.bench_function(BenchmarkId::new("number_density", nf), |b| {
             b.iter(|| number_density(&list, &mut density))
         });
@@ -112,6 +118,13 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
             dt,
         };
         let mut system = PressureSystem::default();
+        system.assemble(
+            &ctx,
+            &surface,
+            |i| params.source.evaluate(&input, i),
+            |_, nb| nb.w,
+            &coeffs,
+        );
         group.bench_function(BenchmarkId::new("assembly", nf), |b| {
             b.iter(|| {
                 system.assemble(
