@@ -28,10 +28,24 @@ struct Options {
     /// Simulated time of each run (s).
     #[arg(long, default_value_t = 3.0)]
     end: f64,
+    /// Switch on the free-surface asymmetry test (`FreeSurfaceCriterion::asymmetry`).
+    #[arg(long)]
+    asymmetry: bool,
+    /// Switch on particle shifting (`Parameters::shifting`, its defaults).
+    #[arg(long)]
+    shifting: bool,
 }
 
-fn run<V: Vector>(tank: BuoyancyTank, end: f64) {
+fn run<V: Vector>(tank: BuoyancyTank, o: &Options) {
     let mut builder = floating_box::<V>(tank);
+    let mut p = *builder.parameters_ref();
+    if o.asymmetry {
+        p.free_surface.asymmetry = Some(mps::operators::free_surface::Asymmetry::default());
+    }
+    if o.shifting {
+        p.shifting = Some(mps::Shifting::default());
+    }
+    builder = builder.parameters(p);
     if tank.density > 1000.0 {
         // A sinking box leaves a cavity in its wake whose particles are flagged free
         // surface (P = 0) and fall freely into each other: at l0 = 0.005 m two of them met
@@ -44,17 +58,20 @@ fn run<V: Vector>(tank: BuoyancyTank, end: f64) {
     }
     let sim: Simulation<V> = builder.build().expect("scene");
     let clock = Instant::now();
-    let r = record(sim, tank.bottom(), tank.width, 0.08, 1.0, end);
+    let r = record(sim, tank.bottom(), tank.width, 0.08, 1.0, o.end);
     let draft = r.drafts.iter().sum::<f64>() / r.drafts.len() as f64;
+    let head_draft = r.head_drafts.iter().sum::<f64>() / r.head_drafts.len() as f64;
     let archimedes = tank.side * tank.density / 1000.0;
     println!(
-        "{}D l0 {:7.4} rho_b {:6.0} | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | lowest bottom {:+.4} m | wall {:.0} s",
+        "{}D l0 {:7.4} rho_b {:6.0} | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | lowest bottom {:+.4} m | wall {:.0} s",
         V::DIM,
         tank.l0,
         tank.density,
         draft,
         archimedes,
         100.0 * (draft - archimedes) / archimedes,
+        head_draft,
+        100.0 * (head_draft - archimedes) / archimedes,
         r.early_rms,
         r.late_rms,
         r.lowest,
@@ -77,7 +94,7 @@ fn main() {
                 side: 0.1,
                 density,
             };
-            run::<DVec2>(tank, o.end);
+            run::<DVec2>(tank, &o);
         }
     }
     for &l0 in &o.l0_3d {
@@ -88,6 +105,6 @@ fn main() {
             side: 0.1,
             density: 500.0,
         };
-        run::<DVec3>(tank, o.end);
+        run::<DVec3>(tank, &o);
     }
 }

@@ -8,6 +8,11 @@ use mps::space::Vector;
 pub struct Record {
     /// Water level (far from the box) less the box's bottom, every step after settling (m).
     pub drafts: Vec<f64>,
+    /// The pressure field's level far from the box less the box's bottom, every step after
+    /// settling (m): the level is the mean piezometric head z + P/(ρ g) of the fluid
+    /// in the same strip more than 3 l₀ below the water level, where hydrostatic pressure
+    /// would put it at the water level itself.
+    pub head_drafts: Vec<f64>,
     /// RMS of the heave about its mean over 0.5–1.5 s (m).
     pub early_rms: f64,
     /// RMS of the heave about its mean over the last second (m).
@@ -19,7 +24,9 @@ pub struct Record {
 /// Runs `sim` (whose floating body `box` has its bottom at `bottom` as built, in a tank
 /// `width` wide) to `t_end`; records the draft, the water level far from the box (the
 /// fluid volume within `margin` of the walls over that strip's area, a volume gauge) less
-/// the box's bottom, at every step after `t_settle`, and the heave's RMS.
+/// the box's bottom, at every step after `t_settle`, and the heave's RMS. The strip is
+/// cut to whole lattice columns (`margin` rounded down to a multiple of l₀: the fluid's
+/// lattice starts l₀/2 from the walls), so that its particles fill its area exactly.
 pub fn record<V: Vector>(
     mut sim: Simulation<V>,
     bottom: f64,
@@ -30,7 +37,9 @@ pub fn record<V: Vector>(
 ) -> Record {
     let up = V::DIM - 1;
     let l0 = sim.parameters().l0;
-    let (mut drafts, mut heave) = (Vec::new(), Vec::new());
+    let rho_g = sim.parameters().density * sim.parameters().gravity.length();
+    let margin = (margin / l0 + 1e-9).floor() * l0;
+    let (mut drafts, mut head_drafts, mut heave) = (Vec::new(), Vec::new(), Vec::new());
     let mut lowest = f64::INFINITY;
     while sim.time() < t_end {
         sim.step().unwrap();
@@ -46,6 +55,14 @@ pub fn record<V: Vector>(
             let area = 2.0 * margin * if V::DIM == 3 { width } else { 1.0 };
             let level = count * l0.powi(V::DIM as i32) / area;
             drafts.push(level - box_bottom);
+            let (mut head, mut n) = (0.0, 0usize);
+            for (p, pressure) in fluid.iter().zip(sim.pressures()) {
+                if near_wall(p) && p.get(up) < level - 3.0 * l0 {
+                    head += p.get(up) + pressure / rho_g;
+                    n += 1;
+                }
+            }
+            head_drafts.push(head / n.max(1) as f64 - box_bottom);
         }
     }
     let rms = |from: f64, to: f64| {
@@ -59,6 +76,7 @@ pub fn record<V: Vector>(
     };
     Record {
         drafts,
+        head_drafts,
         early_rms: rms(0.5, 1.5),
         late_rms: rms(t_end - 1.0, t_end),
         lowest,
