@@ -29,7 +29,11 @@ fn mean(v: &[f64]) -> f64 {
 /// puts its draft at ρ_b/ρ side = 0.05 m. Its mean draft over 1–3 s is within 3% of that.
 /// The box starts with its centre at the still-water level, which the removed water
 /// raises; the heave that the release starts dies down: the RMS of the last second is
-/// below that of 0.5–1.5 s.
+/// below that of 0.5–1.5 s. The pressure field's own level far from the box (the deep
+/// water's piezometric head) stands above the water by the field's hydrostatic error,
+/// which `tests/hydrostatic.rs` bounds at 3% of ρ g H: so the draft below it differs
+/// from the draft below the water by less than 3% of the depth (measured 7.0 mm, 2.3%;
+/// docs/validation.md reads what the two drafts say about the force on the box).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 3 s run: release tier")]
 fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
@@ -38,8 +42,10 @@ fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
         .build()
         .unwrap();
     let r = record(sim, depth - 0.5 * side, width, 0.1, 1.0, 3.0);
-    let draft = mean(&r.drafts);
+    let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
+    println!("2D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m");
     approx::assert_relative_eq!(draft, 0.05, max_relative = 0.03);
+    assert!((head_draft - draft).abs() < 0.03 * depth);
     assert!(
         r.late_rms < r.early_rms,
         "heave RMS {} then {}",
@@ -92,7 +98,8 @@ fn a_light_cube_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
         .build()
         .unwrap();
     let r = record(sim, depth - 0.5 * side, width, 0.08, 0.6, 1.2);
-    let draft = mean(&r.drafts);
+    let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
+    println!("3D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m");
     assert!((draft - 0.05).abs() < l0, "mean draft {draft} m");
     assert!(r.lowest > 0.0);
 }
