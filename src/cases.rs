@@ -46,7 +46,7 @@ pub const TSUNAMI_TOLERANCE: f64 = 1e-6;
 /// ([`Parameters::sort_fluid_every`]), in steps. At the Courant number 0.2 no particle
 /// moves more than 0.2 l₀ a step, so in 10 steps at most 2 l₀, about one cell (2.1 l₀):
 /// the order never drifts by more than a cell, and the sort (a stable parallel sort of
-/// the fluid, a few milliseconds) costs under 1% of the steps it serves. At
+/// the fluid's cell keys) runs once for every 10 steps it serves. At
 /// l₀ = 0.015 m to 2.5 s the run takes 213 and 227 s sorted against 240 and 275 s
 /// unsorted (one after the other on the 2-core development machine), with the same peak
 /// force and RMS errors within 0.06 N (docs/performance.md).
