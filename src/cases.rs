@@ -49,7 +49,8 @@ pub const TSUNAMI_TOLERANCE: f64 = 1e-6;
 /// the fluid's cell keys) runs once for every 10 steps it serves. At
 /// l₀ = 0.015 m to 2.5 s the run takes 213 and 227 s sorted against 240 and 275 s
 /// unsorted (one after the other on the 2-core development machine), with the same peak
-/// force and RMS errors within 0.06 N (docs/performance.md).
+/// force and RMS errors within 0.06 N; at l₀ = 0.01 m 905.8 s against 1 113.5 s
+/// (docs/performance.md).
 pub const TSUNAMI_SORT_EVERY: u32 = 10;
 
 /// The dam-break bore on a tall square column (Yeh & Petroff; Arnason 2005; the paper's §4):
