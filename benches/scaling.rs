@@ -68,16 +68,15 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
         let domain = sim.domain();
         let mut grid = CellGrid::new(domain.min, domain.max, re.max(re_lap)).expect("small grid");
         let mut list = NeighborList::default();
-        // Each part's input is made once outside its bench too, so that a filtered run
-        // (`cargo bench --bench scaling -- solve_cold`) finds the inputs of the parts it
-        // runs.
-        grid.bin(&positions).expect("inside");
-        list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);
+        // Each part runs once outside its bench too, so that a filtered run (`cargo bench
+        // --bench scaling -- solve_cold`) finds the inputs of the parts it runs.
+        let search = |grid: &mut CellGrid<V>, list: &mut NeighborList| {
+            grid.bin(&positions).expect("inside");
+            list.rebuild(grid, &positions, rows, &StandardKernel, re, re_lap);
+        };
+        search(&mut grid, &mut list);
         group.bench_function(BenchmarkId::new("neighbours", nf), |b| {
-            b.iter(|| {
-                grid.bin(&positions).expect("inside");
-                list.rebuild(&grid, &positions, rows, &StandardKernel, re, re_lap);
-            })
+            b.iter(|| search(&mut grid, &mut list))
         });
         let mut density = Vec::new();
         number_density(&list, &mut density);
@@ -117,24 +116,19 @@ fn parts<V: Vector>(c: &mut Criterion, dim: &str, sides: [usize; 3]) {
             density: params.density,
             dt,
         };
+        let assemble = |system: &mut PressureSystem| {
+            system.assemble(
+                &ctx,
+                &surface,
+                |i| params.source.evaluate(&input, i),
+                |_, nb| nb.w,
+                &coeffs,
+            )
+        };
         let mut system = PressureSystem::default();
-        system.assemble(
-            &ctx,
-            &surface,
-            |i| params.source.evaluate(&input, i),
-            |_, nb| nb.w,
-            &coeffs,
-        );
+        assemble(&mut system);
         group.bench_function(BenchmarkId::new("assembly", nf), |b| {
-            b.iter(|| {
-                system.assemble(
-                    &ctx,
-                    &surface,
-                    |i| params.source.evaluate(&input, i),
-                    |_, nb| nb.w,
-                    &coeffs,
-                )
-            })
+            b.iter(|| assemble(&mut system))
         });
         let mut solver = ConjugateGradient::multigrid();
         let mut x = vec![0.0; system.unknowns()];

@@ -2,7 +2,7 @@
 //! checkpoints are typed errors.
 
 use glam::DVec2;
-use mps::{BuildError, CheckpointError, Simulation};
+use mps::{BuildError, CheckpointError, Parameters, Simulation};
 
 fn scene() -> mps::SimulationBuilder<DVec2> {
     mps::cases::dam_break_2d(0.146 / 12.0)
@@ -12,38 +12,61 @@ fn file(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("mps-ckpt-{name}-{}.bin", std::process::id()))
 }
 
+/// Saved at step 30 and resumed: after 60 steps the state is bit-identical to an
+/// uninterrupted run's. Also with the fluid re-sorted by cell every 7 steps
+/// (`Parameters::sort_fluid_every`), saved between two sorts: the order and the ids
+/// carry over, and the sort's schedule follows the run's step count, not the session's.
 #[test]
 fn resumed_run_is_bit_identical() {
-    let path = file("resume");
-    let mut straight = scene().build().expect("valid");
-    for _ in 0..60 {
-        straight.step().expect("step");
+    for sort in [None, Some(7)] {
+        let scene = || {
+            let p = *scene().parameters_ref();
+            scene().parameters(Parameters {
+                sort_fluid_every: sort,
+                ..p
+            })
+        };
+        let path = file(&format!("resume-{sort:?}"));
+        let mut straight = scene().build().expect("valid");
+        for _ in 0..60 {
+            straight.step().expect("step");
+        }
+        let mut first = scene().build().expect("valid");
+        for _ in 0..30 {
+            first.step().expect("step");
+        }
+        first.save_checkpoint(&path).expect("saved");
+        drop(first);
+        let mut resumed = scene().resume_from(&path).build().expect("resumed");
+        assert_eq!(resumed.steps(), 30);
+        for _ in 0..30 {
+            resumed.step().expect("step");
+        }
+        assert_eq!(resumed.time().to_bits(), straight.time().to_bits());
+        let bits = |s: &Simulation<DVec2>| -> Vec<u64> {
+            s.positions()
+                .iter()
+                .chain(s.velocities())
+                .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+                .chain(s.pressures().iter().map(|p| p.to_bits()))
+                .collect()
+        };
+        assert!(
+            bits(&resumed) == bits(&straight),
+            "state differs after resume (sort {sort:?})"
+        );
+        assert_eq!(resumed.fluid_ids(), straight.fluid_ids());
+        if sort.is_some() {
+            assert!(
+                straight
+                    .fluid_ids()
+                    .iter()
+                    .enumerate()
+                    .any(|(i, &id)| id as usize != i)
+            );
+        }
+        let _ = std::fs::remove_file(&path);
     }
-    let mut first = scene().build().expect("valid");
-    for _ in 0..30 {
-        first.step().expect("step");
-    }
-    first.save_checkpoint(&path).expect("saved");
-    drop(first);
-    let mut resumed = scene().resume_from(&path).build().expect("resumed");
-    assert_eq!(resumed.steps(), 30);
-    for _ in 0..30 {
-        resumed.step().expect("step");
-    }
-    assert_eq!(resumed.time().to_bits(), straight.time().to_bits());
-    let bits = |s: &Simulation<DVec2>| -> Vec<u64> {
-        s.positions()
-            .iter()
-            .chain(s.velocities())
-            .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
-            .chain(s.pressures().iter().map(|p| p.to_bits()))
-            .collect()
-    };
-    assert!(
-        bits(&resumed) == bits(&straight),
-        "state differs after resume"
-    );
-    let _ = std::fs::remove_file(&path);
 }
 
 #[test]

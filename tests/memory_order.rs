@@ -1,7 +1,7 @@
 //! The fluid's memory order (`Parameters::sort_fluid_every`): re-sorting the particles by
 //! cell renumbers them and changes nothing else. The flow stays the same particle by
-//! particle, up to the round-off of summing the neighbours in another order. A resumed
-//! run keeps the order and the ids bit for bit.
+//! particle, up to the round-off of summing the neighbours in another order. (A resumed
+//! sorted run keeps the order and the ids bit for bit: `tests/checkpoint.rs`.)
 
 use glam::DVec2;
 use mps::{Parameters, Simulation, SimulationBuilder};
@@ -25,15 +25,16 @@ fn by_id(sim: &Simulation<DVec2>) -> Vec<(DVec2, DVec2, f64)> {
     out
 }
 
-/// 40 steps of the Koshizuka–Oka dam break (the collapse under way, the front moving at
-/// about 0.5 m/s), sorted every step against never: every particle, found by its id, is
+/// 40 steps of the Koshizuka–Oka dam break (the collapse under way: its front has moved
+/// more than 5 mm, asserted), sorted every step against never: every particle, found by its id, is
 /// where the unsorted run has it. Sorting changes only the order in which each
 /// particle's neighbours are summed, so the runs differ by round-off: relative ε = 1e-16
 /// per sum, which the pressure solve amplifies by at most the system's condition number
-/// (below 1e5 for the system's 514 unknowns, the test prints them: it grows as (L/l₀)²,
-/// here 16² times a lattice factor of order 100). Relative 1e-11 of ρ g H ≈ 1.4 kPa is 1.4e-8 Pa, so the bounds
-/// are 1e-6 Pa for the pressure, and for the motion it drives over 40 steps of
-/// Δt ≤ 1e-3 s, (Δt/ρ) δP/l₀ × 40 ≈ 1e-11 m/s, 1e-10 m/s and 1e-12 m; measured:
+/// (an estimate, not measured: it grows as (L/l₀)², here 16², times a lattice factor,
+/// so below 1e5 for the system's 514 unknowns, which the test prints). Relative 1e-11
+/// of ρ g H ≈ 1.4 kPa is 1.4e-8 Pa, so the bounds are 1e-6 Pa for the pressure, and for
+/// the motion it drives over 40 steps of Δt ≤ 1e-3 s, (Δt/ρ) δP/l₀ × 40 ≈ 1e-11 m/s,
+/// 1e-10 m/s and 1e-12 m; measured:
 /// 8.5e-11 Pa, 1.3e-14 m/s, 1.2e-16 m. A real change of the flow fails them by orders
 /// of magnitude: a particle given another's state is l₀ = 9 mm and 0.1 m/s away.
 #[test]
@@ -81,43 +82,4 @@ fn sorting_renumbers_the_particles_and_changes_nothing_else() {
             .fold(f64::MIN, f64::max)
     };
     assert!(front(&plain) > mps::cases::KO_COLUMN + 0.005);
-}
-
-/// Sorted every 7 steps, saved at step 30 (between two sorts) and resumed: the resumed
-/// run's state and ids after 60 steps are bit-identical to an uninterrupted run's, so the
-/// sort's schedule follows the run's step count, not the session's.
-#[test]
-fn a_resumed_run_keeps_the_order_and_the_ids_bit_for_bit() {
-    let path = std::env::temp_dir().join(format!("mps-sort-ckpt-{}.bin", std::process::id()));
-    let mut straight = dam_break(Some(7)).build().expect("valid");
-    for _ in 0..60 {
-        straight.step().expect("step");
-    }
-    let mut first = dam_break(Some(7)).build().expect("valid");
-    for _ in 0..30 {
-        first.step().expect("step");
-    }
-    first.save_checkpoint(&path).expect("saved");
-    drop(first);
-    let mut resumed = dam_break(Some(7))
-        .resume_from(&path)
-        .build()
-        .expect("resumed");
-    for _ in 0..30 {
-        resumed.step().expect("step");
-    }
-    let bits = |s: &Simulation<DVec2>| -> Vec<u64> {
-        s.positions()
-            .iter()
-            .chain(s.velocities())
-            .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
-            .chain(s.pressures().iter().map(|p| p.to_bits()))
-            .collect()
-    };
-    assert!(
-        bits(&resumed) == bits(&straight),
-        "state differs after resume"
-    );
-    assert_eq!(resumed.fluid_ids(), straight.fluid_ids());
-    let _ = std::fs::remove_file(&path);
 }

@@ -35,8 +35,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// (stable, so that the order is a function of the positions alone: the same for
     /// any thread count, and after a restart). Positions, velocities, pressures, number
     /// densities, free-surface flags and the particles' build indices move together.
-    /// Returns whether anything moved.
-    pub(crate) fn sort_fluid_by_cell(&mut self) -> bool {
+    pub(crate) fn sort_fluid_by_cell(&mut self) {
         let nf = self.state.fluid;
         let grid = &self.work.grid;
         let sort = &mut self.work.sort;
@@ -47,7 +46,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 .map(|&p| grid.cell_key(p)),
         );
         if sort.keys.windows(2).all(|k| k[0] <= k[1]) {
-            return false;
+            return;
         }
         sort.order.clear();
         sort.order.extend(0..nf as u32);
@@ -60,7 +59,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         gather(&mut self.state.density, order, &mut sort.scalars);
         gather(&mut self.state.surface, order, &mut sort.flags);
         gather(&mut self.state.ids, order, &mut sort.ids);
-        true
     }
 }
 

@@ -40,7 +40,7 @@ impl StageClock {
     /// Adds the time since the last lap to the slot `slot` picks.
     fn lap(&mut self, slot: impl FnOnce(&mut StageTimes) -> &mut f64) {
         let now = std::time::Instant::now();
-        *slot(&mut self.times) = (now - self.last).as_secs_f64();
+        *slot(&mut self.times) += (now - self.last).as_secs_f64();
         self.last = now;
     }
 }
@@ -350,9 +350,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             && step % u64::from(k) == 0
         {
             self.sort_fluid_by_cell();
-            let neighbors = clock.times.neighbors;
             clock.lap(|t| &mut t.neighbors);
-            clock.times.neighbors += neighbors;
         }
         self.notify(Stage::Committed, step, self.state.time, dt);
         Ok(StepInfo {
