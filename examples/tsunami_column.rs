@@ -30,8 +30,8 @@ use std::time::Instant;
 #[derive(clap::Parser)]
 #[command(name = "tsunami_column")]
 struct Options {
-    /// Particle spacing l0 (m): 0.015 gives about 25k fluid particles (5–8 minutes on 2
-    /// cores); the paper's resolution is 0.01 (about 35 minutes).
+    /// Particle spacing l0 (m): 0.015 gives about 25k fluid particles (about 3 minutes on
+    /// 2 cores); the paper's resolution is 0.01 (about 16 minutes; docs/performance.md).
     #[arg(long, default_value_t = 0.015)]
     l0: f64,
     /// Simulated end time (s): 2.5 covers the impact, the quasi-steady load and the

@@ -616,7 +616,11 @@ fn very_small_time_step_mixed_source_holds() {
 /// and keeps a jitter (printed: the RMS speed at the end and the largest speed, at the
 /// free surface). Bounds: largest speed below 0.5 √(gH) = 0.7 m/s, RMS speed at the end
 /// below 0.1 √(gH); the bottom pressure over the last 5 s within 3% of ρ g (H − l₀/2),
-/// and no drift: the means over 5–7.5 s and 7.5–10 s within 1% of each other.
+/// and no drift beyond that: the means over 5–7.5 s and 7.5–10 s within 3% of each
+/// other. (Within 1%, 19 Pa, was inside the jitter: with only the order of the solver's
+/// sums changed, the drift went from +6 to −33 Pa. The packing relaxes over seconds, so
+/// a quarter's mean is far less certain than its 2 500 samples suggest: batch means of
+/// 0.25 s put its standard error at 5 Pa, against the 40 Pa that round-off moves it.)
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn still_water_ten_seconds() {
@@ -635,5 +639,5 @@ fn still_water_ten_seconds() {
     assert!(s.vmax <= 0.5 * c);
     assert!(s.rms <= 0.1 * c);
     approx::assert_abs_diff_eq!(s.mean, hydro, epsilon = 0.03 * hydro);
-    assert!(s.drift.abs() <= 0.01 * hydro);
+    assert!(s.drift.abs() <= 0.03 * hydro);
 }

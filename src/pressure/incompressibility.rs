@@ -246,11 +246,9 @@ impl PressureSystem {
     /// (A x)ᵣ for row r.
     #[inline]
     fn row_product(&self, r: usize, x: &[f64]) -> f64 {
-        let mut s = self.diag[r] * x[r];
-        for e in self.offsets[r]..self.offsets[r + 1] {
-            s += self.vals[e] * x[self.cols[e] as usize];
-        }
-        s
+        let range = self.offsets[r]..self.offsets[r + 1];
+        self.diag[r] * x[r]
+            + crate::pressure::solver::sparse_dot(&self.vals[range.clone()], &self.cols[range], x)
     }
 
     /// y = A x as [`PressureSystem::apply`], returning ⟨x, y⟩ summed in fixed blocks of

@@ -19,4 +19,4 @@ pub use multigrid::{Cycle, Multigrid, MultigridParams};
 pub use pcg::{CgParams, ConjugateGradient};
 pub use preconditioner::{Identity, Jacobi};
 
-pub(crate) use reduction::update_sum;
+pub(crate) use reduction::{sparse_dot, update_sum};

@@ -144,9 +144,7 @@ impl View<'_> {
         let mut s = self.diag[r] * x[r];
         let range = self.offsets[r]..self.offsets[r + 1];
         if self.vals32.is_empty() {
-            for e in range {
-                s += self.vals64[e] * x[self.cols[e] as usize];
-            }
+            s += super::sparse_dot(&self.vals64[range.clone()], &self.cols[range], x);
         } else {
             for e in range {
                 s += f64::from(self.vals32[e]) * x[self.cols[e] as usize];

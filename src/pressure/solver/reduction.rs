@@ -65,3 +65,46 @@ pub(crate) fn update(out: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
             .for_each(|(b, c)| f(b * BLOCK, c));
     }
 }
+
+/// Σₖ vals[k] x[cols[k]], in four interleaved partial sums (entries k ≡ 0, 1, 2, 3 mod 4)
+/// added as (s₀ + s₁) + (s₂ + s₃): four independent chains of additions instead of one,
+/// so that a row's product is not held up by the latency of each addition. A fixed
+/// order: the same result on every machine and for any number of threads.
+#[inline]
+pub(crate) fn sparse_dot(vals: &[f64], cols: &[u32], x: &[f64]) -> f64 {
+    let mut s = [0.0f64; 4];
+    let mut vc = vals.chunks_exact(4);
+    let mut cc = cols.chunks_exact(4);
+    for (v, c) in (&mut vc).zip(&mut cc) {
+        for k in 0..4 {
+            s[k] += v[k] * x[c[k] as usize];
+        }
+    }
+    for (k, (&v, &c)) in vc.remainder().iter().zip(cc.remainder()).enumerate() {
+        s[k] += v * x[c as usize];
+    }
+    (s[0] + s[1]) + (s[2] + s[3])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sparse_dot;
+
+    /// The four partial sums give the row's sum to round-off, for every length of the
+    /// remainder, and read each entry once.
+    #[test]
+    fn sparse_dot_sums_every_entry() {
+        let x: Vec<f64> = (0..64).map(|k| 1.0 + 0.5 * f64::from(k)).collect();
+        for len in 0..13u32 {
+            let cols: Vec<u32> = (0..len).map(|k| (7 * k + 3) % 64).collect();
+            let vals: Vec<f64> = (0..len).map(|k| 0.25 - 0.125 * f64::from(k)).collect();
+            let naive: f64 = vals
+                .iter()
+                .zip(&cols)
+                .map(|(v, &c)| v * x[c as usize])
+                .sum();
+            let got = sparse_dot(&vals, &cols, &x);
+            approx::assert_relative_eq!(got, naive, epsilon = 1e-12, max_relative = 1e-14);
+        }
+    }
+}
