@@ -19,7 +19,7 @@ fn file(name: &str) -> std::path::PathBuf {
 #[test]
 fn resumed_run_is_bit_identical() {
     for sort in [None, Some(7)] {
-        let scene = || {
+        let sorted_scene = || {
             let p = *scene().parameters_ref();
             scene().parameters(Parameters {
                 sort_fluid_every: sort,
@@ -27,17 +27,17 @@ fn resumed_run_is_bit_identical() {
             })
         };
         let path = file(&format!("resume-{sort:?}"));
-        let mut straight = scene().build().expect("valid");
+        let mut straight = sorted_scene().build().expect("valid");
         for _ in 0..60 {
             straight.step().expect("step");
         }
-        let mut first = scene().build().expect("valid");
+        let mut first = sorted_scene().build().expect("valid");
         for _ in 0..30 {
             first.step().expect("step");
         }
         first.save_checkpoint(&path).expect("saved");
         drop(first);
-        let mut resumed = scene().resume_from(&path).build().expect("resumed");
+        let mut resumed = sorted_scene().resume_from(&path).build().expect("resumed");
         assert_eq!(resumed.steps(), 30);
         for _ in 0..30 {
             resumed.step().expect("step");

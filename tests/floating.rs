@@ -225,18 +225,15 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
 /// surfaces, l₀/2 outside the particles, apart: l₀/2, less the slack of its
 /// finite-difference normal). The water between the bodies is squeezed as the upper one
 /// slides and tips, and the scene uses the collision correction (δ = 0.5 l₀, e = 0.2),
-/// as the hard cases of docs/stability.md do: without it a fluid particle ran away, at
-/// 1.05 s (72 m/s) and, with retries, at 1.48 s (30 m/s), in runs that
-/// differed from a passing one only in the order of the solver's sums. The tank is open:
-/// the jitter of the free surface can throw a surface particle over its walls (one,
-/// kicked to 3.7 m/s at 0.42 s, in such a run), which leaves the run
-/// (`Outflow::Remove`); at most 0.1% of the water may leave.
+/// as the hard cases of docs/stability.md do: without it, once the solver's sums were
+/// ordered as in this release, a fluid particle ran away at 1.05 s (72 m/s). No particle
+/// may leave the tank (the default `Outflow::Error`).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 2.5 s run: release tier")]
 fn a_heavy_box_lands_on_another_without_entering_it() {
     use mps::dynamics::Floating;
     use mps::scene::geometry::{BoxShape, Shape, Tank};
-    use mps::{Collision, FluidOverlap, Outflow, Parameters, Simulation};
+    use mps::{Collision, FluidOverlap, Parameters, Simulation};
     let (l0, width, depth, side) = (0.01, 0.6, 0.35, 0.08);
     let square = |bottom: f64| {
         BoxShape::new(
@@ -248,7 +245,6 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            outflow: Outflow::Remove,
             collision: Some(Collision::default()),
             ..Parameters::default()
         })
@@ -263,7 +259,6 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
         .fluid_overlap(FluidOverlap::Remove)
         .build()
         .unwrap();
-    let fluid = sim.fluid_count();
     let shapes = [("lower", square(low)), ("upper", square(high))];
     // The least signed distance of one body's particles to the other body, and the
     // lowest particle of the two.
@@ -316,11 +311,6 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
     assert!(
         lowest > 0.45 * l0,
         "a body's particle came within {lowest} m of the floor"
-    );
-    assert!(
-        sim.left_domain() * 1000 <= fluid,
-        "{} of {fluid} fluid particles left over the tank's walls",
-        sim.left_domain()
     );
 }
 

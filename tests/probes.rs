@@ -168,7 +168,7 @@ fn wall_pressure_sensors_read_hydrostatic_pressure() {
         let n = heights.len() as f64;
         let (zm, pm) = (
             heights.iter().sum::<f64>() / n,
-            means[..4].iter().sum::<f64>() / n,
+            means[..heights.len()].iter().sum::<f64>() / n,
         );
         let (sxp, sxx) = heights
             .iter()

@@ -618,9 +618,8 @@ fn very_small_time_step_mixed_source_holds() {
 /// below 0.1 √(gH); the bottom pressure over the last 5 s within 3% of ρ g (H − l₀/2),
 /// and no drift beyond that: the means over 5–7.5 s and 7.5–10 s within 3% of each
 /// other. (Within 1%, 19 Pa, was inside the jitter: with only the order of the solver's
-/// sums changed, the drift went from +6 to −33 Pa. The packing relaxes over seconds, so
-/// a quarter's mean is far less certain than its 2 500 samples suggest: batch means of
-/// 0.25 s put its standard error at 5 Pa, against the 40 Pa that round-off moves it.)
+/// sums changed, the drift went from +6 to −33 Pa: the packing relaxes over seconds, so
+/// a quarter's mean is far less certain than its 2 500 samples suggest.)
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn still_water_ten_seconds() {

@@ -141,16 +141,14 @@ struct View<'a> {
 impl View<'_> {
     #[inline]
     fn row_product(&self, r: usize, x: &[f64]) -> f64 {
-        let mut s = self.diag[r] * x[r];
         let range = self.offsets[r]..self.offsets[r + 1];
-        if self.vals32.is_empty() {
-            s += super::sparse_dot(&self.vals64[range.clone()], &self.cols[range], x);
-        } else {
-            for e in range {
-                s += f64::from(self.vals32[e]) * x[self.cols[e] as usize];
+        let cols = &self.cols[range.clone()];
+        self.diag[r] * x[r]
+            + if self.vals32.is_empty() {
+                super::sparse_dot(&self.vals64[range], cols, x)
+            } else {
+                super::sparse_dot(&self.vals32[range], cols, x)
             }
-        }
-        s
     }
 
     #[inline]

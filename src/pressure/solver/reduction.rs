@@ -69,19 +69,20 @@ pub(crate) fn update(out: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
 /// Σₖ vals[k] x[cols[k]], in four interleaved partial sums (entries k ≡ 0, 1, 2, 3 mod 4)
 /// added as (s₀ + s₁) + (s₂ + s₃): four independent chains of additions instead of one,
 /// so that a row's product is not held up by the latency of each addition. A fixed
-/// order: the same result on every machine and for any number of threads.
+/// order: the same result on every machine and for any number of threads. The values
+/// may be stored in f32 (a multigrid level's) and are summed in f64.
 #[inline]
-pub(crate) fn sparse_dot(vals: &[f64], cols: &[u32], x: &[f64]) -> f64 {
+pub(crate) fn sparse_dot<T: Copy + Into<f64>>(vals: &[T], cols: &[u32], x: &[f64]) -> f64 {
     let mut s = [0.0f64; 4];
     let mut vc = vals.chunks_exact(4);
     let mut cc = cols.chunks_exact(4);
     for (v, c) in (&mut vc).zip(&mut cc) {
         for k in 0..4 {
-            s[k] += v[k] * x[c[k] as usize];
+            s[k] += v[k].into() * x[c[k] as usize];
         }
     }
     for (k, (&v, &c)) in vc.remainder().iter().zip(cc.remainder()).enumerate() {
-        s[k] += v * x[c as usize];
+        s[k] += v.into() * x[c as usize];
     }
     (s[0] + s[1]) + (s[2] + s[3])
 }
