@@ -9,7 +9,8 @@ mod series;
 
 use mps::cases::{SolitaryFlume, solitary_wave_2d};
 use mps::operators::free_surface::Asymmetry;
-use mps::{PressureLaplacian, Shifting, TimeStep};
+use mps::operators::gradient::GradientForm;
+use mps::{PressureLaplacian, PressureSource, Shifting, TimeStep};
 use series::{column_level, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -42,6 +43,15 @@ struct Options {
     /// (`PressureLaplacian::HigherOrder`).
     #[arg(long)]
     higher_order_laplacian: bool,
+    /// The pressure equation's source: `standard` (the case's), `hs` (Khayyer & Gotoh
+    /// 2009), `ecs` (HS with the error-compensating source, Khayyer & Gotoh 2011) or
+    /// `mixed` (Tanaka & Masunaga 2010, γ = 0.01).
+    #[arg(long, default_value = "standard")]
+    source: String,
+    /// The pressure gradient: `minimum` (the case's, Koshizuka & Oka 1996) or `cmps`
+    /// (Khayyer & Gotoh 2008).
+    #[arg(long, default_value = "minimum")]
+    gradient: String,
     /// Output folder.
     #[arg(long, default_value = "out/solitary_wave")]
     out: PathBuf,
@@ -77,6 +87,11 @@ fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
     }
 }
 
+/// "on" or "off", for the summary's heading.
+fn on_off(on: bool) -> &'static str {
+    if on { "on" } else { "off" }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
@@ -87,20 +102,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut summary = String::new();
     writeln!(
         summary,
-        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}; higher-order Laplacian: {}; largest time step: {}",
+        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}; higher-order Laplacian: {}; source: {}; gradient: {}; largest time step: {}",
         o.layers,
-        if o.shifting { "on" } else { "off" },
-        if o.higher_order_laplacian {
-            "on"
-        } else {
-            "off"
-        },
+        on_off(o.shifting),
+        on_off(o.higher_order_laplacian),
+        o.source,
+        o.gradient,
         o.dt_max
             .map_or("the flume's (1e-3 s)".to_string(), |d| format!("{d} s"))
     )?;
     writeln!(
         summary,
-        "{:>5} {:>8} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8} {:>9} {:>8}",
+        "{:>5} {:>8} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8} {:>9} {:>8} {:>5}",
         "A/h",
         "gauge x",
         "crest A",
@@ -110,7 +123,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "c theory",
         "err c",
         "prof rms",
-        "wall s"
+        "wall s",
+        "left"
     )?;
     for &ratio in &o.ratios {
         let amplitude = ratio * h;
@@ -130,6 +144,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if o.higher_order_laplacian {
             params.pressure_laplacian = PressureLaplacian::HigherOrder;
+        }
+        match o.source.as_str() {
+            "standard" => {}
+            "hs" => params.source = PressureSource::HigherOrder,
+            "ecs" => params.source = PressureSource::ErrorCompensating,
+            "mixed" => params.source = PressureSource::Mixed { relaxation: 0.01 },
+            other => return Err(format!("unknown --source {other}").into()),
+        }
+        match o.gradient.as_str() {
+            "minimum" => {}
+            "cmps" => params.gradient = GradientForm::Corrected,
+            other => return Err(format!("unknown --gradient {other}").into()),
         }
         if let (Some(max), TimeStep::Courant { courant, .. }) = (o.dt_max, params.time_step) {
             params.time_step = TimeStep::Courant { courant, max };
@@ -152,6 +178,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ));
         }
         let wall = clock.elapsed().as_secs_f64();
+        let left = sim.left_domain();
         let mut csv = String::from("time [s]");
         for x in &xs {
             write!(csv, ",eta at x = {x} m [m]")?;
@@ -193,7 +220,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             writeln!(
                 summary,
-                "{ratio:5.2} {:8.3} {:9.4} {:9.4} {:+7.1}% {:9.3} {:9.3} {:+7.1}% {:9.3} {wall:8.1}",
+                "{ratio:5.2} {:8.3} {:9.4} {:9.4} {:+7.1}% {:9.3} {:9.3} {:+7.1}% {:9.3} {wall:8.1} {left:5}",
                 cr.x,
                 cr.height,
                 amplitude,
@@ -207,7 +234,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     writeln!(
         summary,
-        "c meas: gauge distance from the previous gauge over the lag of the two levels' largest cross-correlation; crest A: the highest level less h; prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A"
+        "c meas: gauge distance from the previous gauge over the lag of the two levels' largest cross-correlation; crest A: the highest level less h; prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A; left: fluid particles thrown out of the domain (removed)"
     )?;
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), summary)?;

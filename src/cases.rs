@@ -145,8 +145,10 @@ impl SolitaryFlume {
 /// moving obstacle `paddle`, 4 l₀ thick and 2h high, its face at x = 0) driven by the
 /// [`SolitaryPiston`](crate::dynamics::SolitaryPiston) path of Goring (1978) for
 /// amplitude A. The tank reaches from behind the paddle's stroke to x = `length`, its
-/// walls 2h high; the domain holds the paddle's path. Add gauges with
-/// [`Probe::water_level`] at `(x, 0)`.
+/// walls 2h high; the domain holds the paddle's path and reaches 4h up. A particle
+/// thrown out of it (standard MPS's pressure noise can throw a surface particle up, as
+/// in the column case) is removed and counted by [`Simulation::left_domain`]
+/// ([`Outflow::Remove`]). Add gauges with [`Probe::water_level`] at `(x, 0)`.
 ///
 /// # Errors
 ///
@@ -167,6 +169,7 @@ pub fn solitary_wave_2d(
     Ok(Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
+            outflow: Outflow::Remove,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(length, h)))

@@ -268,48 +268,64 @@ fn erfc(x: f64) -> f64 {
 
 /// A tank of water in an elevator: the whole tank, a moving obstacle, rises with a
 /// constant acceleration a = g from rest (z = ½ a t²). In the tank's frame the water
-/// feels g + a, so the floor carries ρ (g + a) H W (W = 0.2 m wide, H = 0.1 m deep, per
-/// metre in 2D; the side walls' loads cancel). The face pressure's extrapolation from the
-/// fluid to the wall must use g less the tank's acceleration: with g alone the floor
-/// loses ρ a Δz W over the distance Δz from the fluid to its faces (measured −5.3% with
-/// the acceleration left out). Over 0.2–0.4 s (after the start's transient), with
-/// particle shifting (hydrostatic within 1%), the mean vertical force is within 2% of
-/// ρ (g + a) H W (measured −0.2%).
+/// feels g + a, so its floor must carry what the floor of the same tank at rest under a
+/// gravity of g + a carries (W = 0.2 m wide, H = 0.1 m deep, per metre in 2D; the side
+/// walls' loads cancel). The face pressure's extrapolation from the fluid to the wall
+/// must use g less the tank's acceleration: with g alone the floor loses ρ a Δz W over
+/// the distance Δz from the fluid to its faces (measured −4.8% against the tank at rest
+/// with the acceleration left out). The two runs are the same computation in two frames, so
+/// they part only by round-off, which the flow amplifies: with the fixed step of
+/// 1e-3 s (the body moves at most 0.4 l₀ a step) their 0.05 s means stay within 0.2% of
+/// each other to 0.4 s, and the mean over 0.1–0.4 s must agree within 1%. Both stand
+/// some 5% above ρ (g + a) H W, standard MPS's 2D hydrostatic excess (rung 2) in this
+/// small tank; the scheme's own hydrostatics are rung 2's tests, so only a gross error
+/// (10%) is checked against it here. (The tank does not use particle shifting: its
+/// magnitude A l₀ |u| Δt grows with the particles' absolute speed, and in a tank moving
+/// at a few m/s the shifted water ran away at 0.5–0.7 s.)
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
-fn an_accelerating_tank_loads_its_floor_with_the_apparent_gravity() {
+fn an_accelerating_tank_loads_its_floor_as_a_tank_at_rest_under_g_plus_a() {
     let (w, h, l0, rho, g) = (0.2, 0.1, 0.01, 1000.0, 9.81);
     let a = g;
-    let mut sim = Simulation::<DVec2>::builder()
-        .parameters(Parameters {
-            l0,
-            shifting: Some(mps::Shifting::default()),
-            ..Parameters::default()
-        })
-        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)))
-        .moving_obstacle(
-            "tank",
-            Tank::new(DVec2::ZERO, DVec2::new(w, 2.0 * h), 4.0 * l0),
-            move |t: f64| {
+    let floor_load = |moving: bool| {
+        let tank = Tank::new(DVec2::ZERO, DVec2::new(w, 2.0 * h), 4.0 * l0);
+        let builder = Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                time_step: TimeStep::Fixed(1e-3),
+                gravity: DVec2::new(0.0, if moving { -g } else { -(g + a) }),
+                ..Parameters::default()
+            })
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)));
+        let builder = if moving {
+            builder.moving_obstacle("tank", tank, move |t: f64| {
                 Kinematics::translation(DVec2::new(0.0, 0.5 * a * t * t), DVec2::new(0.0, a * t))
-            },
-        )
-        .domain(Aabb::new(DVec2::new(-0.1, -0.1), DVec2::new(0.3, 2.2)))
-        .build()
-        .unwrap();
-    let (mut sum, mut n) = (0.0, 0);
-    while sim.time() < 0.4 {
-        sim.step().unwrap();
-        if sim.time() >= 0.2 {
-            sum -= sim.obstacle("tank").unwrap().force().y;
-            n += 1;
+            })
+        } else {
+            builder.obstacle("tank", tank)
+        };
+        let mut sim = builder
+            .domain(Aabb::new(DVec2::new(-0.1, -0.1), DVec2::new(0.3, 1.2)))
+            .build()
+            .unwrap();
+        let (mut sum, mut n) = (0.0, 0);
+        while sim.time() < 0.4 - 1e-9 {
+            sim.step().unwrap();
+            if sim.time() > 0.1 {
+                sum -= sim.obstacle("tank").unwrap().force().y;
+                n += 1;
+            }
         }
-    }
-    let mean = sum / n as f64;
+        sum / n as f64
+    };
+    let (moving, resting) = (floor_load(true), floor_load(false));
     let exact = rho * (g + a) * h * w;
     println!(
-        "floor force {mean:.1} N/m, ρ (g + a) H W = {exact:.1} N/m ({:+.2}%)",
-        100.0 * (mean / exact - 1.0)
+        "floor force {moving:.1} N/m rising at a, {resting:.1} N/m at rest under g + a \
+         ({:+.2}%); ρ (g + a) H W = {exact:.1} N/m ({:+.2}%)",
+        100.0 * (moving / resting - 1.0),
+        100.0 * (resting / exact - 1.0)
     );
-    assert_relative_eq!(mean, exact, max_relative = 0.02);
+    assert_relative_eq!(moving, resting, max_relative = 0.01);
+    assert_relative_eq!(resting, exact, max_relative = 0.1);
 }

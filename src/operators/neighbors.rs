@@ -6,10 +6,17 @@
 //! of the pair for both support radii, computed once and read by every operator.
 //! The order of the neighbours of a particle is deterministic (by cell, then by particle
 //! index), whatever the number of threads.
+//!
+//! A simulation searches two grids (`NeighborList::rebuild_split`): the fluid's, binned
+//! every step, and the solids'. Walls that stand still keep their positions, so their
+//! grid is binned once and each wall particle's solid neighbours, with their weights, are
+//! found once and copied into its row every step (`StandingSolids`); only the fluid is
+//! searched. A row lists its fluid neighbours first, then its solid ones.
 
 use crate::operators::kernel::Kernel;
 use crate::space::Vector;
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The cell of a particle outside the domain.
 const OUTSIDE: u32 = u32::MAX;
@@ -125,12 +132,30 @@ impl<V: Vector> CellGrid<V> {
     /// Sorts the particles inside the domain into cells and leaves out the others (they
     /// then have no neighbours and are nobody's neighbour). Returns how many were left out.
     pub fn bin_inside(&mut self, positions: &[V]) -> usize {
-        let n = positions.len();
+        self.bin_range_inside(positions, 0..positions.len())
+    }
+
+    /// Sorts the particles `range` into cells (they keep their indices into `positions`);
+    /// the others are not in the grid. Returns the index of the first particle of the
+    /// range (lowest index) found outside the domain, if any.
+    pub fn bin_range(&mut self, positions: &[V], range: Range<usize>) -> Result<(), usize> {
+        match self.bin_range_inside(positions, range.clone()) {
+            0 => Ok(()),
+            _ => Err(range.start + self.first_outside(&positions[range])),
+        }
+    }
+
+    /// Sorts the particles `range` that lie inside the domain into cells, like
+    /// [`CellGrid::bin_inside`] over that range only; returns how many were left out.
+    pub fn bin_range_inside(&mut self, positions: &[V], range: Range<usize>) -> usize {
+        let first = range.start;
+        let positions_in = &positions[range];
+        let n = positions_in.len();
         self.cell_of.resize(n, 0);
         let mut cell_of = std::mem::take(&mut self.cell_of);
         let outside = cell_of
             .par_iter_mut()
-            .zip(positions.par_iter())
+            .zip(positions_in.par_iter())
             .map(|(c, &p)| match self.cell_index(p) {
                 Some(lin) => {
                     *c = lin as u32;
@@ -156,7 +181,7 @@ impl<V: Vector> CellGrid<V> {
         self.cursor.extend_from_slice(&self.start);
         for (i, &c) in self.cell_of.iter().enumerate() {
             if c != OUTSIDE {
-                self.sorted[self.cursor[c as usize] as usize] = i as u32;
+                self.sorted[self.cursor[c as usize] as usize] = (first + i) as u32;
                 self.cursor[c as usize] += 1;
             }
         }
@@ -287,6 +312,138 @@ struct RowBlock {
     lap_entries: Vec<Neighbor>,
 }
 
+/// The kernel and the two support radii a search weighs its pairs with.
+pub(crate) struct PairWeights<'a, K> {
+    kernel: &'a K,
+    re: f64,
+    re_lap: f64,
+    /// The larger radius: the search's reach.
+    reach: f64,
+    /// Whether rₑ = rₑ,ₗₐₚ (the default): then one weight per pair serves both.
+    same: bool,
+}
+
+impl<'a, K: Kernel> PairWeights<'a, K> {
+    /// The weights of `kernel` for the radii rₑ = `re` and rₑ,ₗₐₚ = `re_lap` (m).
+    pub(crate) fn new(kernel: &'a K, re: f64, re_lap: f64) -> Self {
+        Self {
+            kernel,
+            re,
+            re_lap,
+            reach: re.max(re_lap),
+            same: re == re_lap,
+        }
+    }
+}
+
+impl RowBlock {
+    /// Pushes the neighbours of particle `i` at `p` among the particles of `grid`.
+    #[inline]
+    fn search<V: Vector, K: Kernel>(
+        &mut self,
+        grid: &CellGrid<V>,
+        i: usize,
+        p: V,
+        pair: &PairWeights<'_, K>,
+    ) {
+        grid.for_each_near(i, p, pair.reach, |j, _, r2| {
+            let (r, j) = (r2.sqrt(), j as u32);
+            self.entries.push(Neighbor {
+                j,
+                w: pair.kernel.weight(r, pair.re),
+            });
+            if !pair.same {
+                self.lap_entries.push(Neighbor {
+                    j,
+                    w: pair.kernel.weight(r, pair.re_lap),
+                });
+            }
+        });
+    }
+
+    /// Pushes row `k` of `list`.
+    #[inline]
+    fn copy_row(&mut self, list: &NeighborList, k: usize, same_radii: bool) {
+        self.entries.extend_from_slice(list.of(k));
+        if !same_radii {
+            self.lap_entries.extend_from_slice(list.laplacian_of(k));
+        }
+    }
+}
+
+/// The solids' side of [`NeighborList::rebuild_split`].
+#[derive(Clone, Copy)]
+pub(crate) struct SolidSearch<'a, V: Vector> {
+    /// The solid particles, `first..`, binned.
+    pub grid: &'a CellGrid<V>,
+    /// The index of the first solid particle (the fluid count).
+    pub first: usize,
+    /// Row k: the solid neighbours of particle `first + k`, for solids that stand still.
+    pub pairs: Option<&'a NeighborList>,
+}
+
+/// The solids' half of the neighbour search of a simulation (particles `fluid..`, walls
+/// then dummies): their grid, and, when no solid moves, the solid neighbours of every wall
+/// particle, which then do not change from step to step. Built again when the particle
+/// count or the fluid count changes (a fluid particle left the domain).
+#[derive(Clone, Debug)]
+pub(crate) struct StandingSolids<V: Vector> {
+    grid: CellGrid<V>,
+    pairs: NeighborList,
+    /// The (fluid, wall, total) counts the grid and the pairs hold; `None`: not built,
+    /// or the solids move.
+    built_for: Option<(usize, usize, usize)>,
+}
+
+impl<V: Vector> StandingSolids<V> {
+    /// A search on a grid of the fluid grid's geometry (nothing is kept until
+    /// [`StandingSolids::prepare`]).
+    pub(crate) fn new(grid: &CellGrid<V>) -> Self {
+        Self {
+            grid: grid.clone(),
+            pairs: NeighborList::default(),
+            built_for: None,
+        }
+    }
+
+    /// Bins the solids, particles `fluid..`, and finds the solid neighbours of the wall
+    /// particles `fluid..fluid + wall`: every call when `moving` (some solid moves; then no
+    /// pairs are kept), otherwise only when the counts changed. Returns the index of the
+    /// first solid particle outside the domain, if any.
+    pub(crate) fn prepare<K: Kernel>(
+        &mut self,
+        positions: &[V],
+        fluid: usize,
+        wall: usize,
+        moving: bool,
+        pair: &PairWeights<'_, K>,
+    ) -> Result<(), usize> {
+        let counts = (fluid, wall, positions.len());
+        if !moving && self.built_for == Some(counts) {
+            return Ok(());
+        }
+        self.built_for = None;
+        self.grid.bin_range(positions, fluid..positions.len())?;
+        if !moving {
+            let grid = &self.grid;
+            self.pairs.fill(fluid..fluid + wall, pair.same, |i, block| {
+                block.search(grid, i, positions[i], pair);
+            });
+            self.built_for = Some(counts);
+        }
+        Ok(())
+    }
+
+    /// The solids' side of a search after [`StandingSolids::prepare`].
+    pub(crate) fn search(&self, fluid: usize) -> SolidSearch<'_, V> {
+        SolidSearch {
+            grid: &self.grid,
+            first: fluid,
+            pairs: self.built_for.map(|_| &self.pairs),
+        }
+    }
+}
+
 impl NeighborList {
     /// Rebuilds the list for particles `0..rows` from a binned grid: every j within the
     /// larger of `re` and `re_lap`, with the weight for each radius (one weight when the
@@ -300,13 +457,51 @@ impl NeighborList {
         re: f64,
         re_lap: f64,
     ) {
-        let rmax = re.max(re_lap);
-        // Equal radii (the default) need one weight per pair.
-        let same = re == re_lap;
-        self.same_radii = same;
-        self.rows = rows;
+        let pair = PairWeights::new(kernel, re, re_lap);
+        self.fill(0..rows, pair.same, |i, block| {
+            block.search(grid, i, positions[i], &pair);
+        });
+    }
+
+    /// Rebuilds the list for particles `0..rows` from two grids: the fluid's (particles
+    /// `0..solids.first`) and the solids' (the rest). A row's neighbours are its fluid
+    /// ones, then its solid ones, each by cell and then by index. The solid neighbours of
+    /// a solid row come from `solids.pairs` when the solids stand still (they are found
+    /// once, not every step).
+    pub(crate) fn rebuild_split<V: Vector, K: Kernel>(
+        &mut self,
+        fluid: &CellGrid<V>,
+        solids: SolidSearch<'_, V>,
+        positions: &[V],
+        rows: usize,
+        pair: &PairWeights<'_, K>,
+    ) {
+        self.fill(0..rows, pair.same, |i, block| {
+            let p = positions[i];
+            block.search(fluid, i, p, pair);
+            match solids.pairs {
+                Some(cached) if i >= solids.first => {
+                    block.copy_row(cached, i - solids.first, pair.same);
+                }
+                _ => block.search(solids.grid, i, p, pair),
+            }
+        });
+    }
+
+    /// Fills row k with `row(rows.start + k, block)`, which pushes the row's entries, in
+    /// parallel over blocks of [`ROW_BLOCK`] rows (the blocks' memory is reused).
+    fn fill(
+        &mut self,
+        rows: Range<usize>,
+        same_radii: bool,
+        row: impl Fn(usize, &mut RowBlock) + Sync,
+    ) {
+        let first = rows.start;
+        let count = rows.len();
+        self.same_radii = same_radii;
+        self.rows = count;
         self.blocks
-            .resize_with(rows.div_ceil(ROW_BLOCK), RowBlock::default);
+            .resize_with(count.div_ceil(ROW_BLOCK), RowBlock::default);
         self.blocks
             .par_iter_mut()
             .enumerate()
@@ -315,22 +510,10 @@ impl NeighborList {
                 block.entries.clear();
                 block.lap_entries.clear();
                 block.offsets.push(0);
-                let first = b * ROW_BLOCK;
-                let last = (first + ROW_BLOCK).min(rows);
-                for (i, &p) in positions.iter().enumerate().take(last).skip(first) {
-                    grid.for_each_near(i, p, rmax, |j, _, r2| {
-                        let (r, j) = (r2.sqrt(), j as u32);
-                        block.entries.push(Neighbor {
-                            j,
-                            w: kernel.weight(r, re),
-                        });
-                        if !same {
-                            block.lap_entries.push(Neighbor {
-                                j,
-                                w: kernel.weight(r, re_lap),
-                            });
-                        }
-                    });
+                let lo = b * ROW_BLOCK;
+                let hi = (lo + ROW_BLOCK).min(count);
+                for k in lo..hi {
+                    row(first + k, block);
                     block.offsets.push(block.entries.len() as u32);
                 }
             });
@@ -403,4 +586,126 @@ pub(crate) fn par_fill_rows<A: Send, B: Send>(
                 block_b = tail_b;
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::operators::kernel::StandardKernel;
+    use glam::DVec2;
+
+    /// Fluid particles `0..nf` on a jittered lattice over walls `nf..nf + nw` and dummies.
+    fn scene() -> (Vec<DVec2>, usize, usize) {
+        let l0 = 0.1;
+        let lattice = |lo: i32, hi: i32, y0: i32, y1: i32| {
+            (lo..hi).flat_map(move |x| (y0..y1).map(move |y| (x, y)))
+        };
+        let jitter = |x: i32, y: i32| 0.13 * l0 * (((x * 7 + y * 13) % 5) as f64 - 2.0) / 2.0;
+        let mut p: Vec<DVec2> = lattice(0, 20, 0, 8)
+            .map(|(x, y)| DVec2::new(x as f64 * l0 + jitter(x, y), y as f64 * l0))
+            .collect();
+        let nf = p.len();
+        p.extend(lattice(-2, 22, -2, 0).map(|(x, y)| DVec2::new(x as f64, y as f64) * l0));
+        let nw = p.len() - nf;
+        p.extend(lattice(-4, 24, -4, -2).map(|(x, y)| DVec2::new(x as f64, y as f64) * l0));
+        (p, nf, nw)
+    }
+
+    fn sorted_row(list: &NeighborList, i: usize, lap: bool) -> Vec<(u32, u64)> {
+        let row = if lap {
+            list.laplacian_of(i)
+        } else {
+            list.of(i)
+        };
+        let mut v: Vec<_> = row.iter().map(|n| (n.j, n.w.to_bits())).collect();
+        v.sort_unstable();
+        v
+    }
+
+    #[test]
+    fn the_split_search_finds_the_pairs_of_one_grid_fluid_first() {
+        let (p, nf, nw) = scene();
+        let (re, re_lap) = (0.21, 0.31);
+        let lo = DVec2::splat(-1.0);
+        let mut all = CellGrid::new(lo, DVec2::splat(3.0), re_lap).unwrap();
+        all.bin(&p).unwrap();
+        let mut one = NeighborList::default();
+        one.rebuild(&all, &p, nf + nw, &StandardKernel, re, re_lap);
+        let mut fluid = CellGrid::new(lo, DVec2::splat(3.0), re_lap).unwrap();
+        fluid.bin_range(&p, 0..nf).unwrap();
+        for moving in [false, true] {
+            let mut solids = StandingSolids::new(&fluid);
+            solids
+                .prepare(
+                    &p,
+                    nf,
+                    nw,
+                    moving,
+                    &PairWeights::new(&StandardKernel, re, re_lap),
+                )
+                .unwrap();
+            assert_eq!(solids.search(nf).pairs.is_some(), !moving);
+            let mut split = NeighborList::default();
+            split.rebuild_split(
+                &fluid,
+                solids.search(nf),
+                &p,
+                nf + nw,
+                &PairWeights::new(&StandardKernel, re, re_lap),
+            );
+            assert_eq!(split.pairs(), one.pairs());
+            for i in 0..nf + nw {
+                for lap in [false, true] {
+                    assert_eq!(
+                        sorted_row(&split, i, lap),
+                        sorted_row(&one, i, lap),
+                        "row {i}"
+                    );
+                }
+                // Fluid neighbours first.
+                let row = split.of(i);
+                let solid_from = row.iter().position(|n| n.j as usize >= nf);
+                if let Some(k) = solid_from {
+                    assert!(row[k..].iter().all(|n| n.j as usize >= nf), "row {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_solid_pairs_are_found_again_when_the_fluid_count_changes() {
+        let (p, nf, nw) = scene();
+        let re = 0.21;
+        let pair = PairWeights::new(&StandardKernel, re, re);
+        let mut fluid = CellGrid::new(DVec2::splat(-1.0), DVec2::splat(3.0), re).unwrap();
+        fluid.bin_range(&p, 0..nf).unwrap();
+        let mut solids = StandingSolids::new(&fluid);
+        solids.prepare(&p, nf, nw, false, &pair).unwrap();
+        // One fluid particle fewer: every solid index shifts down by one.
+        let fewer: Vec<DVec2> = p[1..].to_vec();
+        solids.prepare(&fewer, nf - 1, nw, false, &pair).unwrap();
+        let search = solids.search(nf - 1);
+        let pairs = search.pairs.unwrap();
+        assert!((0..nw).all(|k| pairs.of(k).iter().all(|n| n.j as usize >= nf - 1)));
+        let mut all = CellGrid::new(DVec2::splat(-1.0), DVec2::splat(3.0), re).unwrap();
+        all.bin(&fewer).unwrap();
+        let mut one = NeighborList::default();
+        one.rebuild(&all, &fewer, nf - 1 + nw, &StandardKernel, re, re);
+        for k in 0..nw {
+            let mut want: Vec<_> = one
+                .of(nf - 1 + k)
+                .iter()
+                .filter(|n| n.j as usize >= nf - 1)
+                .map(|n| (n.j, n.w.to_bits()))
+                .collect();
+            want.sort_unstable();
+            let mut got: Vec<_> = pairs.of(k).iter().map(|n| (n.j, n.w.to_bits())).collect();
+            got.sort_unstable();
+            assert_eq!(got, want, "wall row {k}");
+        }
+        // A solid outside the domain is reported by its index.
+        let mut outside = p.clone();
+        outside[nf + 3] = DVec2::splat(9.0);
+        assert_eq!(solids.prepare(&outside, nf, nw, true, &pair), Err(nf + 3));
+    }
 }

@@ -11,7 +11,7 @@ use crate::measure::probe::Probe;
 use crate::operators::free_surface;
 use crate::operators::kernel::{Kernel, LatticeConstants, StandardKernel};
 use crate::operators::laplacian::{HigherOrderLaplacian, PressureLaplacian};
-use crate::operators::neighbors::{CellGrid, NeighborList};
+use crate::operators::neighbors::{CellGrid, NeighborList, StandingSolids};
 use crate::pressure::incompressibility::PressureSystem;
 use crate::pressure::solver::{ConjugateGradient, LinearSolver};
 use crate::scene::geometry::{Aabb, Lattice, Shape, ShapeError};
@@ -635,6 +635,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 bodies,
             },
             work: Workspace {
+                solids: StandingSolids::new(&grid),
                 grid,
                 neighbors: NeighborList::default(),
                 system: PressureSystem::default(),

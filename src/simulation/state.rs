@@ -9,7 +9,7 @@ use crate::measure::probe::Probe;
 use crate::operators::OperatorContext;
 use crate::operators::kernel::{Kernel, LatticeConstants, StandardKernel};
 use crate::operators::laplacian::HigherOrderLaplacian;
-use crate::operators::neighbors::{CellGrid, NeighborList};
+use crate::operators::neighbors::{CellGrid, NeighborList, StandingSolids};
 use crate::pressure::incompressibility::PressureSystem;
 use crate::pressure::solver::LinearSolver;
 use crate::scene::SceneReport;
@@ -108,7 +108,10 @@ pub(crate) struct Scene<V: Vector> {
 /// Buffers the step reuses from one step to the next, so that a step allocates nothing
 /// once the run has settled.
 pub(crate) struct Workspace<V: Vector> {
+    /// The fluid particles' grid (binned every step).
     pub(crate) grid: CellGrid<V>,
+    /// The solids' grid and, when they stand still, their wall particles' solid pairs.
+    pub(crate) solids: StandingSolids<V>,
     pub(crate) neighbors: NeighborList,
     pub(crate) system: PressureSystem,
     pub(crate) solution: Vec<f64>,

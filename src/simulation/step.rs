@@ -10,6 +10,7 @@ use crate::operators::gradient::{
     GradientForm, corrected_pressure_gradient, minimum_neighbor_pressure, pressure_gradient,
 };
 use crate::operators::kernel::Kernel;
+use crate::operators::neighbors::PairWeights;
 use crate::operators::number_density::number_density;
 use crate::operators::shifting::{ShiftInput, shift};
 use crate::operators::viscosity::{ViscousInput, viscous_acceleration};
@@ -46,19 +47,33 @@ impl StageClock {
 }
 
 impl<V: Vector, K: Kernel> Simulation<V, K> {
-    /// Bins the particles and rebuilds the neighbour lists at the current positions.
+    /// Bins the particles and rebuilds the neighbour lists at the current positions: the
+    /// fluid's grid every step, the solids' only when they move or the counts changed
+    /// (then the wall particles' solid neighbours are found again, `StandingSolids`).
     fn search_neighbors(&mut self, step: u64) -> Result<(), StepError> {
+        let nf = self.state.fluid;
+        let positions = &self.state.positions;
+        let pair = PairWeights::new(&self.config.kernel, self.config.re, self.config.re_lap);
         let result = match self.config.params.outflow {
-            Outflow::Error => self.work.grid.bin(&self.state.positions),
+            Outflow::Error => self.work.grid.bin_range(positions, 0..nf),
             // Particles outside are left out of the grid; non-finite ones still fail.
-            Outflow::Remove => match self.work.grid.bin_inside(&self.state.positions) {
+            Outflow::Remove => match self.work.grid.bin_range_inside(positions, 0..nf) {
                 0 => Ok(()),
-                _ => match self.state.positions.iter().position(|p| !p.is_finite()) {
+                _ => match positions[..nf].iter().position(|p| !p.is_finite()) {
                     Some(i) => Err(i),
                     None => Ok(()),
                 },
             },
-        };
+        }
+        .and_then(|()| {
+            self.work.solids.prepare(
+                positions,
+                nf,
+                self.state.wall,
+                !self.scene.bodies.is_empty(),
+                &pair,
+            )
+        });
         if let Err(i) = result {
             let position = self.state.positions[i];
             return Err(if position.is_finite() {
@@ -78,13 +93,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             });
         }
         let rows = self.state.pressure_particles();
-        self.work.neighbors.rebuild(
+        self.work.neighbors.rebuild_split(
             &self.work.grid,
+            self.work.solids.search(nf),
             &self.state.positions,
             rows,
-            &self.config.kernel,
-            self.config.re,
-            self.config.re_lap,
+            &pair,
         );
         Ok(())
     }
