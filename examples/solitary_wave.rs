@@ -7,10 +7,10 @@
 #[path = "common/series.rs"]
 mod series;
 
-use mps::cases::{SolitaryFlume, solitary_wave_2d};
+use mps::cases::{SOLITARY_COLLISION, SolitaryFlume, solitary_wave_2d};
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
-use mps::{PressureLaplacian, PressureSource, Shifting, TimeStep};
+use mps::{Collision, PressureLaplacian, PressureSource, Shifting, TimeStep};
 use series::{column_level, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -52,6 +52,10 @@ struct Options {
     /// (Khayyer & Gotoh 2008).
     #[arg(long, default_value = "minimum")]
     gradient: String,
+    /// The collision correction's distance as a fraction of l0, 0 for none (default: the
+    /// case's, `cases::SOLITARY_COLLISION`).
+    #[arg(long)]
+    collision: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "out/solitary_wave")]
     out: PathBuf,
@@ -102,12 +106,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut summary = String::new();
     writeln!(
         summary,
-        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}; higher-order Laplacian: {}; source: {}; gradient: {}; largest time step: {}",
+        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}; higher-order Laplacian: {}; source: {}; gradient: {}; collision correction: {}; largest time step: {}",
         o.layers,
         on_off(o.shifting),
         on_off(o.higher_order_laplacian),
         o.source,
         o.gradient,
+        match o.collision {
+            None => format!(
+                "the case's (delta = {} l0)",
+                SOLITARY_COLLISION.distance_over_l0
+            ),
+            Some(d) if d > 0.0 => format!("delta = {d} l0"),
+            Some(_) => "off".to_string(),
+        },
         o.dt_max
             .map_or("the flume's (1e-3 s)".to_string(), |d| format!("{d} s"))
     )?;
@@ -144,6 +156,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if o.higher_order_laplacian {
             params.pressure_laplacian = PressureLaplacian::HigherOrder;
+        }
+        if let Some(d) = o.collision {
+            params.collision = (d > 0.0).then_some(Collision {
+                distance_over_l0: d,
+                ..SOLITARY_COLLISION
+            });
         }
         match o.source.as_str() {
             "standard" => {}

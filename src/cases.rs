@@ -114,6 +114,16 @@ pub fn tsunami_column_around(
         .solver(ConjugateGradient::multigrid().tolerance(TSUNAMI_TOLERANCE))
 }
 
+/// The collision correction of [`solitary_wave_2d`]: δ = 0.5 l₀, e = 0.2. Without it the
+/// flume ran away at A/h = 0.1, h/20 (t = 2.9 s, 61 m/s) and at h/40 (t = 2.82 s), and
+/// the run-up's bore needed it at h/40 (docs/validation.md, rung 5); 0.5 l₀ is the
+/// smallest distance the validation runs used, so that it acts only on particles that
+/// close in on each other, not on the lattice's spacing.
+pub const SOLITARY_COLLISION: Collision = Collision {
+    distance_over_l0: 0.5,
+    restitution: 0.2,
+};
+
 /// The piston wave flume of [`solitary_wave_2d`]: still water of depth `depth` from the
 /// paddle's face at x = 0 to the far wall at x = `length`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -145,10 +155,12 @@ impl SolitaryFlume {
 /// moving obstacle `paddle`, 4 l₀ thick and 2h high, its face at x = 0) driven by the
 /// [`SolitaryPiston`](crate::dynamics::SolitaryPiston) path of Goring (1978) for
 /// amplitude A. The tank reaches from behind the paddle's stroke to x = `length`, its
-/// walls 2h high; the domain holds the paddle's path and reaches 4h up. A particle
-/// thrown out of it (standard MPS's pressure noise can throw a surface particle up, as
-/// in the column case) is removed and counted by [`Simulation::left_domain`]
-/// ([`Outflow::Remove`]). Add gauges with [`Probe::water_level`] at `(x, 0)`.
+/// walls 2h high; the domain holds the paddle's path and reaches 4h up. Standard MPS's
+/// pressure noise can drive two particles together and the flow away, or throw a surface
+/// particle up: the case has the collision correction [`SOLITARY_COLLISION`], and a
+/// particle thrown out of the domain is removed and counted by
+/// [`Simulation::left_domain`] ([`Outflow::Remove`]), as in the column case. Add gauges
+/// with [`Probe::water_level`] at `(x, 0)`.
 ///
 /// # Errors
 ///
@@ -169,6 +181,7 @@ pub fn solitary_wave_2d(
     Ok(Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
+            collision: Some(SOLITARY_COLLISION),
             outflow: Outflow::Remove,
             ..Parameters::default()
         })
