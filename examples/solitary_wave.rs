@@ -43,15 +43,12 @@ struct Options {
     /// (`PressureLaplacian::HigherOrder`).
     #[arg(long)]
     higher_order_laplacian: bool,
-    /// The pressure equation's source: `standard` (the case's), `hs` (Khayyer & Gotoh
-    /// 2009), `ecs` (HS with the error-compensating source, Khayyer & Gotoh 2011) or
-    /// `mixed` (Tanaka & Masunaga 2010, γ = 0.01).
-    #[arg(long, default_value = "standard")]
-    source: String,
-    /// The pressure gradient: `minimum` (the case's, Koshizuka & Oka 1996) or `cmps`
-    /// (Khayyer & Gotoh 2008).
-    #[arg(long, default_value = "minimum")]
-    gradient: String,
+    /// The pressure equation's source.
+    #[arg(long, value_enum, default_value_t = Source::Standard)]
+    source: Source,
+    /// The pressure gradient.
+    #[arg(long, value_enum, default_value_t = Gradient::Minimum)]
+    gradient: Gradient,
     /// The collision correction's distance as a fraction of l0, 0 for none (default: the
     /// case's, `cases::SOLITARY_COLLISION`).
     #[arg(long)]
@@ -91,6 +88,34 @@ fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
     }
 }
 
+/// The pressure equation's source term (`--source`).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Source {
+    /// The case's number-density source.
+    Standard,
+    /// The higher-order source HS (Khayyer & Gotoh 2009).
+    Hs,
+    /// HS with the error-compensating source (Khayyer & Gotoh 2011).
+    Ecs,
+    /// The mixed source of Tanaka & Masunaga (2010), γ = 0.01.
+    Mixed,
+}
+
+/// The pressure gradient's form (`--gradient`).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Gradient {
+    /// The case's minimum-pressure form (Koshizuka & Oka 1996).
+    Minimum,
+    /// CMPS (Khayyer & Gotoh 2008).
+    Cmps,
+}
+
+/// The command-line name of an option's value, for the summary's heading.
+fn value_name(v: impl clap::ValueEnum) -> String {
+    v.to_possible_value()
+        .map_or_else(String::new, |p| p.get_name().to_string())
+}
+
 /// "on" or "off", for the summary's heading.
 fn on_off(on: bool) -> &'static str {
     if on { "on" } else { "off" }
@@ -110,8 +135,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         o.layers,
         on_off(o.shifting),
         on_off(o.higher_order_laplacian),
-        o.source,
-        o.gradient,
+        value_name(o.source),
+        value_name(o.gradient),
         match o.collision {
             None => format!(
                 "the case's (delta = {} l0)",
@@ -163,17 +188,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ..SOLITARY_COLLISION
             });
         }
-        match o.source.as_str() {
-            "standard" => {}
-            "hs" => params.source = PressureSource::HigherOrder,
-            "ecs" => params.source = PressureSource::ErrorCompensating,
-            "mixed" => params.source = PressureSource::Mixed { relaxation: 0.01 },
-            other => return Err(format!("unknown --source {other}").into()),
+        match o.source {
+            Source::Standard => {}
+            Source::Hs => params.source = PressureSource::HigherOrder,
+            Source::Ecs => params.source = PressureSource::ErrorCompensating,
+            Source::Mixed => params.source = PressureSource::Mixed { relaxation: 0.01 },
         }
-        match o.gradient.as_str() {
-            "minimum" => {}
-            "cmps" => params.gradient = GradientForm::Corrected,
-            other => return Err(format!("unknown --gradient {other}").into()),
+        if let Gradient::Cmps = o.gradient {
+            params.gradient = GradientForm::Corrected;
         }
         if let (Some(max), TimeStep::Courant { courant, .. }) = (o.dt_max, params.time_step) {
             params.time_step = TimeStep::Courant { courant, max };
