@@ -272,16 +272,16 @@ fn erfc(x: f64) -> f64 {
 /// gravity of g + a carries (W = 0.2 m wide, H = 0.1 m deep, per metre in 2D; the side
 /// walls' loads cancel). The face pressure's extrapolation from the fluid to the wall
 /// must use g less the tank's acceleration: with g alone the floor loses ρ a Δz W over
-/// the distance Δz from the fluid to its faces (measured −4.8% against the tank at rest
-/// with the acceleration left out). The two runs are the same computation in two frames, so
-/// they part only by round-off, which the flow amplifies: with the fixed step of
-/// 1e-3 s (the body moves at most 0.4 l₀ a step) their 0.05 s means stay within 0.2% of
-/// each other to 0.4 s, and the mean over 0.1–0.4 s must agree within 1%. Both stand
+/// the distance Δz from the fluid to its faces (a development edit that left the
+/// acceleration out failed this test at −4.8%). The two runs are the same computation in
+/// two frames, so they part only by round-off, which the flow amplifies over time: with
+/// the fixed step of 1e-3 s (the body moves at most 0.4 l₀ a step) and the mean over
+/// 0.1–0.4 s they must agree within 1% (the test prints the difference). Both stand
 /// some 5% above ρ (g + a) H W, standard MPS's 2D hydrostatic excess (rung 2) in this
 /// small tank; the scheme's own hydrostatics are rung 2's tests, so only a gross error
-/// (10%) is checked against it here. (The tank does not use particle shifting: its
-/// magnitude A l₀ |u| Δt grows with the particles' absolute speed, and in a tank moving
-/// at a few m/s the shifted water ran away at 0.5–0.7 s.)
+/// (10%) is checked against it here. The tank does not use particle shifting, whose
+/// magnitude A l₀ |u| Δt grows with the particles' absolute speed (CHANGELOG, Known
+/// problems).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn an_accelerating_tank_loads_its_floor_as_a_tank_at_rest_under_g_plus_a() {

@@ -123,10 +123,7 @@ impl<V: Vector> CellGrid<V> {
     /// Sorts the particles into cells. Returns the index of the first particle (lowest
     /// index) found outside the domain, if any.
     pub fn bin(&mut self, positions: &[V]) -> Result<(), usize> {
-        match self.bin_inside(positions) {
-            0 => Ok(()),
-            _ => Err(self.first_outside(positions)),
-        }
+        self.bin_range(positions, 0..positions.len())
     }
 
     /// Sorts the particles inside the domain into cells and leaves out the others (they
@@ -363,9 +360,9 @@ impl RowBlock {
 
     /// Pushes row `k` of `list`.
     #[inline]
-    fn copy_row(&mut self, list: &NeighborList, k: usize, same_radii: bool) {
+    fn copy_row(&mut self, list: &NeighborList, k: usize) {
         self.entries.extend_from_slice(list.of(k));
-        if !same_radii {
+        if !list.same_radii {
             self.lap_entries.extend_from_slice(list.laplacian_of(k));
         }
     }
@@ -390,6 +387,8 @@ pub(crate) struct SolidSearch<'a, V: Vector> {
 pub(crate) struct StandingSolids<V: Vector> {
     grid: CellGrid<V>,
     pairs: NeighborList,
+    /// The index of the first solid particle (the fluid count) at the last binning.
+    first: usize,
     /// The (fluid, wall, total) counts the grid and the pairs hold; `None`: not built,
     /// or the solids move.
     built_for: Option<(usize, usize, usize)>,
@@ -402,6 +401,7 @@ impl<V: Vector> StandingSolids<V> {
         Self {
             grid: grid.clone(),
             pairs: NeighborList::default(),
+            first: 0,
             built_for: None,
         }
     }
@@ -423,6 +423,7 @@ impl<V: Vector> StandingSolids<V> {
             return Ok(());
         }
         self.built_for = None;
+        self.first = fluid;
         self.grid.bin_range(positions, fluid..positions.len())?;
         if !moving {
             let grid = &self.grid;
@@ -435,10 +436,10 @@ impl<V: Vector> StandingSolids<V> {
     }
 
     /// The solids' side of a search after [`StandingSolids::prepare`].
-    pub(crate) fn search(&self, fluid: usize) -> SolidSearch<'_, V> {
+    pub(crate) fn search(&self) -> SolidSearch<'_, V> {
         SolidSearch {
             grid: &self.grid,
-            first: fluid,
+            first: self.first,
             pairs: self.built_for.map(|_| &self.pairs),
         }
     }
@@ -481,7 +482,7 @@ impl NeighborList {
             block.search(fluid, i, p, pair);
             match solids.pairs {
                 Some(cached) if i >= solids.first => {
-                    block.copy_row(cached, i - solids.first, pair.same);
+                    block.copy_row(cached, i - solids.first);
                 }
                 _ => block.search(solids.grid, i, p, pair),
             }
@@ -644,11 +645,11 @@ mod tests {
                     &PairWeights::new(&StandardKernel, re, re_lap),
                 )
                 .unwrap();
-            assert_eq!(solids.search(nf).pairs.is_some(), !moving);
+            assert_eq!(solids.search().pairs.is_some(), !moving);
             let mut split = NeighborList::default();
             split.rebuild_split(
                 &fluid,
-                solids.search(nf),
+                solids.search(),
                 &p,
                 nf + nw,
                 &PairWeights::new(&StandardKernel, re, re_lap),
@@ -684,7 +685,7 @@ mod tests {
         // One fluid particle fewer: every solid index shifts down by one.
         let fewer: Vec<DVec2> = p[1..].to_vec();
         solids.prepare(&fewer, nf - 1, nw, false, &pair).unwrap();
-        let search = solids.search(nf - 1);
+        let search = solids.search();
         let pairs = search.pairs.unwrap();
         assert!((0..nw).all(|k| pairs.of(k).iter().all(|n| n.j as usize >= nf - 1)));
         let mut all = CellGrid::new(DVec2::splat(-1.0), DVec2::splat(3.0), re).unwrap();

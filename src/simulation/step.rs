@@ -95,7 +95,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let rows = self.state.pressure_particles();
         self.work.neighbors.rebuild_split(
             &self.work.grid,
-            self.work.solids.search(nf),
+            self.work.solids.search(),
             &self.state.positions,
             rows,
             &pair,
