@@ -19,7 +19,9 @@ use glam::DVec2;
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::scene::geometry::{BoxShape, Difference, Tank};
-use mps::{Collision, Parameters, PressureLaplacian, PressureSource, Shifting, Simulation};
+use mps::{
+    Collision, Parameters, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, Simulation,
+};
 use std::io::Write;
 
 const G: f64 = 9.81;
@@ -32,6 +34,8 @@ struct Config {
     name: &'static str,
     asymmetry: bool,
     shifting: bool,
+    /// Shifting scaled by the speed relative to the neighbours (`ShiftingSpeed::Relative`).
+    relative_shifting: bool,
     mixed: bool,
     /// An artificial compressibility α = 1/(ρc²) in place of water's.
     compressible: bool,
@@ -48,6 +52,7 @@ const STANDARD: Config = Config {
     name: "standard",
     asymmetry: false,
     shifting: false,
+    relative_shifting: false,
     mixed: false,
     compressible: false,
     gradient: GradientForm::MinimumPressure,
@@ -64,7 +69,14 @@ fn parameters(c: &Config) -> Parameters<DVec2> {
         p.free_surface.asymmetry = Some(Asymmetry::default());
     }
     if c.shifting {
-        p.shifting = Some(Shifting::default());
+        p.shifting = Some(Shifting {
+            speed: if c.relative_shifting {
+                ShiftingSpeed::Relative
+            } else {
+                ShiftingSpeed::Absolute
+            },
+            ..Shifting::default()
+        });
     }
     if c.mixed {
         p.source = PressureSource::Mixed { relaxation: 0.01 };
@@ -224,6 +236,19 @@ fn main() {
             name: "asymmetry+shifting",
             asymmetry: true,
             shifting: true,
+            ..STANDARD
+        },
+        Config {
+            name: "shifting (relative speed)",
+            shifting: true,
+            relative_shifting: true,
+            ..STANDARD
+        },
+        Config {
+            name: "asymmetry+shifting (relative speed)",
+            asymmetry: true,
+            shifting: true,
+            relative_shifting: true,
             ..STANDARD
         },
         Config {

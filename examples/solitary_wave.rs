@@ -10,7 +10,7 @@ mod series;
 use mps::cases::{SOLITARY_COLLISION, SolitaryFlume, solitary_wave_2d};
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
-use mps::{Collision, PressureLaplacian, PressureSource, Shifting, TimeStep};
+use mps::{Collision, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, TimeStep};
 use series::{column_level, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -39,6 +39,10 @@ struct Options {
     /// Switch on particle shifting with the free-surface asymmetry test.
     #[arg(long)]
     shifting: bool,
+    /// With `--shifting`: scale the shift by each particle's speed relative to its
+    /// neighbours (`ShiftingSpeed::Relative`) instead of its own speed.
+    #[arg(long, requires = "shifting")]
+    relative_shifting: bool,
     /// Use the higher-order Laplacian in the pressure equation
     /// (`PressureLaplacian::HigherOrder`).
     #[arg(long)]
@@ -131,9 +135,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut summary = String::new();
     writeln!(
         summary,
-        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}; higher-order Laplacian: {}; source: {}; gradient: {}; collision correction: {}; largest time step: {}",
+        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}{}; higher-order Laplacian: {}; source: {}; gradient: {}; collision correction: {}; largest time step: {}",
         o.layers,
         on_off(o.shifting),
+        if o.relative_shifting {
+            " (relative speed)"
+        } else {
+            ""
+        },
         on_off(o.higher_order_laplacian),
         value_name(o.source),
         value_name(o.gradient),
@@ -176,7 +185,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let builder = solitary_wave_2d(flume)?;
         let mut params = *builder.parameters_ref();
         if o.shifting {
-            params.shifting = Some(Shifting::default());
+            params.shifting = Some(Shifting {
+                speed: if o.relative_shifting {
+                    ShiftingSpeed::Relative
+                } else {
+                    ShiftingSpeed::Absolute
+                },
+                ..Shifting::default()
+            });
             params.free_surface.asymmetry = Some(Asymmetry::default());
         }
         if o.higher_order_laplacian {

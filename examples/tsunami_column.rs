@@ -74,6 +74,10 @@ struct Options {
     /// Switch on particle shifting (`Parameters::shifting`, its defaults).
     #[arg(long)]
     shifting: bool,
+    /// With `--shifting`: scale the shift by each particle's speed relative to its
+    /// neighbours (`ShiftingSpeed::Relative`) instead of its own speed.
+    #[arg(long, requires = "shifting")]
+    relative_shifting: bool,
     /// Switch on the free-surface asymmetry test (`FreeSurfaceCriterion::asymmetry`).
     #[arg(long)]
     asymmetry: bool,
@@ -155,7 +159,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         params.sort_fluid_every = (k > 0).then_some(k);
     }
     if o.shifting {
-        params.shifting = Some(mps::Shifting::default());
+        params.shifting = Some(mps::Shifting {
+            speed: if o.relative_shifting {
+                mps::ShiftingSpeed::Relative
+            } else {
+                mps::ShiftingSpeed::Absolute
+            },
+            ..mps::Shifting::default()
+        });
     }
     if o.asymmetry {
         params.free_surface.asymmetry = Some(mps::operators::free_surface::Asymmetry::default());
@@ -267,6 +278,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         o.solver_name(),
         sim.parameters().time_step
     );
+    if let Some(s) = sim.parameters().shifting {
+        let _ = writeln!(summary, "particle shifting: {s:?}");
+    }
     if let Some(v) = o.gate_speed {
         let _ = writeln!(
             summary,

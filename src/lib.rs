@@ -96,7 +96,8 @@ pub use scene::FluidOverlap;
 pub use scene::obstacle::Obstacle;
 pub use simulation::hooks::{Stage, StageView, StepHooks};
 pub use simulation::params::{
-    Collision, NonExhaustive, Outflow, Parameters, Retry, Shifting, SpeedLimit, TimeStep,
+    Collision, NonExhaustive, Outflow, Parameters, Retry, Shifting, ShiftingSpeed, SpeedLimit,
+    TimeStep,
 };
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
 pub use space::Vector;

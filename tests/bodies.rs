@@ -8,7 +8,9 @@ use mps::cases::{SolitaryFlume, solitary_wave_2d};
 use mps::dynamics::{Kinematics, Table};
 use mps::glam::DVec2;
 use mps::scene::geometry::{Aabb, BoxShape, Tank};
-use mps::{Parameters, Simulation, SimulationBuilder, StepError, TimeStep};
+use mps::{
+    Parameters, Shifting, ShiftingSpeed, Simulation, SimulationBuilder, StepError, TimeStep,
+};
 
 #[path = "../examples/common/series.rs"]
 mod series;
@@ -266,6 +268,48 @@ fn erfc(x: f64) -> f64 {
     poly * (-x * x).exp()
 }
 
+/// The mean load on the floor of a 0.2 m wide tank of water 0.1 m deep (per metre, 2D,
+/// l₀ = 0.01 m, a fixed step of 1e-3 s) over 0.1 s ≤ t ≤ `end`: the tank rising with a
+/// constant acceleration a = g from rest (z = ½ a t², a moving obstacle) when `moving`,
+/// else at rest under a gravity of g + a; with the given particle shifting, if any.
+/// A step's error is returned with the time it happened.
+fn elevator_floor_load(moving: bool, shifting: Option<Shifting>, end: f64) -> Result<f64, String> {
+    let (w, h, l0, g) = (0.2, 0.1, 0.01, 9.81);
+    let a = g;
+    let tank = Tank::new(DVec2::ZERO, DVec2::new(w, 2.0 * h), 4.0 * l0);
+    let builder = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            time_step: TimeStep::Fixed(1e-3),
+            gravity: DVec2::new(0.0, if moving { -g } else { -(g + a) }),
+            shifting,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)));
+    let builder = if moving {
+        builder.moving_obstacle("tank", tank, move |t: f64| {
+            Kinematics::translation(DVec2::new(0.0, 0.5 * a * t * t), DVec2::new(0.0, a * t))
+        })
+    } else {
+        builder.obstacle("tank", tank)
+    };
+    let top = 0.5 * a * end * end + 3.0 * h;
+    let mut sim = builder
+        .domain(Aabb::new(DVec2::new(-0.1, -0.1), DVec2::new(0.3, top)))
+        .build()
+        .unwrap();
+    let (mut sum, mut n) = (0.0, 0);
+    while sim.time() < end - 1e-9 {
+        sim.step()
+            .map_err(|e| format!("t = {:.3} s: {e}", sim.time()))?;
+        if sim.time() > 0.1 {
+            sum -= sim.obstacle("tank").unwrap().force().y;
+            n += 1;
+        }
+    }
+    Ok(sum / n as f64)
+}
+
 /// A tank of water in an elevator: the whole tank, a moving obstacle, rises with a
 /// constant acceleration a = g from rest (z = ½ a t²). In the tank's frame the water
 /// feels g + a, so its floor must carry what the floor of the same tank at rest under a
@@ -279,46 +323,14 @@ fn erfc(x: f64) -> f64 {
 /// 0.1–0.4 s they must agree within 1% (the test prints the difference). Both stand
 /// some 5% above ρ (g + a) H W, standard MPS's 2D hydrostatic excess (rung 2) in this
 /// small tank; the scheme's own hydrostatics are rung 2's tests, so only a gross error
-/// (10%) is checked against it here. The tank does not use particle shifting, whose
-/// magnitude A l₀ |u| Δt grows with the particles' absolute speed (CHANGELOG, Known
-/// problems).
+/// (10%) is checked against it here. Particle shifting is the next test's.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn an_accelerating_tank_loads_its_floor_as_a_tank_at_rest_under_g_plus_a() {
-    let (w, h, l0, rho, g) = (0.2, 0.1, 0.01, 1000.0, 9.81);
+    let (w, h, rho, g) = (0.2, 0.1, 1000.0, 9.81);
     let a = g;
-    let floor_load = |moving: bool| {
-        let tank = Tank::new(DVec2::ZERO, DVec2::new(w, 2.0 * h), 4.0 * l0);
-        let builder = Simulation::<DVec2>::builder()
-            .parameters(Parameters {
-                l0,
-                time_step: TimeStep::Fixed(1e-3),
-                gravity: DVec2::new(0.0, if moving { -g } else { -(g + a) }),
-                ..Parameters::default()
-            })
-            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)));
-        let builder = if moving {
-            builder.moving_obstacle("tank", tank, move |t: f64| {
-                Kinematics::translation(DVec2::new(0.0, 0.5 * a * t * t), DVec2::new(0.0, a * t))
-            })
-        } else {
-            builder.obstacle("tank", tank)
-        };
-        let mut sim = builder
-            .domain(Aabb::new(DVec2::new(-0.1, -0.1), DVec2::new(0.3, 1.2)))
-            .build()
-            .unwrap();
-        let (mut sum, mut n) = (0.0, 0);
-        while sim.time() < 0.4 - 1e-9 {
-            sim.step().unwrap();
-            if sim.time() > 0.1 {
-                sum -= sim.obstacle("tank").unwrap().force().y;
-                n += 1;
-            }
-        }
-        sum / n as f64
-    };
-    let (moving, resting) = (floor_load(true), floor_load(false));
+    let moving = elevator_floor_load(true, None, 0.4).unwrap();
+    let resting = elevator_floor_load(false, None, 0.4).unwrap();
     let exact = rho * (g + a) * h * w;
     println!(
         "floor force {moving:.1} N/m rising at a, {resting:.1} N/m at rest under g + a \
@@ -328,4 +340,33 @@ fn an_accelerating_tank_loads_its_floor_as_a_tank_at_rest_under_g_plus_a() {
     );
     assert_relative_eq!(moving, resting, max_relative = 0.01);
     assert_relative_eq!(resting, exact, max_relative = 0.1);
+}
+
+/// Particle shifting in the elevator of the test above. With the shift scaled by the
+/// particle's speed relative to its neighbours (`ShiftingSpeed::Relative`), the water
+/// carried up by the tank is shifted as the water of the tank at rest under g + a, so
+/// the two floor loads agree within the 1% of the unshifted test, over 0.1–0.4 s. The
+/// shift scaled by the absolute speed (`ShiftingSpeed::Absolute`, the default) grows
+/// with the tank's speed, a t; the test prints what it gives too.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn relative_speed_shifting_is_the_same_in_an_accelerating_tank() {
+    let relative = Some(Shifting {
+        speed: ShiftingSpeed::Relative,
+        ..Shifting::default()
+    });
+    let moving = elevator_floor_load(true, relative, 0.4).unwrap();
+    let resting = elevator_floor_load(false, relative, 0.4).unwrap();
+    let absolute = Some(Shifting::default());
+    let report = |r: Result<f64, String>| match r {
+        Ok(f) => format!("{f:.1} N/m ({:+.2}%)", 100.0 * (f / resting - 1.0)),
+        Err(e) => format!("failed at {e}"),
+    };
+    println!(
+        "relative-speed shifting: floor force {moving:.1} N/m rising at a, {resting:.1} N/m \
+         at rest under g + a ({:+.2}%); absolute-speed shifting, rising: {}",
+        100.0 * (moving / resting - 1.0),
+        report(elevator_floor_load(true, absolute, 0.4))
+    );
+    assert_relative_eq!(moving, resting, max_relative = 0.01);
 }

@@ -1,9 +1,8 @@
 //! Validation rung 1 (docs/validation.md): the kernel's lattice constants and the operators on a
 //! perfect lattice, and the two pressure solvers against each other.
 
-use approx::assert_abs_diff_eq;
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use glam::{DVec2, DVec3};
-use mps::Vector;
 use mps::operators::OperatorContext;
 use mps::operators::divergence::{number_density_rate, velocity_divergence};
 use mps::operators::free_surface::{self, Asymmetry, FreeSurfaceCriterion};
@@ -14,12 +13,13 @@ use mps::operators::kernel::{Kernel, StandardKernel};
 use mps::operators::laplacian::{HigherOrderLaplacian, laplacian_scalar};
 use mps::operators::neighbors::{CellGrid, NeighborList};
 use mps::operators::number_density::number_density;
-use mps::operators::shifting::{ShiftInput, concentration_gradient, shift};
+use mps::operators::shifting::{ShiftInput, concentration_gradient, shift, shifting_speed};
 use mps::pressure::incompressibility::{PoissonCoefficients, PressureSystem};
 use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, Jacobi, LinearSolver, Multigrid,
 };
 use mps::pressure::source::{PressureSource, SourceInput};
+use mps::{ShiftingSpeed, Vector};
 
 #[test]
 fn lattice_constants_match_spec_table() {
@@ -870,6 +870,7 @@ fn shifting_restores_a_displaced_particle() {
         surface: &surface,
         fluid: pts.len(),
         coefficient: a,
+        speed: ShiftingSpeed::Absolute,
         max,
         l0,
         dt,
@@ -884,4 +885,88 @@ fn shifting_restores_a_displaced_particle() {
     assert_abs_diff_eq!(d.y, expected.y, epsilon = 1e-15);
     let capped = shift(&input(1e-4 * l0), centre);
     assert_abs_diff_eq!(capped.length(), 1e-4 * l0, epsilon = 1e-15);
+}
+
+/// The relative shifting speed Uᵢ = |uᵢ − ūᵢ|, ūᵢ = Σⱼ wᵢⱼ uⱼ / Σⱼ wᵢⱼ over the fluid
+/// neighbours, against the weighted mean computed here from the kernel; a uniform motion
+/// U added to every particle changes neither the speed nor the shift (which is then the
+/// absolute-speed shift of the field without U), and water moving as a whole is not
+/// shifted (to round-off: ū is U to the last bits).
+#[test]
+fn relative_shifting_speed_ignores_a_uniform_motion() {
+    let (l0, m, re) = (0.01, 5, 0.021);
+    let (mut pts, _) = lattice::<DVec2>(m, l0, re);
+    let centre = pts.iter().position(|p| p.length() < 1e-12).unwrap();
+    pts[centre] += DVec2::new(0.1 * l0, 0.05 * l0);
+    let list = neighbor_list(&pts, m, l0, re);
+    let ctx = context(&pts, &list, l0, re);
+    let surface = vec![false; pts.len()];
+    // A velocity field that varies across the kernel: u = (x²/l₀, x y/l₀) m/s.
+    let field: Vec<DVec2> = pts
+        .iter()
+        .map(|p| DVec2::new(p.x * p.x / l0, p.x * p.y / l0))
+        .collect();
+    let uniform = DVec2::new(3.0, -2.0);
+    let carried: Vec<DVec2> = field.iter().map(|u| *u + uniform).collect();
+    let still = vec![uniform; pts.len()];
+    fn input<'a>(
+        ctx: OperatorContext<'a, DVec2>,
+        velocities: &'a [DVec2],
+        surface: &'a [bool],
+        speed: ShiftingSpeed,
+    ) -> ShiftInput<'a, DVec2, StandardKernel> {
+        let (l0, re) = (0.01, 0.021);
+        ShiftInput {
+            ctx,
+            kernel: &StandardKernel,
+            re,
+            velocities,
+            surface,
+            fluid: velocities.len(),
+            coefficient: 2.0,
+            speed,
+            max: l0,
+            l0,
+            dt: 1e-3,
+        }
+    }
+    let (mut sum, mut weight) = (DVec2::ZERO, 0.0);
+    for (j, p) in pts.iter().enumerate() {
+        let r = (*p - pts[centre]).length();
+        if j != centre && r < re {
+            let w = StandardKernel.weight(r, re);
+            sum += field[j] * w;
+            weight += w;
+        }
+    }
+    let expected = (field[centre] - sum / weight).length();
+    let relative = ShiftingSpeed::Relative;
+    assert_relative_eq!(
+        shifting_speed(&input(ctx, &field, &surface, relative), centre),
+        expected,
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        shifting_speed(&input(ctx, &carried, &surface, relative), centre),
+        expected,
+        max_relative = 1e-9
+    );
+    let moved = shift(&input(ctx, &carried, &surface, relative), centre);
+    let alone = shift(&input(ctx, &field, &surface, relative), centre);
+    assert_abs_diff_eq!(
+        (moved - alone).length(),
+        0.0,
+        epsilon = 1e-9 * alone.length()
+    );
+    let still_shift = shift(&input(ctx, &still, &surface, relative), centre);
+    assert!(still_shift.length() < 1e-12 * l0, "{still_shift}");
+    // The absolute speed is the carried particle's own.
+    assert_relative_eq!(
+        shifting_speed(
+            &input(ctx, &carried, &surface, ShiftingSpeed::Absolute),
+            centre
+        ),
+        carried[centre].length(),
+        max_relative = 1e-15
+    );
 }

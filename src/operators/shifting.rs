@@ -2,9 +2,10 @@
 //! move down the gradient of their concentration C = n/n⁰, which evens out clustering
 //! and voids without moving the fluid as a whole.
 //!
-//! δrᵢ = −D ∇Cᵢ,  D = A l₀ |uᵢ| Δt,  ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ,
+//! δrᵢ = −D ∇Cᵢ,  D = A l₀ Uᵢ Δt,  ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ,
 //!
-//! with w′ the kernel's slope (∇Cᵢ is the exact gradient of the particle's own number
+//! with Uᵢ = |uᵢ| or, Galilean invariant, |uᵢ − ūᵢ| ([`ShiftingSpeed`]),
+//! w′ the kernel's slope (∇Cᵢ is the exact gradient of the particle's own number
 //! density n(rᵢ)/n⁰ with respect to its position), |δrᵢ| capped at a fraction of l₀. At the
 //! free surface the concentration falls for want of neighbours, not because of a void:
 //! there only the shift along the surface is kept, δr ← δr − (δr·n̂)n̂ with n̂ the unit
@@ -14,6 +15,7 @@
 use crate::operators::OperatorContext;
 use crate::operators::free_surface::asymmetry_vector;
 use crate::operators::kernel::Kernel;
+use crate::simulation::params::ShiftingSpeed;
 use crate::space::Vector;
 
 /// ∇Cᵢ of particle `i`: the gradient of n(rᵢ)/n⁰ over its neighbours within rₑ (fluid,
@@ -55,6 +57,8 @@ pub struct ShiftInput<'a, V: Vector, K: Kernel> {
     pub fluid: usize,
     /// A, the diffusion coefficient.
     pub coefficient: f64,
+    /// The speed Uᵢ that scales the shift.
+    pub speed: ShiftingSpeed,
     /// The largest shift (m).
     pub max: f64,
     /// l₀ (m).
@@ -63,9 +67,33 @@ pub struct ShiftInput<'a, V: Vector, K: Kernel> {
     pub dt: f64,
 }
 
+/// The speed Uᵢ of fluid particle `i` in the shift's D = A l₀ Uᵢ Δt: |uᵢ|, or |uᵢ − ūᵢ|
+/// with ūᵢ the mean velocity of its fluid neighbours weighted by w(rᵢⱼ) (0 without any).
+pub fn shifting_speed<V: Vector, K: Kernel>(s: &ShiftInput<'_, V, K>, i: usize) -> f64 {
+    let u = s.velocities[i];
+    match s.speed {
+        ShiftingSpeed::Absolute => u.length(),
+        ShiftingSpeed::Relative => {
+            let (mut sum, mut weight) = (V::ZERO, 0.0);
+            for nb in s.ctx.neighbors.of(i) {
+                let j = nb.j as usize;
+                if nb.w != 0.0 && j < s.fluid {
+                    sum += s.velocities[j] * nb.w;
+                    weight += nb.w;
+                }
+            }
+            if weight > 0.0 {
+                (u - sum * (1.0 / weight)).length()
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
 /// The shift δrᵢ of fluid particle `i` (see the module docs).
 pub fn shift<V: Vector, K: Kernel>(s: &ShiftInput<'_, V, K>, i: usize) -> V {
-    let speed = s.velocities[i].length();
+    let speed = shifting_speed(s, i);
     if speed == 0.0 {
         return V::ZERO;
     }

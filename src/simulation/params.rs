@@ -45,7 +45,8 @@ impl Default for Collision {
 
 /// Particle shifting (Lind, Xu, Stansby & Rogers 2012, in MPS form): after the
 /// correction each fluid particle moves down the gradient of its concentration
-/// C = n/n⁰, δrᵢ = −D ∇Cᵢ with D = A l₀ |uᵢ| Δt and
+/// C = n/n⁰, δrᵢ = −D ∇Cᵢ with D = A l₀ Uᵢ Δt (Uᵢ = |uᵢ|, or its speed relative to its
+/// neighbours, [`ShiftingSpeed`]) and
 /// ∇Cᵢ = (1/n⁰) Σⱼ w′(rᵢⱼ) (rᵢ − rⱼ)/rᵢⱼ, capped at `max_over_l0` l₀. It evens out the
 /// particle distribution without moving the fluid. At the free surface (a flagged
 /// particle, or one with a flagged neighbour) only the shift along the surface is kept,
@@ -60,6 +61,8 @@ pub struct Shifting {
     pub coefficient: f64,
     /// The largest shift of one step, as a fraction of l₀ (in (0, 0.5]; 0.1 here).
     pub max_over_l0: f64,
+    /// The speed Uᵢ in D = A l₀ Uᵢ Δt (the particle's own by default).
+    pub speed: ShiftingSpeed,
 }
 
 impl Default for Shifting {
@@ -67,8 +70,28 @@ impl Default for Shifting {
         Self {
             coefficient: 2.0,
             max_over_l0: 0.1,
+            speed: ShiftingSpeed::Absolute,
         }
     }
+}
+
+/// The speed Uᵢ that scales particle shifting's diffusion coefficient D = A l₀ Uᵢ Δt: how
+/// far a particle's neighbourhood is rearranged in one step, against which the shift
+/// restores the packing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ShiftingSpeed {
+    /// Uᵢ = |uᵢ|, the particle's own speed (Skillen, Lind, Stansby & Rogers 2013). Not
+    /// Galilean invariant: water carried along as a whole, by a moving or accelerating
+    /// tank, is shifted in proportion to the tank's speed, up to the cap every step.
+    #[default]
+    Absolute,
+    /// Uᵢ = |uᵢ − ūᵢ|, the speed relative to ūᵢ = Σⱼ wᵢⱼ uⱼ / Σⱼ wᵢⱼ, the kernel-weighted
+    /// mean velocity of its fluid neighbours: the velocity differences across the kernel,
+    /// which are what disorders a packing. A uniform motion of the whole fluid does not
+    /// change it, so the shift is the same in every frame that moves without rotating.
+    /// A particle without fluid neighbours is not shifted.
+    Relative,
 }
 
 /// What happens to a fluid particle that leaves the simulation domain.

@@ -333,7 +333,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if let Some(c) = self.config.params.collision {
             self.collide(c.distance_over_l0 * self.config.params.l0, c.restitution);
         }
-        // 6½. Particle shifting (opt-in, Lind et al. 2012): δr = −A l₀ |u| Δt ∇C.
+        // 6½. Particle shifting (opt-in, Lind et al. 2012): δr = −A l₀ U Δt ∇C.
         if let Some(s) = self.config.params.shifting {
             self.shift_particles(s, dt);
         }
@@ -469,6 +469,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             surface: &self.state.surface,
             fluid: nf,
             coefficient: shifting.coefficient,
+            speed: shifting.speed,
             max: shifting.max_over_l0 * l0,
             l0,
             dt,
