@@ -90,14 +90,14 @@ pub use measure::checkpoint::CheckpointError;
 pub use measure::output::OutputConfig;
 pub use measure::probe::Probe;
 pub use operators::laplacian::PressureLaplacian;
+pub use operators::shifting::ShiftingSpeed;
 pub use pressure::solver::{ConjugateGradient, LinearSolver, Multigrid, Preconditioner};
 pub use pressure::source::PressureSource;
 pub use scene::FluidOverlap;
 pub use scene::obstacle::Obstacle;
 pub use simulation::hooks::{Stage, StageView, StepHooks};
 pub use simulation::params::{
-    Collision, NonExhaustive, Outflow, Parameters, Retry, Shifting, ShiftingSpeed, SpeedLimit,
-    TimeStep,
+    Collision, NonExhaustive, Outflow, Parameters, Retry, Shifting, SpeedLimit, TimeStep,
 };
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
 pub use space::Vector;

@@ -15,8 +15,26 @@
 use crate::operators::OperatorContext;
 use crate::operators::free_surface::asymmetry_vector;
 use crate::operators::kernel::Kernel;
-use crate::simulation::params::ShiftingSpeed;
 use crate::space::Vector;
+
+/// The speed Uᵢ that scales particle shifting's diffusion coefficient D = A l₀ Uᵢ Δt: how
+/// far a particle's neighbourhood is rearranged in one step, against which the shift
+/// restores the packing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ShiftingSpeed {
+    /// Uᵢ = |uᵢ|, the particle's own speed (Skillen, Lind, Stansby & Rogers 2013). Not
+    /// Galilean invariant: water carried along as a whole, by a moving or accelerating
+    /// tank, is shifted in proportion to the tank's speed, up to the cap every step.
+    #[default]
+    Absolute,
+    /// Uᵢ = |uᵢ − ūᵢ|, the speed relative to ūᵢ = Σⱼ wᵢⱼ uⱼ / Σⱼ wᵢⱼ, the kernel-weighted
+    /// mean velocity of its fluid neighbours: the velocity differences across the kernel,
+    /// which are what disorders a packing. A uniform motion of the whole fluid does not
+    /// change it, so the shift is the same in every frame that moves without rotating.
+    /// A particle without fluid neighbours is not shifted.
+    Relative,
+}
 
 /// ∇Cᵢ of particle `i`: the gradient of n(rᵢ)/n⁰ over its neighbours within rₑ (fluid,
 /// wall and dummy), for the kernel `kernel` of radius `re` (m).

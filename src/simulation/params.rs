@@ -4,6 +4,7 @@ use crate::error::BuildError;
 use crate::operators::free_surface::FreeSurfaceCriterion;
 use crate::operators::gradient::GradientForm;
 use crate::operators::laplacian::PressureLaplacian;
+use crate::operators::shifting::ShiftingSpeed;
 use crate::pressure::source::PressureSource;
 use crate::space::Vector;
 
@@ -73,25 +74,6 @@ impl Default for Shifting {
             speed: ShiftingSpeed::Absolute,
         }
     }
-}
-
-/// The speed Uᵢ that scales particle shifting's diffusion coefficient D = A l₀ Uᵢ Δt: how
-/// far a particle's neighbourhood is rearranged in one step, against which the shift
-/// restores the packing.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum ShiftingSpeed {
-    /// Uᵢ = |uᵢ|, the particle's own speed (Skillen, Lind, Stansby & Rogers 2013). Not
-    /// Galilean invariant: water carried along as a whole, by a moving or accelerating
-    /// tank, is shifted in proportion to the tank's speed, up to the cap every step.
-    #[default]
-    Absolute,
-    /// Uᵢ = |uᵢ − ūᵢ|, the speed relative to ūᵢ = Σⱼ wᵢⱼ uⱼ / Σⱼ wᵢⱼ, the kernel-weighted
-    /// mean velocity of its fluid neighbours: the velocity differences across the kernel,
-    /// which are what disorders a packing. A uniform motion of the whole fluid does not
-    /// change it, so the shift is the same in every frame that moves without rotating.
-    /// A particle without fluid neighbours is not shifted.
-    Relative,
 }
 
 /// What happens to a fluid particle that leaves the simulation domain.
