@@ -3,7 +3,8 @@
 //! the right wall at 1, 2, 4 and 8 cm above the floor, as experiments measure impacts.
 //!
 //! For each configuration of the remedies (standard MPS, particle shifting, shifting
-//! with the free-surface asymmetry test, and an artificial compressibility
+//! with the free-surface asymmetry test, the same with the shift scaled by the relative
+//! speed (`ShiftingSpeed::Relative`), and an artificial compressibility
 //! α = 1/(ρ c²) with c = 30 m/s, ten times the front's speed, in place of water's
 //! 4.5e-10 1/Pa; all with the collision correction, which the standard scheme needs to
 //! survive the run-up) it runs to 0.6 s and writes the raw
@@ -22,7 +23,7 @@ mod plot;
 use mps::cases::{KO_COLUMN as L, dam_break_2d};
 use mps::glam::DVec2;
 use mps::operators::free_surface::Asymmetry;
-use mps::{Collision, Outflow, Probe, Shifting};
+use mps::{Collision, Outflow, Probe, Shifting, ShiftingSpeed};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -64,13 +65,25 @@ fn windowed_peak(t: &[f64], p: &[f64], rate: f64) -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
-    let configs: [(&str, bool, bool, Option<f64>); 4] = [
-        ("standard", false, false, None),
-        ("shifting", true, false, None),
-        ("shifting+asymmetry", true, true, None),
+    // (name, shifting's speed if shifting, asymmetry test, compressibility α)
+    let configs: [(&str, Option<ShiftingSpeed>, bool, Option<f64>); 5] = [
+        ("standard", None, false, None),
+        ("shifting", Some(ShiftingSpeed::Absolute), false, None),
+        (
+            "shifting+asymmetry",
+            Some(ShiftingSpeed::Absolute),
+            true,
+            None,
+        ),
+        (
+            "relative shifting+asymmetry",
+            Some(ShiftingSpeed::Relative),
+            true,
+            None,
+        ),
         (
             "compressible c=30",
-            false,
+            None,
             false,
             Some(1.0 / (1000.0 * 30.0f64.powi(2))),
         ),
@@ -83,8 +96,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         p.collision = Some(Collision::default());
         // The run-up jet thrown over the tank's 3L walls leaves the experiment.
         p.outflow = Outflow::Remove;
-        if shifting {
-            p.shifting = Some(Shifting::default());
+        if let Some(speed) = shifting {
+            p.shifting = Some(Shifting {
+                speed,
+                ..Shifting::default()
+            });
         }
         if asymmetry {
             p.free_surface.asymmetry = Some(Asymmetry::default());
