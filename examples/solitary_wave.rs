@@ -50,6 +50,10 @@ struct Options {
     /// The pressure equation's source.
     #[arg(long, value_enum, default_value_t = Source::Standard)]
     source: Source,
+    /// With `--source standard`: the relaxation factor γ of the number-density source
+    /// −γ (ρ/Δt²)(n* − n⁰)/n⁰ (default: the case's, 0.2).
+    #[arg(long)]
+    relaxation: Option<f64>,
     /// The pressure gradient.
     #[arg(long, value_enum, default_value_t = Gradient::Minimum)]
     gradient: Gradient,
@@ -135,7 +139,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut summary = String::new();
     writeln!(
         summary,
-        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}{}; higher-order Laplacian: {}; source: {}; gradient: {}; collision correction: {}; largest time step: {}",
+        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; shifting with the asymmetry test: {}{}; higher-order Laplacian: {}; source: {}{}; gradient: {}; collision correction: {}; largest time step: {}",
         o.layers,
         on_off(o.shifting),
         if o.relative_shifting {
@@ -145,6 +149,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         on_off(o.higher_order_laplacian),
         value_name(o.source),
+        o.relaxation
+            .map_or_else(String::new, |g| format!(" (relaxation {g})")),
         value_name(o.gradient),
         match o.collision {
             None => format!(
@@ -205,7 +211,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             });
         }
         match o.source {
-            Source::Standard => {}
+            Source::Standard => {
+                if let Some(relaxation) = o.relaxation {
+                    params.source = PressureSource::NumberDensity { relaxation };
+                }
+            }
             Source::Hs => params.source = PressureSource::HigherOrder,
             Source::Ecs => params.source = PressureSource::ErrorCompensating,
             Source::Mixed => params.source = PressureSource::Mixed { relaxation: 0.01 },
