@@ -50,8 +50,9 @@ struct Options {
     /// The pressure equation's source.
     #[arg(long, value_enum, default_value_t = Source::Standard)]
     source: Source,
-    /// With `--source standard`: the relaxation factor γ of the number-density source
-    /// −γ (ρ/Δt²)(n* − n⁰)/n⁰ (default: the case's, 0.2).
+    /// With `--source standard` or `mixed`: the relaxation factor γ of the density term
+    /// −γ (ρ/Δt²)(n* − n⁰)/n⁰ (default: the case's 0.2 for the standard source, 0.01 for
+    /// the mixed one).
     #[arg(long)]
     relaxation: Option<f64>,
     /// The pressure gradient.
@@ -105,7 +106,7 @@ enum Source {
     Hs,
     /// HS with the error-compensating source (Khayyer & Gotoh 2011).
     Ecs,
-    /// The mixed source of Tanaka & Masunaga (2010), γ = 0.01.
+    /// The mixed source of Tanaka & Masunaga (2010), γ = 0.01 unless `--relaxation`.
     Mixed,
 }
 
@@ -216,9 +217,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     params.source = PressureSource::NumberDensity { relaxation };
                 }
             }
+            Source::Hs | Source::Ecs if o.relaxation.is_some() => {
+                return Err(format!(
+                    "--relaxation applies to the standard and mixed sources, not --source {}",
+                    value_name(o.source)
+                )
+                .into());
+            }
             Source::Hs => params.source = PressureSource::HigherOrder,
             Source::Ecs => params.source = PressureSource::ErrorCompensating,
-            Source::Mixed => params.source = PressureSource::Mixed { relaxation: 0.01 },
+            Source::Mixed => {
+                params.source = PressureSource::Mixed {
+                    relaxation: o.relaxation.unwrap_or(0.01),
+                }
+            }
         }
         if let Gradient::Cmps = o.gradient {
             params.gradient = GradientForm::Corrected;

@@ -86,7 +86,8 @@ pub struct ShiftInput<'a, V: Vector, K: Kernel> {
 }
 
 /// The speed Uᵢ of fluid particle `i` in the shift's D = A l₀ Uᵢ Δt: |uᵢ|, or |uᵢ − ūᵢ|
-/// with ūᵢ the mean velocity of its fluid neighbours weighted by w(rᵢⱼ) (0 without any).
+/// with ūᵢ the mean velocity of its fluid neighbours weighted by w(rᵢⱼ); the relative
+/// speed of a particle without fluid neighbours is 0.
 pub fn shifting_speed<V: Vector, K: Kernel>(s: &ShiftInput<'_, V, K>, i: usize) -> f64 {
     let u = s.velocities[i];
     match s.speed {
