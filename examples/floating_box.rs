@@ -8,7 +8,7 @@
 #[path = "common/buoyancy.rs"]
 mod buoyancy;
 
-use buoyancy::record;
+use buoyancy::{record, represented};
 use mps::cases::{BuoyancyTank, floating_box};
 use mps::glam::{DVec2, DVec3};
 use mps::space::Vector;
@@ -34,13 +34,17 @@ struct Options {
     /// Switch on particle shifting (`Parameters::shifting`, its defaults).
     #[arg(long)]
     shifting: bool,
+    /// The side of the sinking (2000 kg/m³) box, a square (cube in 3D) (m).
+    #[arg(long, default_value_t = 0.1)]
+    heavy_side: f64,
     /// Use the minimum-pressure gradient of the piezometric pressure
     /// (`GradientForm::MinimumPiezometric`).
     #[arg(long)]
     piezometric_gradient: bool,
 }
 
-fn run<V: Vector>(tank: BuoyancyTank, o: &Options) {
+/// One run; the level gauge reads the water within `margin` of the walls.
+fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
     let mut builder = floating_box::<V>(tank);
     let mut p = *builder.parameters_ref();
     if o.asymmetry {
@@ -64,16 +68,35 @@ fn run<V: Vector>(tank: BuoyancyTank, o: &Options) {
         builder = builder.parameters(p);
     }
     let sim: Simulation<V> = builder.build().expect("scene");
+    // The body as filled: at some spacings a face does not lie half-way between lattice
+    // planes and moves out (a 0.1 m box at l0 = 0.0125 m is 9 cells tall, not 8), and
+    // its mass with it; Archimedes' draft is that of the body as filled, measured from
+    // its bottom as filled.
+    let (bottom, height) = represented(&sim, "box");
+    let archimedes = height * tank.density / 1000.0;
     let clock = Instant::now();
-    let r = record(sim, tank.bottom(), tank.width, 0.08, 1.0, o.end);
+    let r = match record(sim, bottom, tank.width, margin, 1.0, o.end) {
+        Ok(r) => r,
+        Err(e) => {
+            println!(
+                "{}D l0 {:7.4} rho_b {:6.0} | failed: {e} | wall {:.0} s",
+                V::DIM,
+                tank.l0,
+                tank.density,
+                clock.elapsed().as_secs_f64()
+            );
+            return;
+        }
+    };
     let draft = r.drafts.iter().sum::<f64>() / r.drafts.len() as f64;
     let head_draft = r.head_drafts.iter().sum::<f64>() / r.head_drafts.len() as f64;
-    let archimedes = tank.side * tank.density / 1000.0;
     println!(
-        "{}D l0 {:7.4} rho_b {:6.0} | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | lowest bottom {:+.4} m | wall {:.0} s",
+        "{}D l0 {:7.4} rho_b {:6.0} | box as filled {:.4} m tall, bottom {:+.4} m from the shape's | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | largest tilt {:.2} deg | lowest bottom {:+.4} m | wall {:.0} s",
         V::DIM,
         tank.l0,
         tank.density,
+        height,
+        bottom - tank.bottom(),
         draft,
         archimedes,
         100.0 * (draft - archimedes) / archimedes,
@@ -81,6 +104,7 @@ fn run<V: Vector>(tank: BuoyancyTank, o: &Options) {
         100.0 * (head_draft - archimedes) / archimedes,
         r.early_rms,
         r.late_rms,
+        r.max_tilt,
         r.lowest,
         clock.elapsed().as_secs_f64()
     );
@@ -94,7 +118,17 @@ fn on_off(on: bool) -> &'static str {
 fn main() {
     let o = <Options as clap::Parser>::parse();
     println!(
-        "floating_box: box 0.1 m, its centre at the still-water level; draft = level far from the box less its bottom, mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2)",
+        "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box less its bottom, mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2)",
+        BuoyancyTank {
+            l0: 0.01,
+            width: 0.6,
+            depth: 0.3,
+            side: 0.2,
+            height: 0.1,
+            density: 500.0
+        }
+        .metacentric_height(),
+        o.heavy_side,
         o.end
     );
     println!(
@@ -108,25 +142,32 @@ fn main() {
         }
     );
     for &l0 in &o.l0_2d {
-        for density in [500.0, 2000.0] {
-            let tank = BuoyancyTank {
-                l0,
-                width: 0.6,
-                depth: 0.3,
-                side: 0.1,
-                density,
-            };
-            run::<DVec2>(tank, &o);
-        }
+        let light = BuoyancyTank {
+            l0,
+            width: 0.6,
+            depth: 0.3,
+            side: 0.2,
+            height: 0.1,
+            density: 500.0,
+        };
+        run::<DVec2>(light, 0.08, &o);
+        let heavy = BuoyancyTank {
+            side: o.heavy_side,
+            height: o.heavy_side,
+            density: 2000.0,
+            ..light
+        };
+        run::<DVec2>(heavy, 0.08, &o);
     }
     for &l0 in &o.l0_3d {
         let tank = BuoyancyTank {
             l0,
-            width: 0.3,
-            depth: 0.21,
-            side: 0.1,
+            width: 0.4,
+            depth: 0.15,
+            side: 0.2,
+            height: 0.1,
             density: 500.0,
         };
-        run::<DVec3>(tank, &o);
+        run::<DVec3>(tank, 0.06, &o);
     }
 }

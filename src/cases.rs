@@ -216,29 +216,51 @@ pub struct BuoyancyTank {
     pub width: f64,
     /// Still-water depth before the box displaces any (m).
     pub depth: f64,
-    /// The box's side (m).
+    /// The box's horizontal side b (its width, and its length in 3D) (m).
     pub side: f64,
-    /// The box's density (kg/m³).
+    /// The box's height h (m).
+    pub height: f64,
+    /// The box's density ρ_b (kg/m³).
     pub density: f64,
 }
 
 impl BuoyancyTank {
     /// The height of the box's bottom as built (m): its centre at the still-water level.
     pub fn bottom(&self) -> f64 {
-        self.depth - 0.5 * self.side
+        self.depth - 0.5 * self.height
+    }
+
+    /// Archimedes' draft d = h ρ_b / ρ of the box floating upright in water of 1000 kg/m³
+    /// (m).
+    pub fn draft(&self) -> f64 {
+        self.height * self.density / 1000.0
+    }
+
+    /// The metacentric height GM = BM − BG of the box floating upright (m): the metacentre
+    /// above the centre of buoyancy BM = I/V = b²/(12 d) (the waterplane's second moment
+    /// over the displaced volume; the same about either horizontal axis of a square box in
+    /// 3D), less the centre of gravity above the centre of buoyancy BG = (h − d)/2. The
+    /// upright box is stable only where GM > 0, b² > 6 (ρ_b/ρ)(1 − ρ_b/ρ) h² (a cube of
+    /// half the water's density has GM = −b/12 and capsizes).
+    pub fn metacentric_height(&self) -> f64 {
+        let d = self.draft();
+        self.side * self.side / (12.0 * d) - 0.5 * (self.height - d)
     }
 }
 
 /// A floating box (the floating body `box`) in still water in a tank, 2D or 3D: the box
-/// of side `side` and density `density` in the middle, its centre at the still-water
-/// level `depth`; the water it displaces is removed (the level rises by its submerged
-/// volume over the tank's area). Archimedes' draft is `side · density / 1000`.
+/// of horizontal side `side`, height `height` and density `density` in the middle, its
+/// centre at the still-water level `depth`; the water it displaces is removed (the level
+/// rises by its submerged volume over the tank's area). Archimedes' draft is
+/// [`BuoyancyTank::draft`]; the box floats upright only where
+/// [`BuoyancyTank::metacentric_height`] is positive.
 pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V> {
     let BuoyancyTank {
         l0,
         width,
         depth,
         side,
+        height,
         density,
     } = tank;
     let up = V::DIM - 1;
@@ -256,7 +278,7 @@ pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V
         .boundary(Tank::new(V::ZERO, corner(width, 2.0 * depth), 4.0 * l0))
         .floating(
             "box",
-            BoxShape::new(corner(lo, bottom), corner(lo + side, bottom + side)),
+            BoxShape::new(corner(lo, bottom), corner(lo + side, bottom + height)),
             crate::dynamics::Floating::Density(density),
         )
         .fluid_overlap(FluidOverlap::Remove)

@@ -9,14 +9,23 @@ use mps::space::Vector;
 
 #[path = "../examples/common/buoyancy.rs"]
 mod buoyancy;
-use buoyancy::record;
+use buoyancy::{record, represented};
 
-fn scene<V: Vector>(l0: f64, width: f64, depth: f64, side: f64, rho: f64) -> SimulationBuilder<V> {
+/// The box's horizontal side (m).
+const SIDE: f64 = 0.2;
+/// The box's height (m); Archimedes puts the 500 kg/m³ box's draft at half of it.
+const HEIGHT: f64 = 0.1;
+
+/// The floating box of [`floating_box`], 0.2 m wide (and long) and 0.1 m tall: at
+/// 500 kg/m³ its metacentric height is GM = 0.042 m, so it floats upright (a cube at that
+/// density has GM < 0 and capsizes).
+fn scene<V: Vector>(l0: f64, width: f64, depth: f64, rho: f64) -> SimulationBuilder<V> {
     floating_box(BuoyancyTank {
         l0,
         width,
         depth,
-        side,
+        side: SIDE,
+        height: HEIGHT,
         density: rho,
     })
 }
@@ -25,23 +34,27 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-/// A 2D box 0.1 m square, density 500 kg/m³, in water 0.3 m deep, l₀ = 0.01 m: Archimedes
-/// puts its draft at ρ_b/ρ side = 0.05 m. Its mean draft over 1–3 s is within 3% of that.
-/// The box starts with its centre at the still-water level, which the removed water
-/// raises; the heave that the release starts dies down: the RMS of the last second is
-/// below that of 0.5–1.5 s. The pressure field's own level far from the box (the deep
-/// water's piezometric head) stands above the water by the field's hydrostatic error,
-/// which `tests/hydrostatic.rs` bounds at 3% of ρ g H: so the draft below it differs
-/// from the draft below the water by less than 3% of the depth (measured 7.0 mm, 2.3%;
-/// docs/validation.md reads what the two drafts say about the force on the box).
+/// A 2D box 0.2 m wide and 0.1 m tall, density 500 kg/m³, in water 0.3 m deep,
+/// l₀ = 0.01 m: Archimedes puts its draft at h ρ_b/ρ = 0.05 m. Its mean draft over 1–3 s
+/// is within 3% of that (its faces lie between lattice planes, so the particles represent
+/// the box itself). The box starts with its centre at the still-water level, which the
+/// removed water raises; the heave that the release starts dies down: the RMS of the
+/// last second is below that of 0.5–1.5 s; and it floats upright (GM > 0: it never turns
+/// by 10°, where a box that capsizes turns to 45°, the test below). The pressure field's
+/// own level far from the box (the deep water's piezometric head) stands above the water
+/// by the field's hydrostatic error, which `tests/hydrostatic.rs` bounds at 3% of ρ g H:
+/// so the draft below it differs from the draft below the water by less than 3% of the
+/// depth (measured 6.4 mm, 2.1%; docs/validation.md reads what the two drafts say about
+/// the force on the box).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 3 s run: release tier")]
 fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
-    let (l0, width, depth, side) = (0.01, 0.6, 0.3, 0.1);
-    let sim = scene::<DVec2>(l0, width, depth, side, 500.0)
-        .build()
-        .unwrap();
-    let r = record(sim, depth - 0.5 * side, width, 0.1, 1.0, 3.0);
+    let (l0, width, depth) = (0.01, 0.6, 0.3);
+    let sim = scene::<DVec2>(l0, width, depth, 500.0).build().unwrap();
+    let (bottom, height) = represented(&sim, "box");
+    approx::assert_abs_diff_eq!(bottom, depth - 0.5 * HEIGHT, epsilon = 1e-9);
+    approx::assert_abs_diff_eq!(height, HEIGHT, epsilon = 1e-9);
+    let r = record(sim, bottom, width, 0.1, 1.0, 3.0).unwrap();
     let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
     println!("2D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m");
     approx::assert_relative_eq!(draft, 0.05, max_relative = 0.03);
@@ -52,17 +65,25 @@ fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
         r.early_rms,
         r.late_rms
     );
+    assert!(r.max_tilt < 10.0, "the box tilted by {}°", r.max_tilt);
 }
 
-/// The same box at density 2000 kg/m³ sinks and rests on the floor: its bottom never
-/// goes below the floor (y = 0), and it ends within l₀ of it.
+/// A square 0.1 m on a side at density 2000 kg/m³ sinks and rests on the floor: its
+/// bottom never goes below the floor (y = 0), and it ends within l₀ of it.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 2 s run: release tier")]
 fn a_heavy_box_sinks_and_rests_on_the_floor() {
     let (l0, width, depth, side) = (0.01, 0.6, 0.3, 0.1);
-    let mut sim = scene::<DVec2>(l0, width, depth, side, 2000.0)
-        .build()
-        .unwrap();
+    let mut sim = floating_box::<DVec2>(BuoyancyTank {
+        l0,
+        width,
+        depth,
+        side,
+        height: side,
+        density: 2000.0,
+    })
+    .build()
+    .unwrap();
     let bottom = depth - 0.5 * side;
     let mut lowest = f64::INFINITY;
     while sim.time() < 2.0 {
@@ -81,35 +102,38 @@ fn a_heavy_box_sinks_and_rests_on_the_floor() {
     assert!(sim.body("box").unwrap().velocity.y.abs() < 0.05);
 }
 
-/// A 3D cube 0.1 m on a side, density 500 kg/m³, in water 0.21 m deep at the coarse
-/// l₀ = 0.02 m (five particles across the cube; its faces lie between lattice planes, so
-/// the particles represent the cube itself): it floats, and its mean draft over 0.6–1.2 s
-/// is within one spacing l₀ of Archimedes' 0.05 m. At five particles across, the draft
-/// is 2.5 l₀, and MPS holds P = 0 on the free-surface particles, which stand up to l₀/2
-/// below the surface they represent, and the wall layer's effective surface is known to
-/// ±l₀/2: together up to l₀ of draft. (At l₀ = 0.02 m the measured draft is within
-/// that, deeper than Archimedes; the 3% of the 2D test would need a finer run than a
-/// test can afford.)
+/// The 3D box 0.2 × 0.2 × 0.1 m, density 500 kg/m³, in water 0.15 m deep at the coarse
+/// l₀ = 0.02 m (five particles tall; its faces lie between lattice planes, so the
+/// particles represent the box itself): it floats upright (it never turns by 10°), and
+/// its mean draft over 0.6–1.2 s is within one spacing l₀ of Archimedes' 0.05 m. At five
+/// particles tall the draft is 2.5 l₀, and MPS holds P = 0 on the free-surface
+/// particles, which stand up to l₀/2 below the surface they represent, and the face
+/// pressure is extrapolated to the wall particles, l₀/2 inside the box's bottom face
+/// (`scene::obstacle`): together up to l₀ of draft. (At l₀ = 0.02 m the measured draft is
+/// within that, deeper than Archimedes; the 3% of the 2D test would need a finer run than
+/// a test can afford.)
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 1.2 s 3D run: release tier")]
-fn a_light_cube_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
-    let (l0, width, depth, side) = (0.02, 0.3, 0.21, 0.1);
-    let sim = scene::<DVec3>(l0, width, depth, side, 500.0)
-        .build()
-        .unwrap();
-    let r = record(sim, depth - 0.5 * side, width, 0.08, 0.6, 1.2);
+fn a_light_box_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
+    let (l0, width, depth) = (0.02, 0.4, 0.15);
+    let sim = scene::<DVec3>(l0, width, depth, 500.0).build().unwrap();
+    let (bottom, height) = represented(&sim, "box");
+    approx::assert_abs_diff_eq!(bottom, depth - 0.5 * HEIGHT, epsilon = 1e-9);
+    approx::assert_abs_diff_eq!(height, HEIGHT, epsilon = 1e-9);
+    let r = record(sim, bottom, width, 0.06, 0.6, 1.2).unwrap();
     let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
     println!("3D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m");
     assert!((draft - 0.05).abs() < l0, "mean draft {draft} m");
     assert!(r.lowest > 0.0);
+    assert!(r.max_tilt < 10.0, "the box tilted by {}°", r.max_tilt);
 }
 
 /// A checkpoint carries the floating body's state: a run resumed at T joins the straight
 /// run bit for bit at 2T.
 #[test]
 fn a_resumed_run_keeps_the_floating_body_bit_for_bit() {
-    let (l0, width, depth, side) = (0.02, 0.6, 0.3, 0.1);
-    let build = || scene::<DVec2>(l0, width, depth, side, 700.0);
+    let (l0, width, depth) = (0.02, 0.6, 0.3);
+    let build = || scene::<DVec2>(l0, width, depth, 700.0);
     let dir = std::env::temp_dir().join(format!("mps-floating-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("float.ckpt");
@@ -377,4 +401,104 @@ fn friction_holds_a_box_on_a_tilted_floor_or_lets_it_slide_at_coulombs_rate() {
             d.y
         );
     }
+}
+
+/// A box of side b and height h, density ρ_b = 500 kg/m³, floating in the 2D tank of the
+/// tests above (0.6 m wide, water 0.3 m deep, l₀ = 0.01 m), released turned by `turn`
+/// about its centre, which stands at the still-water level; returns the box's signed
+/// angle (degrees, from upright) at every step to `t_end`.
+fn roll_history(side: f64, height: f64, turn: f64, t_end: f64) -> Vec<(f64, f64)> {
+    use mps::dynamics::Floating;
+    use mps::scene::geometry::{Aabb, BoxShape, Conforming, Rotated, Tank};
+    use mps::{FluidOverlap, Parameters, Simulation};
+    let (l0, width, depth) = (0.01, 0.6, 0.3);
+    let center = DVec2::new(0.5 * width, depth);
+    let half = DVec2::new(0.5 * side, 0.5 * height);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(width, depth)))
+        .boundary(Tank::new(
+            DVec2::ZERO,
+            DVec2::new(width, 2.0 * depth),
+            4.0 * l0,
+        ))
+        .floating(
+            "box",
+            Conforming(Rotated::planar(
+                BoxShape::new(center - half, center + half),
+                center,
+                turn,
+            )),
+            Floating::Density(500.0),
+        )
+        .fluid_overlap(FluidOverlap::Remove)
+        .domain(Aabb::new(DVec2::splat(-0.2), DVec2::new(width + 0.2, 0.9)))
+        .build()
+        .unwrap();
+    let mut history = Vec::new();
+    while sim.time() < t_end {
+        sim.step().unwrap();
+        let r = sim.body("box").unwrap().rotation;
+        history.push((sim.time(), (turn + r[1][0].atan2(r[0][0])).to_degrees()));
+    }
+    history
+}
+
+/// Metacentric stability, the floating body's pressure torque: a box floating upright is
+/// stable where its metacentric height GM = b²/(12 d) − (h − d)/2 is positive (d = h ρ_b/ρ
+/// its draft; `BuoyancyTank::metacentric_height`). A square of half the water's density
+/// has GM = b/6 − b/4 = −b/12 < 0: released turned by 10° it capsizes, and a square at
+/// that density floats stably on a corner, turned by 45°. The 2:1 box of the tests above
+/// (b = 0.2 m, h = 0.1 m) has GM = +0.042 m: released turned by 10° it rights itself,
+/// swinging back through upright within its roll period, 2π √(k²/(g GM)) = 0.63 s with
+/// k² = (b² + h²)/12 (without the water's added inertia, which lengthens it). Asserted:
+/// the square turns past 30° within 2 s; the box's angle changes sign within 1 s and
+/// never exceeds the 10° it started from by more than 2° (its roll neither grows nor
+/// capsizes).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "two 2D runs of 1-2 s: release tier")]
+fn a_square_of_half_the_waters_density_capsizes_and_a_wide_box_rights_itself() {
+    let tank = |side: f64, height: f64| BuoyancyTank {
+        l0: 0.01,
+        width: 0.6,
+        depth: 0.3,
+        side,
+        height,
+        density: 500.0,
+    };
+    assert!(tank(0.1, 0.1).metacentric_height() < 0.0);
+    assert!(tank(SIDE, HEIGHT).metacentric_height() > 0.0);
+    let turn = 10f64.to_radians();
+    let square = roll_history(0.1, 0.1, turn, 2.0);
+    let capsized = square.iter().find(|(_, a)| a.abs() > 30.0);
+    let largest = square.iter().map(|h| h.1.abs()).fold(0.0, f64::max);
+    let last: Vec<f64> = square.iter().filter(|h| h.0 > 1.5).map(|h| h.1).collect();
+    let settled = last.iter().sum::<f64>() / last.len() as f64;
+    println!(
+        "square: capsized past 30° at {:?} s, largest angle {largest:.1}°, mean over 1.5-2 s {settled:.1}°",
+        capsized.map(|h| h.0)
+    );
+    assert!(
+        (settled - 45.0).abs() < 15.0,
+        "the capsized square floats at {settled}°, not near its corner-down 45°"
+    );
+    assert!(
+        capsized.is_some(),
+        "the square stayed within {largest}° of upright"
+    );
+    let wide = roll_history(SIDE, HEIGHT, turn, 1.0);
+    let righted = wide.iter().find(|(_, a)| *a < 0.0);
+    let largest = wide.iter().map(|h| h.1.abs()).fold(0.0, f64::max);
+    println!(
+        "wide box: through upright at {:?} s, largest angle {largest:.1}°",
+        righted.map(|h| h.0)
+    );
+    assert!(
+        righted.is_some(),
+        "the wide box did not swing back through upright"
+    );
+    assert!(largest < 12.0, "the wide box's roll grew to {largest}°");
 }

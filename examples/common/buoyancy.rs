@@ -1,8 +1,8 @@
 //! The floating-box record shared by the buoyancy test and the floating_box example
 //! (through `#[path]`, not library API).
 
-use mps::Simulation;
 use mps::space::Vector;
+use mps::{Simulation, StepError};
 
 /// What a floating-box run recorded.
 pub struct Record {
@@ -19,6 +19,27 @@ pub struct Record {
     pub late_rms: f64,
     /// The lowest the box's bottom went (m).
     pub lowest: f64,
+    /// The largest angle the box turned through from its pose as built (degrees).
+    pub max_tilt: f64,
+}
+
+/// The floating body `name` as its particles represent it when built: the bottom and the
+/// height of the lattice cells (l₀ᵈ each) it owns. A face that lies between lattice planes
+/// stays where the shape put it; any other moves out to the next half-way plane (l₀/2
+/// beyond the outer particle), and the body's mass, which `Floating::Density` takes from
+/// the same cells, follows it.
+pub fn represented<V: Vector>(sim: &Simulation<V>, name: &str) -> (f64, f64) {
+    let up = V::DIM - 1;
+    let l0 = sim.parameters().l0;
+    let (lo, hi) = sim
+        .body_particles(name)
+        .expect("the body")
+        .iter()
+        .map(|&i| sim.positions()[i as usize].get(up))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), z| {
+            (lo.min(z), hi.max(z))
+        });
+    (lo - 0.5 * l0, hi - lo + l0)
 }
 
 /// Runs `sim` (whose floating body `box` has its bottom at `bottom` as built, in a tank
@@ -34,16 +55,20 @@ pub fn record<V: Vector>(
     margin: f64,
     t_settle: f64,
     t_end: f64,
-) -> Record {
+) -> Result<Record, StepError> {
     let up = V::DIM - 1;
     let l0 = sim.parameters().l0;
     let rho_g = sim.parameters().density * sim.parameters().gravity.length();
     let margin = (margin / l0 + 1e-9).floor() * l0;
     let (mut drafts, mut head_drafts, mut heave) = (Vec::new(), Vec::new(), Vec::new());
-    let mut lowest = f64::INFINITY;
+    let (mut lowest, mut max_tilt) = (f64::INFINITY, 0.0f64);
     while sim.time() < t_end {
-        sim.step().unwrap();
-        let dy = sim.body("box").unwrap().displacement.get(up);
+        sim.step()?;
+        let body = sim.body("box").unwrap();
+        let m = body.rotation;
+        let cos = (0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)).clamp(-1.0, 1.0);
+        max_tilt = max_tilt.max(cos.acos().to_degrees());
+        let dy = body.displacement.get(up);
         let box_bottom = bottom + dy;
         lowest = lowest.min(box_bottom);
         heave.push((sim.time(), dy));
@@ -74,11 +99,12 @@ pub fn record<V: Vector>(
         let m = v.iter().sum::<f64>() / v.len() as f64;
         (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
     };
-    Record {
+    Ok(Record {
         drafts,
         head_drafts,
         early_rms: rms(0.5, 1.5),
         late_rms: rms(t_end - 1.0, t_end),
         lowest,
-    }
+        max_tilt,
+    })
 }
