@@ -90,8 +90,9 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
     };
     let draft = r.drafts.iter().sum::<f64>() / r.drafts.len() as f64;
     let head_draft = r.head_drafts.iter().sum::<f64>() / r.head_drafts.len() as f64;
+    let surface_draft = r.surface_drafts.iter().sum::<f64>() / r.surface_drafts.len() as f64;
     println!(
-        "{}D l0 {:7.4} rho_b {:6.0} | box as filled {:.4} m tall, bottom {:+.4} m from the shape's | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | largest tilt {:.2} deg | lowest bottom {:+.4} m | wall {:.0} s",
+        "{}D l0 {:7.4} rho_b {:6.0} | box as filled {:.4} m tall, bottom {:+.4} m from the shape's | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | below the particles' surface {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | largest tilt {:.2} deg | lowest bottom {:+.4} m | wall {:.0} s",
         V::DIM,
         tank.l0,
         tank.density,
@@ -102,6 +103,8 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
         100.0 * (draft - archimedes) / archimedes,
         head_draft,
         100.0 * (head_draft - archimedes) / archimedes,
+        surface_draft,
+        100.0 * (surface_draft - archimedes) / archimedes,
         r.early_rms,
         r.late_rms,
         r.max_tilt,
@@ -118,7 +121,7 @@ fn on_off(on: bool) -> &'static str {
 fn main() {
     let o = <Options as clap::Parser>::parse();
     println!(
-        "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box less its bottom, mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2)",
+        "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2)",
         BuoyancyTank {
             l0: 0.01,
             width: 0.6,

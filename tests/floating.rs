@@ -56,7 +56,10 @@ fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
     approx::assert_abs_diff_eq!(height, HEIGHT, epsilon = 1e-9);
     let r = record(sim, bottom, width, 0.1, 1.0, 3.0).unwrap();
     let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
-    println!("2D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m");
+    println!(
+        "2D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m, below the particles' surface {:.4} m",
+        mean(&r.surface_drafts)
+    );
     approx::assert_relative_eq!(draft, 0.05, max_relative = 0.03);
     assert!((head_draft - draft).abs() < 0.03 * depth);
     assert!(
@@ -122,7 +125,10 @@ fn a_light_box_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
     approx::assert_abs_diff_eq!(height, HEIGHT, epsilon = 1e-9);
     let r = record(sim, bottom, width, 0.06, 0.6, 1.2).unwrap();
     let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
-    println!("3D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m");
+    println!(
+        "3D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m, below the particles' surface {:.4} m",
+        mean(&r.surface_drafts)
+    );
     assert!((draft - 0.05).abs() < l0, "mean draft {draft} m");
     assert!(r.lowest > 0.0);
     assert!(r.max_tilt < 10.0, "the box tilted by {}°", r.max_tilt);

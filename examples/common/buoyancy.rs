@@ -13,6 +13,11 @@ pub struct Record {
     /// in the same strip more than 3 l₀ below the water level, where hydrostatic pressure
     /// would put it at the water level itself.
     pub head_drafts: Vec<f64>,
+    /// The water's surface far from the box less the box's bottom, every step after
+    /// settling (m): the surface is the mean, over the strip's lattice columns, of the
+    /// highest particle in the column plus l₀/2 (the top of the cell it represents), as a
+    /// wave gauge would read the water's edge.
+    pub surface_drafts: Vec<f64>,
     /// RMS of the heave about its mean over 0.5–1.5 s (m).
     pub early_rms: f64,
     /// RMS of the heave about its mean over the last second (m).
@@ -61,6 +66,9 @@ pub fn record<V: Vector>(
     let rho_g = sim.parameters().density * sim.parameters().gravity.length();
     let margin = (margin / l0 + 1e-9).floor() * l0;
     let (mut drafts, mut head_drafts, mut heave) = (Vec::new(), Vec::new(), Vec::new());
+    let mut surface_drafts = Vec::new();
+    let columns = (width / l0).round() as usize;
+    let mut top = vec![f64::NEG_INFINITY; columns.pow(V::DIM as u32 - 1)];
     let (mut lowest, mut max_tilt) = (f64::INFINITY, 0.0f64);
     while sim.time() < t_end {
         sim.step()?;
@@ -88,6 +96,21 @@ pub fn record<V: Vector>(
                 }
             }
             head_drafts.push(head / n.max(1) as f64 - box_bottom);
+            top.fill(f64::NEG_INFINITY);
+            for p in fluid.iter().filter(|p| near_wall(p)) {
+                let cell = |k: usize| ((p.get(k) / l0).max(0.0) as usize).min(columns - 1);
+                let c = if V::DIM == 3 {
+                    cell(0) + columns * cell(1)
+                } else {
+                    cell(0)
+                };
+                top[c] = top[c].max(p.get(up));
+            }
+            let (sum, count) = top
+                .iter()
+                .filter(|t| t.is_finite())
+                .fold((0.0, 0usize), |(s, n), t| (s + t, n + 1));
+            surface_drafts.push(sum / count.max(1) as f64 + 0.5 * l0 - box_bottom);
         }
     }
     let rms = |from: f64, to: f64| {
@@ -102,6 +125,7 @@ pub fn record<V: Vector>(
     Ok(Record {
         drafts,
         head_drafts,
+        surface_drafts,
         early_rms: rms(0.5, 1.5),
         late_rms: rms(t_end - 1.0, t_end),
         lowest,
