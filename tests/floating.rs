@@ -475,8 +475,17 @@ fn a_square_of_half_the_waters_density_capsizes_and_a_wide_box_rights_itself() {
         height,
         density: 500.0,
     };
-    assert!(tank(0.1, 0.1).metacentric_height() < 0.0);
-    assert!(tank(SIDE, HEIGHT).metacentric_height() > 0.0);
+    // GM = b/6 - b/4 for the square; b²/(12 d) - (h - d)/2 = 0.04/0.6 - 0.025 for the box.
+    approx::assert_relative_eq!(
+        tank(0.1, 0.1).metacentric_height(),
+        -0.1 / 12.0,
+        max_relative = 1e-12
+    );
+    approx::assert_relative_eq!(
+        tank(SIDE, HEIGHT).metacentric_height(),
+        0.04 / 0.6 - 0.025,
+        max_relative = 1e-12
+    );
     let turn = 10f64.to_radians();
     let square = roll_history(0.1, 0.1, turn, 2.0);
     let capsized = square.iter().find(|(_, a)| a.abs() > 30.0);
