@@ -73,7 +73,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
     // its mass with it; Archimedes' draft is that of the body as filled, measured from
     // its bottom as filled.
     let (bottom, height) = represented(&sim, "box");
-    let archimedes = height * tank.density / 1000.0;
+    let archimedes = BuoyancyTank { height, ..tank }.draft();
     let clock = Instant::now();
     let r = match record(sim, bottom, tank.width, margin, 1.0, o.end) {
         Ok(r) => r,
@@ -118,19 +118,24 @@ fn on_off(on: bool) -> &'static str {
     if on { "on" } else { "off" }
 }
 
+/// The floating box, 0.2 m wide (and long in 3D), 0.1 m tall, 500 kg/m³, in a tank
+/// `width` wide with water `depth` deep.
+fn light_box(l0: f64, width: f64, depth: f64) -> BuoyancyTank {
+    BuoyancyTank {
+        l0,
+        width,
+        depth,
+        side: 0.2,
+        height: 0.1,
+        density: 500.0,
+    }
+}
+
 fn main() {
     let o = <Options as clap::Parser>::parse();
     println!(
         "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2)",
-        BuoyancyTank {
-            l0: 0.01,
-            width: 0.6,
-            depth: 0.3,
-            side: 0.2,
-            height: 0.1,
-            density: 500.0
-        }
-        .metacentric_height(),
+        light_box(0.01, 0.6, 0.3).metacentric_height(),
         o.heavy_side,
         o.end
     );
@@ -145,14 +150,7 @@ fn main() {
         }
     );
     for &l0 in &o.l0_2d {
-        let light = BuoyancyTank {
-            l0,
-            width: 0.6,
-            depth: 0.3,
-            side: 0.2,
-            height: 0.1,
-            density: 500.0,
-        };
+        let light = light_box(l0, 0.6, 0.3);
         run::<DVec2>(light, 0.08, &o);
         let heavy = BuoyancyTank {
             side: o.heavy_side,
@@ -163,14 +161,6 @@ fn main() {
         run::<DVec2>(heavy, 0.08, &o);
     }
     for &l0 in &o.l0_3d {
-        let tank = BuoyancyTank {
-            l0,
-            width: 0.4,
-            depth: 0.15,
-            side: 0.2,
-            height: 0.1,
-            density: 500.0,
-        };
-        run::<DVec3>(tank, 0.06, &o);
+        run::<DVec3>(light_box(l0, 0.4, 0.15), 0.06, &o);
     }
 }

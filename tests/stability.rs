@@ -452,6 +452,12 @@ fn closed_box_is_hydrostatic_with_asymmetry_and_shifting() {
     }
 }
 
+/// Where the explicit stage alone takes a particle from r₀ at u₀ in n steps of Δt under
+/// g (symplectic Euler: the velocity first): rₙ = r₀ + n Δt u₀ + n(n+1)/2 Δt² g.
+fn ballistic(r0: DVec2, u0: DVec2, g: DVec2, dt: f64, n: f64) -> DVec2 {
+    r0 + u0 * (n * dt) + g * (0.5 * n * (n + 1.0) * dt * dt)
+}
+
 /// A single particle and a 2 × 2 fragment thrown through the air: no neighbours (or
 /// only surface neighbours), so P = 0 and the motion is the explicit stage's exactly:
 /// with a fixed Δt, uₙ = u₀ + n Δt g and rₙ = r₀ + n Δt u₀ + n(n+1)/2 Δt² g. Tolerance
@@ -488,7 +494,7 @@ fn isolated_particle_and_fragment_fly_ballistically() {
     }
     let n = steps as f64;
     for (i, r0) in start.iter().enumerate() {
-        let expected = *r0 + u0 * (n * dt) + g * (0.5 * n * (n + 1.0) * dt * dt);
+        let expected = ballistic(*r0, u0, g, dt, n);
         approx::assert_abs_diff_eq!(sim.positions()[i].x, expected.x, epsilon = 1e-9);
         approx::assert_abs_diff_eq!(sim.positions()[i].y, expected.y, epsilon = 1e-9);
         let u = u0 + g * (n * dt);
@@ -536,7 +542,7 @@ fn piezometric_gradient_block_in_free_fall() {
     let n = steps as f64;
     let (mut surface, mut inner_worst) = (0, 0.0f64);
     for (i, r0) in start.iter().enumerate() {
-        let expected = *r0 + u0 * (n * dt) + g * (0.5 * n * (n + 1.0) * dt * dt);
+        let expected = ballistic(*r0, u0, g, dt, n);
         let off = (sim.positions()[i] - expected).length();
         if sim.free_surface()[i] {
             surface += 1;
