@@ -3,13 +3,17 @@
 //! (multigrid) preconditioner.
 //!
 //! `cargo bench --bench step` (all), or `cargo bench --bench step -- 10k` for the small
-//! size only. Each size runs twice: with the default solver (`whole_step`) and with CG
-//! and Jacobi, the default before the multigrid (`whole_step_jacobi`). Each case first runs 20 steps so that the flow, the warm start and the
+//! size only. Each size runs three times: with the default solver (`whole_step`), with
+//! its multigrid's coarse corrections not over-corrected (α = 1, the default before
+//! 0.x's over-correction: `whole_step_no_overcorrection`), and with CG and Jacobi, the
+//! default before the multigrid (`whole_step_jacobi`). Each case first runs 20 steps so that the flow, the warm start and the
 //! free surface are realistic.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec3;
-use mps::pressure::solver::{ConjugateGradient, LinearSolver};
+use mps::pressure::solver::{
+    CgParams, ConjugateGradient, LinearSolver, Multigrid, MultigridParams,
+};
 use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Simulation, StageTimes};
 use std::time::Duration;
@@ -39,9 +43,19 @@ fn block(n: usize, solver: Box<dyn LinearSolver>) -> Simulation<DVec3> {
 }
 
 fn benches(c: &mut Criterion) {
-    let solvers = || -> [(&str, Box<dyn LinearSolver>); 2] {
+    let solvers = || -> [(&str, Box<dyn LinearSolver>); 3] {
         [
             ("", Box::new(ConjugateGradient::multigrid())),
+            (
+                "_no_overcorrection",
+                Box::new(ConjugateGradient::new(
+                    CgParams::default(),
+                    Multigrid::new(MultigridParams {
+                        coarse_scaling: 1.0,
+                        ..MultigridParams::default()
+                    }),
+                )),
+            ),
             ("_jacobi", Box::new(ConjugateGradient::jacobi())),
         ]
     };

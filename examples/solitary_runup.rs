@@ -13,7 +13,7 @@
 //! highest of any particle touching the beach, is reported beside it.
 //!
 //! Synolakis's law holds for waves that do not break on the way up:
-//! A/h < 0.818 (cot β)^{−10/9} (0.044 on his 1 : 19.85 beach; 0.137 on 1 : 5).
+//! A/h < 0.818 (cot β)^{−10/9} (0.030 on his 1 : 19.85 beach; 0.137 on 1 : 5).
 //!
 //! `cargo run --release --example solitary_runup -- --help` lists the options.
 

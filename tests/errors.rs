@@ -266,6 +266,13 @@ fn invalid_parameters_name_field_and_value() {
         }),
         ("solver.multigrid.coarse_rows", 0.0)
     );
+    assert_eq!(
+        multigrid_field(MultigridParams {
+            coarse_scaling: 2.0,
+            ..mg
+        }),
+        ("solver.multigrid.coarse_scaling", 2.0)
+    );
 }
 
 #[test]

@@ -170,7 +170,8 @@ fn multigrid_cg_converges_on_a_sealed_box() {
     }
 }
 
-/// ⟨M⁻¹x, y⟩ = ⟨x, M⁻¹y⟩ to round-off, and ⟨M⁻¹x, x⟩ > 0, for pseudo-random x and y.
+/// ⟨M⁻¹x, y⟩ = ⟨x, M⁻¹y⟩ to round-off, and ⟨M⁻¹x, x⟩ > 0, for pseudo-random x and y,
+/// with and without over-correction (any α > 0 in a V-cycle, α < 2 in a W-cycle).
 #[test]
 fn multigrid_cycle_is_symmetric_and_positive() {
     let mut systems = dam_break();
@@ -182,32 +183,41 @@ fn multigrid_cycle_is_symmetric_and_positive() {
             .wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
-    for cycle in [Cycle::V, Cycle::W] {
-        for single_precision in [false, true] {
-            let mut m = Multigrid::new(MultigridParams {
-                cycle,
-                single_precision,
-                coarse_rows: 8,
-                ..MultigridParams::default()
-            });
-            for (system, _) in &systems {
-                let n = system.unknowns();
-                m.setup(system).expect("set-up");
-                let x: Vec<f64> = (0..n).map(|_| random()).collect();
-                let y: Vec<f64> = (0..n).map(|_| random()).collect();
-                let (mut mx, mut my) = (vec![0.0; n], vec![0.0; n]);
-                m.apply(system, &x, &mut mx);
-                m.apply(system, &y, &mut my);
-                let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
-                let norm = |a: &[f64]| dot(a, a).sqrt();
-                let (a, b) = (dot(&mx, &y), dot(&x, &my));
-                let scale = norm(&mx) * norm(&y);
-                assert!(
-                    (a - b).abs() <= 1e-12 * scale,
-                    "{cycle:?}: <Mx,y> = {a}, <x,My> = {b}"
-                );
-                assert!(dot(&mx, &x) > 0.0);
-            }
+    for (cycle, single_precision, coarse_scaling) in [
+        (Cycle::V, false, 1.0),
+        (Cycle::V, true, 1.4),
+        (Cycle::V, false, 3.0),
+        (Cycle::W, false, 1.0),
+        (Cycle::W, true, 1.4),
+        (Cycle::W, false, 1.9),
+    ] {
+        let mut m = Multigrid::new(MultigridParams {
+            cycle,
+            single_precision,
+            coarse_rows: 8,
+            coarse_scaling,
+            ..MultigridParams::default()
+        });
+        for (system, _) in &systems {
+            let n = system.unknowns();
+            m.setup(system).expect("set-up");
+            let x: Vec<f64> = (0..n).map(|_| random()).collect();
+            let y: Vec<f64> = (0..n).map(|_| random()).collect();
+            let (mut mx, mut my) = (vec![0.0; n], vec![0.0; n]);
+            m.apply(system, &x, &mut mx);
+            m.apply(system, &y, &mut my);
+            let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
+            let norm = |a: &[f64]| dot(a, a).sqrt();
+            let (a, b) = (dot(&mx, &y), dot(&x, &my));
+            let scale = norm(&mx) * norm(&y);
+            assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "{cycle:?}, alpha {coarse_scaling}: <Mx,y> = {a}, <x,My> = {b}"
+            );
+            assert!(
+                dot(&mx, &x) > 0.0,
+                "{cycle:?}, alpha {coarse_scaling}: <Mx,x> <= 0"
+            );
         }
     }
 }

@@ -15,6 +15,12 @@
 //!   the diagonally dominant M-matrix of the pressure equation, on every level) it is
 //!   positive definite (Vaněk, Mandel & Brezina 1996; Trottenberg, Oosterlee & Schüller
 //!   2001).
+//! * Every coarse correction is scaled by α (`coarse_scaling`, 1.4 by default): the
+//!   piecewise-constant P makes the correction too small, and over-correcting it cuts
+//!   the cycles (Blaheta 1988). With an A-contracting smoother the cycle stays positive
+//!   definite for any α > 0 in a V-cycle, and for 0 < α < 2 in a W-cycle, whose second
+//!   coarse cycle needs the coarse operator's eigenvalues below 2 (each W-cycle keeps
+//!   them in (0, 1]).
 //! * The cycle is a V- or W-cycle (W by default: with unsmoothed aggregation the V-cycle's
 //!   rate degrades with the number of levels, Notay 2010; measured in
 //!   docs/performance.md); the coarsest level is solved by dense Cholesky (faer).
@@ -57,6 +63,12 @@ pub struct MultigridParams {
     /// on the finest level a conversion every set-up; measured slower than f64 at 100k
     /// unknowns (docs/performance.md), so off by default.
     pub single_precision: bool,
+    /// The over-correction α of every coarse correction, x ← x + α P x꜀ (0 < α < 2;
+    /// 1.4 by default). A piecewise-constant prolongation gives a correction too small
+    /// in energy, so scaling it up speeds convergence (Blaheta 1988, "overcorrection by
+    /// aggregation"); measured 18 → 13 cycles on a 2D system of 78k rows and 17 → 15 on
+    /// a 3D one of 108k (docs/performance.md).
+    pub coarse_scaling: f64,
 }
 
 impl Default for MultigridParams {
@@ -67,6 +79,7 @@ impl Default for MultigridParams {
             damping: 0.8,
             coarse_rows: 256,
             single_precision: false,
+            coarse_scaling: 1.4,
         }
     }
 }
@@ -94,6 +107,10 @@ impl MultigridParams {
                 self.coarse_rows as f64,
                 "in 1..=4096 (a dense factorisation)",
             );
+        }
+        let a = self.coarse_scaling;
+        if !(a.is_finite() && a > 0.0 && a < 2.0) {
+            return fail("solver.multigrid.coarse_scaling", a, "in (0, 2)");
         }
         Ok(())
     }
@@ -571,9 +588,10 @@ impl Multigrid {
             t,
             ..
         } = level;
+        let alpha = params.coarse_scaling;
         update(x, |first, chunk| {
             for (k, x) in chunk.iter_mut().enumerate() {
-                *x += coarse_x[aggregate[first + k] as usize];
+                *x += alpha * coarse_x[aggregate[first + k] as usize];
             }
         });
         let a = if depth == 0 {
