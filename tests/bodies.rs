@@ -334,10 +334,11 @@ fn elevator_floor_load(moving: bool, shifting: Option<Shifting>, end: f64) -> Re
 /// acceleration out failed this test at −4.8%). The two runs are the same computation in
 /// two frames, so they part only by round-off, which the flow amplifies over time: with
 /// the fixed step of 1e-3 s (the body moves at most 0.4 l₀ a step) and the mean over
-/// 0.1–0.4 s they must agree within 1% (the test prints the difference). Both stand
-/// some 5% above ρ (g + a) H W, standard MPS's 2D hydrostatic excess (rung 2) in this
-/// small tank; the scheme's own hydrostatics are rung 2's tests, so only a gross error
-/// (10%) is checked against it here. Particle shifting is the next test's.
+/// 0.1–0.4 s they must agree within 1% (the test prints the difference). Against
+/// ρ (g + a) H W both are within 3%, the bound `tests/hydrostatic.rs` puts on the
+/// field's hydrostatic error (measured +0.32%; they stood some 5% above it while the
+/// obstacle force read each face at its wall particle, l₀/2 below the floor's face).
+/// Particle shifting is the next test's.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn an_accelerating_tank_loads_its_floor_as_a_tank_at_rest_under_g_plus_a() {
@@ -353,7 +354,7 @@ fn an_accelerating_tank_loads_its_floor_as_a_tank_at_rest_under_g_plus_a() {
         100.0 * (resting / exact - 1.0)
     );
     assert_relative_eq!(moving, resting, max_relative = 0.01);
-    assert_relative_eq!(resting, exact, max_relative = 0.1);
+    assert_relative_eq!(resting, exact, max_relative = 0.03);
 }
 
 /// Particle shifting in the elevator of the test above. With the shift scaled by the

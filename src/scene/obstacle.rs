@@ -2,16 +2,27 @@
 //!
 //! The force is F = Σ_faces P_face A_face over the obstacle's wetted lattice faces: each
 //! wall particle carries, per axis, the area vector of the faces whose next lattice point
-//! is outside every solid. The face pressure is read from the fluid on that face's side
-//! (Adami, Hu & Adams 2012, eq. 27, for a fixed wall):
+//! is outside every solid. The face lies l₀/2 out from its wall particle along its
+//! outward normal n (half-way to that next lattice point). Its pressure is read from the
+//! fluid on its side, extrapolated to the wall particle as Adami, Hu & Adams (2012,
+//! eq. 27) do, with the solid's own acceleration a, and from there hydrostatically over
+//! the half spacing to the face:
 //!
-//! P_face = Σⱼ wᵢⱼ (Pⱼ + ρ g·(rᵢ − rⱼ)) / Σⱼ wᵢⱼ,
+//! P_face = Σⱼ wᵢⱼ (Pⱼ + ρ (g − a)·(rᵢ − rⱼ)) / Σⱼ wᵢⱼ + ρ (g − a)·n l₀/2,
 //!
-//! over the fluid neighbours j in front of the face ((rⱼ − rᵢ)·n > 0, n the face's
-//! outward normal). Reading the fluid rather than the wall particle's own pressure keeps
-//! the load of the faces at a convex edge: a wall particle there sees the flow separate
-//! along the side face, is often flagged free surface (P = 0) and would drop the load of
-//! the front face it also carries.
+//! over the fluid neighbours j in front of the face ((rⱼ − rᵢ)·n > 0). Without the last
+//! term every face that is not vertical was read l₀/2 inside itself: a floating box sat
+//! about l₀/2 deeper than the fluid's pressure field holds it (docs/validation.md,
+//! Buoyancy). For a floating body the half spacing takes g alone: a term of its force in
+//! its own acceleration is an explicit added mass, which the staggered coupling of
+//! `dynamics::floating` does not carry (with ρ (g − a) there the 3D box at l₀ = 0.01 m ran
+//! away at t = 0.86 s). A solid that stands or moves as prescribed keeps g − a, so that a
+//! tank accelerating at a loads its floor as a tank at rest under g − a does
+//! (`tests/bodies.rs`). On a face whose normal is at right angles to g − a (the column's
+//! sides) the term is zero and the force is what it was. Reading the fluid rather than the wall
+//! particle's own pressure keeps the load of the faces at a convex edge: a wall particle
+//! there sees the flow separate along the side face, is often flagged free surface
+//! (P = 0) and would drop the load of the front face it also carries.
 //!
 //! A named patch of the obstacle's surface (a face, or a box region of it) gets its own
 //! force: the same sum over the faces whose wall particle lay inside the patch's region
@@ -88,7 +99,8 @@ impl<V: Vector> Obstacle<V> {
     }
 
     /// Recomputes [`Obstacle::force`] from the fluid pressure `pressure`, the fluid density
-    /// `density` and the body force `gravity`; the fluid is particles `0..fluid`.
+    /// `density` and the body force `gravity`, with the faces `l0`/2 out from the wall
+    /// particles; the fluid is particles `0..fluid`.
     pub(crate) fn measure(
         &mut self,
         ctx: &OperatorContext<'_, V>,
@@ -96,10 +108,17 @@ impl<V: Vector> Obstacle<V> {
         fluid: usize,
         density: f64,
         gravity: V,
+        l0: f64,
     ) {
         let mut force = V::ZERO;
         let mut torque = [0.0; 3];
         let body_force = gravity - self.acceleration;
+        // A floating body's own acceleration stays out of the half spacing (module docs).
+        let half_spacing = if self.pivot.is_some() {
+            gravity
+        } else {
+            body_force
+        };
         for p in &mut self.patches {
             p.force = V::ZERO;
         }
@@ -110,7 +129,11 @@ impl<V: Vector> Obstacle<V> {
                 let component = area.get(a);
                 if component != 0.0 {
                     let normal = V::unit(a) * -component.signum();
-                    let p = face_pressure(ctx, pressure, fluid, density, body_force, i, normal);
+                    // At the wall particle, then over the half spacing to the face.
+                    let p = wall_pressure(ctx, pressure, fluid, density, body_force, i, normal)
+                        .map_or(0.0, |p| {
+                            (p + density * half_spacing.dot(normal) * (0.5 * l0)).max(0.0)
+                        });
                     f += V::unit(a) * (component * p);
                 }
             }
@@ -132,8 +155,10 @@ impl<V: Vector> Obstacle<V> {
     }
 }
 
-/// The pressure on the face of wall particle `i` with outward normal `normal`, from the
-/// fluid neighbours in front of it (zero when there are none: a dry face).
+/// The pressure at wall particle `i` read from the fluid neighbours in front of its face
+/// with outward normal `normal` and extrapolated to the particle under the body force
+/// `gravity` (Adami et al. 2012, eq. 27), clamped at zero; zero when there are none (a dry
+/// face). [`Obstacle::force`] carries it on over the half spacing to the face itself.
 pub fn face_pressure<V: Vector>(
     ctx: &OperatorContext<'_, V>,
     pressure: &[f64],
@@ -143,6 +168,19 @@ pub fn face_pressure<V: Vector>(
     i: usize,
     normal: V,
 ) -> f64 {
+    wall_pressure(ctx, pressure, fluid, density, gravity, i, normal).map_or(0.0, |p| p.max(0.0))
+}
+
+/// [`face_pressure`] before its clamp, `None` for a dry face.
+fn wall_pressure<V: Vector>(
+    ctx: &OperatorContext<'_, V>,
+    pressure: &[f64],
+    fluid: usize,
+    density: f64,
+    gravity: V,
+    i: usize,
+    normal: V,
+) -> Option<f64> {
     let ri = ctx.positions[i];
     let (mut sum, mut weight) = (0.0, 0.0);
     for nb in ctx.neighbors.of(i) {
@@ -156,9 +194,5 @@ pub fn face_pressure<V: Vector>(
             weight += nb.w;
         }
     }
-    if weight > 0.0 {
-        (sum / weight).max(0.0)
-    } else {
-        0.0
-    }
+    (weight > 0.0).then(|| sum / weight)
 }

@@ -593,6 +593,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                     self.state.fluid,
                     self.config.params.density,
                     self.config.params.gravity,
+                    self.config.params.l0,
                 );
             }
         }
