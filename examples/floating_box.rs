@@ -41,6 +41,10 @@ struct Options {
     /// (`GradientForm::MinimumPiezometric`).
     #[arg(long)]
     piezometric_gradient: bool,
+    /// Run the floating (500 kg/m³) box with the collision correction too (δ = 0.5 l0,
+    /// e = 0.2), as the sinking one always runs.
+    #[arg(long)]
+    collision: bool,
 }
 
 /// One run; the level gauge reads the water within `margin` of the walls.
@@ -57,7 +61,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
         p.gradient = mps::operators::gradient::GradientForm::MinimumPiezometric;
     }
     builder = builder.parameters(p);
-    if tank.density > 1000.0 {
+    if tank.density > 1000.0 || o.collision {
         // A sinking box leaves a cavity in its wake whose particles are flagged free
         // surface (P = 0) and fall freely into each other: at l0 = 0.005 m two of them met
         // at 0.14 l0 and the next step ran away. The collision correction stops them.
@@ -140,9 +144,10 @@ fn main() {
         o.end
     );
     println!(
-        "asymmetry test: {}; shifting: {}; pressure gradient: {}",
+        "asymmetry test: {}; shifting: {}; collision correction for the floating box: {}; pressure gradient: {}",
         on_off(o.asymmetry),
         on_off(o.shifting),
+        on_off(o.collision),
         if o.piezometric_gradient {
             "piezometric"
         } else {

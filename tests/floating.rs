@@ -78,8 +78,8 @@ fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
 /// bottom never goes below the floor (y = 0), and it ends within l₀ of it. The run has
 /// the collision correction (δ = 0.5 l₀, e = 0.2), as the `floating_box` example's
 /// sinking box does: the cavity in its wake is flagged free surface and its particles
-/// fall freely into each other (without it this run ran away at t = 0.34 s once the
-/// obstacle force read the faces themselves, this release).
+/// fall freely into each other (without it, a development variant of this release's
+/// obstacle force ran away here at t = 0.34 s).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 2 s run: release tier")]
 fn a_heavy_box_sinks_and_rests_on_the_floor() {

@@ -13,11 +13,8 @@
 //! over the fluid neighbours j in front of the face ((rⱼ − rᵢ)·n > 0). Without the last
 //! term every face that is not vertical was read l₀/2 inside itself: a floating box sat
 //! about l₀/2 deeper than the fluid's pressure field holds it (docs/validation.md,
-//! Buoyancy). For a floating body the half spacing takes g alone: a term of its force in
-//! its own acceleration is an explicit added mass, which the staggered coupling of
-//! `dynamics::floating` does not carry (with ρ (g − a) there the 3D box at l₀ = 0.01 m ran
-//! away at t = 0.86 s). A solid that stands or moves as prescribed keeps g − a, so that a
-//! tank accelerating at a loads its floor as a tank at rest under g − a does
+//! Buoyancy). The half spacing takes g − a as the extrapolation to the particle does, so
+//! that a tank accelerating at a loads its floor as a tank at rest under g − a does
 //! (`tests/bodies.rs`). On a face whose normal is at right angles to g − a (the column's
 //! sides) the term is zero and the force is what it was. Reading the fluid rather than the wall
 //! particle's own pressure keeps the load of the faces at a convex edge: a wall particle
@@ -113,12 +110,6 @@ impl<V: Vector> Obstacle<V> {
         let mut force = V::ZERO;
         let mut torque = [0.0; 3];
         let body_force = gravity - self.acceleration;
-        // A floating body's own acceleration stays out of the half spacing (module docs).
-        let half_spacing = if self.pivot.is_some() {
-            gravity
-        } else {
-            body_force
-        };
         for p in &mut self.patches {
             p.force = V::ZERO;
         }
@@ -130,10 +121,9 @@ impl<V: Vector> Obstacle<V> {
                 if component != 0.0 {
                     let normal = V::unit(a) * -component.signum();
                     // At the wall particle, then over the half spacing to the face.
+                    let to_face = V::unit(a) * (-0.5 * l0 * component.signum());
                     let p = wall_pressure(ctx, pressure, fluid, density, body_force, i, normal)
-                        .map_or(0.0, |p| {
-                            (p + density * half_spacing.dot(normal) * (0.5 * l0)).max(0.0)
-                        });
+                        .map_or(0.0, |p| (p + density * body_force.dot(to_face)).max(0.0));
                     f += V::unit(a) * (component * p);
                 }
             }
