@@ -4,9 +4,9 @@
 //!
 //! `cargo bench --bench step` (all), or `cargo bench --bench step -- 10k` for the small
 //! size only. Each size runs three times: with the default solver (`whole_step`), with
-//! its multigrid's coarse corrections not over-corrected (α = 1, the default before
-//! 0.x's over-correction: `whole_step_no_overcorrection`), and with CG and Jacobi, the
-//! default before the multigrid (`whole_step_jacobi`). Each case first runs 20 steps so that the flow, the warm start and the
+//! its multigrid's coarse corrections over-corrected (α = 1.4, `MultigridParams::
+//! coarse_scaling`: `whole_step_overcorrected`), and with CG and Jacobi, the default
+//! before the multigrid (`whole_step_jacobi`). Each case first runs 20 steps so that the flow, the warm start and the
 //! free surface are realistic.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -47,11 +47,11 @@ fn benches(c: &mut Criterion) {
         [
             ("", Box::new(ConjugateGradient::multigrid())),
             (
-                "_no_overcorrection",
+                "_overcorrected",
                 Box::new(ConjugateGradient::new(
                     CgParams::default(),
                     Multigrid::new(MultigridParams {
-                        coarse_scaling: 1.0,
+                        coarse_scaling: 1.4,
                         ..MultigridParams::default()
                     }),
                 )),

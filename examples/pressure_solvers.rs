@@ -135,7 +135,7 @@ fn configurations() -> Vec<(&'static str, Box<dyn LinearSolver>)> {
             Box::new(ConjugateGradient::new(cg, IncompleteCholesky::default())),
         ),
         (
-            "cg + multigrid (default: W, nu = 1, omega = 0.8, alpha = 1.4, f64)",
+            "cg + multigrid (default: W, nu = 1, omega = 0.8, alpha = 1, f64)",
             Box::new(ConjugateGradient::new(cg, Multigrid::default())),
         ),
         (
@@ -158,24 +158,24 @@ fn configurations() -> Vec<(&'static str, Box<dyn LinearSolver>)> {
             Box::new(ConjugateGradient::new(cg, mg(|p| p.damping = 2.0 / 3.0))),
         ),
         (
-            "cg + multigrid, alpha = 1 (no over-correction)",
-            Box::new(ConjugateGradient::new(cg, mg(|p| p.coarse_scaling = 1.0))),
-        ),
-        (
             "cg + multigrid, alpha = 1.2",
             Box::new(ConjugateGradient::new(cg, mg(|p| p.coarse_scaling = 1.2))),
+        ),
+        (
+            "cg + multigrid, alpha = 1.4",
+            Box::new(ConjugateGradient::new(cg, mg(|p| p.coarse_scaling = 1.4))),
         ),
         (
             "cg + multigrid, alpha = 1.6",
             Box::new(ConjugateGradient::new(cg, mg(|p| p.coarse_scaling = 1.6))),
         ),
         (
-            "cg + multigrid, V-cycle, alpha = 1",
+            "cg + multigrid, V-cycle, alpha = 1.4",
             Box::new(ConjugateGradient::new(
                 cg,
                 mg(|p| {
                     p.cycle = Cycle::V;
-                    p.coarse_scaling = 1.0;
+                    p.coarse_scaling = 1.4;
                 }),
             )),
         ),

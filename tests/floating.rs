@@ -263,7 +263,7 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
 /// upper one approaching the lower slower than 0.05 m/s). It rests on the water between
 /// them, which the pressure holds about l₀/2 thick and which has no friction (contact
 /// friction acts only where the surfaces touch), so the water's jitter slides it
-/// sideways (at 0.8 s it moves at 0.061 m/s relative to the lower one, 0.036 m/s of it
+/// sideways (at 0.8 s it moves at 0.117 m/s relative to the lower one, 0.034 m/s of it
 /// vertical) and later off, and it tips over the lower one's edge. Through all of it, to 2.5 s, every particle of either body stays at
 /// least 0.45 l₀ outside the other body and above the floor (the contact keeps the
 /// surfaces, l₀/2 outside the particles, apart: l₀/2, less the slack of its

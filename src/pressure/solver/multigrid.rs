@@ -15,7 +15,7 @@
 //!   the diagonally dominant M-matrix of the pressure equation, on every level) it is
 //!   positive definite (Vaněk, Mandel & Brezina 1996; Trottenberg, Oosterlee & Schüller
 //!   2001).
-//! * Every coarse correction is scaled by α (`coarse_scaling`, 1.4 by default): the
+//! * Every coarse correction may be scaled by α (`coarse_scaling`, 1 by default): the
 //!   piecewise-constant P makes the correction too small, and over-correcting it cuts
 //!   the cycles (Blaheta 1988). With an A-contracting smoother the cycle stays positive
 //!   definite for any α > 0 in a V-cycle, and for 0 < α < 2 in a W-cycle, whose second
@@ -64,10 +64,11 @@ pub struct MultigridParams {
     /// unknowns (docs/performance.md), so off by default.
     pub single_precision: bool,
     /// The over-correction α of every coarse correction, x ← x + α P x꜀ (0 < α < 2;
-    /// 1.4 by default). A piecewise-constant prolongation gives a correction too small
-    /// in energy, so scaling it up speeds convergence (Blaheta 1988, "overcorrection by
-    /// aggregation"); measured 18 → 13 cycles on a 2D system of 78k rows and 17 → 15 on
-    /// a 3D one of 108k (docs/performance.md).
+    /// 1 by default: none). A piecewise-constant prolongation gives a correction too
+    /// small in energy, so scaling it up speeds convergence (Blaheta 1988,
+    /// "overcorrection by aggregation"): with α = 1.4, 18 → 13 cycles on a 2D system of
+    /// 78k rows and 17 → 15 on a 3D one of 108k. It is off by default because two hard
+    /// cases of `tests/stability.rs` failed with α = 1.4 (docs/performance.md).
     pub coarse_scaling: f64,
 }
 
@@ -79,7 +80,7 @@ impl Default for MultigridParams {
             damping: 0.8,
             coarse_rows: 256,
             single_precision: false,
-            coarse_scaling: 1.4,
+            coarse_scaling: 1.0,
         }
     }
 }
