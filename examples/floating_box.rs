@@ -8,7 +8,7 @@
 #[path = "common/buoyancy.rs"]
 mod buoyancy;
 
-use buoyancy::{record, represented};
+use buoyancy::{mean, record, represented};
 use mps::cases::{BuoyancyTank, floating_box};
 use mps::glam::{DVec2, DVec3};
 use mps::space::Vector;
@@ -92,9 +92,11 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
             return;
         }
     };
-    let draft = r.drafts.iter().sum::<f64>() / r.drafts.len() as f64;
-    let head_draft = r.head_drafts.iter().sum::<f64>() / r.head_drafts.len() as f64;
-    let surface_draft = r.surface_drafts.iter().sum::<f64>() / r.surface_drafts.len() as f64;
+    let (draft, head_draft, surface_draft) = (
+        mean(&r.drafts),
+        mean(&r.head_drafts),
+        mean(&r.surface_drafts),
+    );
     println!(
         "{}D l0 {:7.4} rho_b {:6.0} | box as filled {:.4} m tall, bottom {:+.4} m from the shape's | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | below the particles' surface {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | largest tilt {:.2} deg | lowest bottom {:+.4} m | wall {:.0} s",
         V::DIM,

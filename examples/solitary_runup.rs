@@ -26,6 +26,7 @@ use glam::DVec2;
 use mps::cases::{SolitaryFlume, solitary_wave_2d};
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
+use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::scene::geometry::{BoxShape, Conforming, Intersection, Rotated, Shape};
 use mps::{Collision, FluidOverlap, Shifting, TimeStep};
 use series::column_level;
@@ -75,6 +76,10 @@ struct Options {
     /// the law's run-up for that A/h and `--cot`.
     #[arg(long, num_args = 1..)]
     plot_from: Option<Vec<PathBuf>>,
+    /// The multigrid's over-correction α (`MultigridParams::coarse_scaling`; 1: none,
+    /// the default).
+    #[arg(long, default_value_t = 1.0)]
+    coarse_scaling: f64,
     /// Output folder.
     #[arg(long, default_value = "out/solitary_runup")]
     out: PathBuf,
@@ -220,7 +225,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let piston = flume.piston()?;
         let (c, k) = (piston.celerity(), piston.wave_number());
-        let builder = solitary_wave_2d(flume)?;
+        let builder = solitary_wave_2d(flume)?.solver(ConjugateGradient::new(
+            CgParams::default(),
+            Multigrid::new(MultigridParams {
+                coarse_scaling: o.coarse_scaling,
+                ..MultigridParams::default()
+            }),
+        ));
         let mut params = *builder.parameters_ref();
         // Δt ≤ 0.1 l₀/√(g h): the flume's default cap of 1e-3 s let a particle of the
         // toe, where the fluid's lattice meets the turned beach a spacing apart, fall into

@@ -10,6 +10,7 @@ mod series;
 use mps::cases::{SOLITARY_COLLISION, SolitaryFlume, solitary_wave_2d};
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
+use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::{Collision, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, TimeStep};
 use series::{column_level, travel_time};
 use std::fmt::Write as _;
@@ -66,6 +67,10 @@ struct Options {
     /// case's, 0.2).
     #[arg(long)]
     restitution: Option<f64>,
+    /// The multigrid's over-correction α (`MultigridParams::coarse_scaling`; 1: none,
+    /// the default).
+    #[arg(long, default_value_t = 1.0)]
+    coarse_scaling: f64,
     /// Output folder.
     #[arg(long, default_value = "out/solitary_wave")]
     out: PathBuf,
@@ -220,7 +225,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let piston = flume.piston()?;
         let c = piston.celerity();
-        let builder = solitary_wave_2d(flume)?;
+        let builder = solitary_wave_2d(flume)?.solver(ConjugateGradient::new(
+            CgParams::default(),
+            Multigrid::new(MultigridParams {
+                coarse_scaling: o.coarse_scaling,
+                ..MultigridParams::default()
+            }),
+        ));
         let mut params = *builder.parameters_ref();
         if o.shifting {
             params.shifting = Some(Shifting {

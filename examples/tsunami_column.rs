@@ -14,7 +14,7 @@ use mps::cases::{TSUNAMI_PROBE, tsunami_column};
 use mps::dynamics::Table;
 use mps::glam::DVec3;
 use mps::pressure::solver::{
-    CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid,
+    CgParams, Cholesky, ConjugateGradient, Jacobi, LinearSolver, Multigrid, MultigridParams,
 };
 use mps::scene::geometry::BoxShape;
 use mps::{OutputConfig, Parameters, Probe, StageTimes};
@@ -101,6 +101,10 @@ struct Options {
     /// (`Parameters::sort_fluid_every`; default: the case's); 0 switches it off.
     #[arg(long)]
     sort_every: Option<u32>,
+    /// The multigrid's over-correction α (`MultigridParams::coarse_scaling`; 1: none,
+    /// the default).
+    #[arg(long, default_value_t = 1.0)]
+    coarse_scaling: f64,
 }
 
 /// The pressure solvers the example offers.
@@ -121,7 +125,13 @@ impl Options {
             max_iterations: 5000,
         };
         match self.solver {
-            SolverName::Multigrid => Box::new(ConjugateGradient::new(cg, Multigrid::default())),
+            SolverName::Multigrid => Box::new(ConjugateGradient::new(
+                cg,
+                Multigrid::new(MultigridParams {
+                    coarse_scaling: self.coarse_scaling,
+                    ..MultigridParams::default()
+                }),
+            )),
             SolverName::Jacobi => Box::new(ConjugateGradient::new(cg, Jacobi::default())),
             SolverName::Cholesky => Box::new(Cholesky::default()),
         }

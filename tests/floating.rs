@@ -9,7 +9,8 @@ use mps::{Collision, Parameters, SimulationBuilder};
 
 #[path = "../examples/common/buoyancy.rs"]
 mod buoyancy;
-use buoyancy::{record, represented};
+use buoyancy::{mean, record, represented};
+use mps::scene::geometry::{BoxShape, Conforming, Rotated, Shape};
 
 /// The box's horizontal side (m).
 const SIDE: f64 = 0.2;
@@ -30,8 +31,14 @@ fn scene<V: Vector>(l0: f64, width: f64, depth: f64, rho: f64) -> SimulationBuil
     })
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
+/// A box of half-extents `half` about `center`, turned by `turn` (radians) about its
+/// centre, its particles in layers along its turned faces.
+fn turned_box(center: DVec2, half: DVec2, turn: f64) -> impl Shape<DVec2> {
+    Conforming(Rotated::planar(
+        BoxShape::new(center - half, center + half),
+        center,
+        turn,
+    ))
 }
 
 /// A 2D box 0.2 m wide and 0.1 m tall, density 500 kg/m³, in water 0.3 m deep,
@@ -187,7 +194,7 @@ fn a_resumed_run_keeps_the_floating_body_bit_for_bit() {
 #[cfg_attr(debug_assertions, ignore = "a 1 s run: release tier")]
 fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
     use mps::dynamics::Floating;
-    use mps::scene::geometry::{BoxShape, Conforming, Rotated, Tank};
+    use mps::scene::geometry::Tank;
     use mps::{FluidOverlap, Parameters, Simulation};
     let (l0, width, side, turn) = (0.01, 0.6, 0.1, 30f64.to_radians());
     // The lowest corner lies (side/2)(sin θ + cos θ) below the centre.
@@ -205,11 +212,7 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
         .boundary(BoxShape::new(DVec2::new(0.53, 0.0), DVec2::new(0.57, 0.1)))
         .floating(
             "box",
-            Conforming(Rotated::planar(
-                BoxShape::new(center - half, center + half),
-                center,
-                turn,
-            )),
+            turned_box(center, half, turn),
             Floating::Density(2000.0),
         )
         .fluid_overlap(FluidOverlap::Remove)
@@ -276,7 +279,7 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
 #[cfg_attr(debug_assertions, ignore = "a 2.5 s run: release tier")]
 fn a_heavy_box_lands_on_another_without_entering_it() {
     use mps::dynamics::Floating;
-    use mps::scene::geometry::{BoxShape, Shape, Tank};
+    use mps::scene::geometry::Tank;
     use mps::{Collision, FluidOverlap, Parameters, Simulation};
     let (l0, width, depth, side) = (0.01, 0.6, 0.35, 0.08);
     let square = |bottom: f64| {
@@ -370,7 +373,7 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
 #[cfg_attr(debug_assertions, ignore = "three 0.35 s runs: release tier")]
 fn friction_holds_a_box_on_a_tilted_floor_or_lets_it_slide_at_coulombs_rate() {
     use mps::dynamics::Floating;
-    use mps::scene::geometry::{BoxShape, Tank};
+    use mps::scene::geometry::Tank;
     use mps::{FluidOverlap, Parameters, Simulation};
     let (l0, g, beta) = (0.01, 9.81, 20f64.to_radians());
     let gravity = DVec2::new(g * beta.sin(), -g * beta.cos());
@@ -430,7 +433,7 @@ fn friction_holds_a_box_on_a_tilted_floor_or_lets_it_slide_at_coulombs_rate() {
 /// angle (degrees, from upright) at every step to `t_end`.
 fn roll_history(side: f64, height: f64, turn: f64, t_end: f64) -> Vec<(f64, f64)> {
     use mps::dynamics::Floating;
-    use mps::scene::geometry::{Aabb, BoxShape, Conforming, Rotated, Tank};
+    use mps::scene::geometry::{Aabb, Tank};
     use mps::{FluidOverlap, Parameters, Simulation};
     let (l0, width, depth) = (0.01, 0.6, 0.3);
     let center = DVec2::new(0.5 * width, depth);
@@ -448,11 +451,7 @@ fn roll_history(side: f64, height: f64, turn: f64, t_end: f64) -> Vec<(f64, f64)
         ))
         .floating(
             "box",
-            Conforming(Rotated::planar(
-                BoxShape::new(center - half, center + half),
-                center,
-                turn,
-            )),
+            turned_box(center, half, turn),
             Floating::Density(500.0),
         )
         .fluid_overlap(FluidOverlap::Remove)

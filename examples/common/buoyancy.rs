@@ -28,6 +28,11 @@ pub struct Record {
     pub max_tilt: f64,
 }
 
+/// The mean of `v`.
+pub fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
 /// The floating body `name` as its particles represent it when built: the bottom and the
 /// height of the lattice cells (l₀ᵈ each) it owns. A face that lies between lattice planes
 /// stays where the shape put it; any other moves out to the next half-way plane (l₀/2

@@ -121,7 +121,7 @@ impl<V: Vector> Obstacle<V> {
                 if component != 0.0 {
                     let normal = V::unit(a) * -component.signum();
                     // At the wall particle, then over the half spacing to the face.
-                    let to_face = V::unit(a) * (-0.5 * l0 * component.signum());
+                    let to_face = normal * (0.5 * l0);
                     let p = wall_pressure(ctx, pressure, fluid, density, body_force, i, normal)
                         .map_or(0.0, |p| (p + density * body_force.dot(to_face)).max(0.0));
                     f += V::unit(a) * (component * p);
