@@ -89,7 +89,7 @@ pub fn tsunami_column_around(
             l0,
             collision: Some(Collision {
                 distance_over_l0: 0.8,
-                restitution: 0.2,
+                ..Collision::default()
             }),
             outflow: Outflow::Remove,
             sort_fluid_every: Some(TSUNAMI_SORT_EVERY),
@@ -123,6 +123,7 @@ pub fn tsunami_column_around(
 pub const SOLITARY_COLLISION: Collision = Collision {
     distance_over_l0: 0.5,
     restitution: 0.2,
+    stage: crate::CollisionStage::Corrected,
 };
 
 /// The piston wave flume of [`solitary_wave_2d`]: still water of depth `depth` from the

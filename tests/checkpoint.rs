@@ -2,7 +2,7 @@
 //! checkpoints are typed errors.
 
 use glam::DVec2;
-use mps::{BuildError, CheckpointError, Parameters, Simulation};
+use mps::{BuildError, CheckpointError, Collision, CollisionStage, Parameters, Simulation};
 
 fn scene() -> mps::SimulationBuilder<DVec2> {
     mps::cases::dam_break_2d(0.146 / 12.0)
@@ -16,17 +16,25 @@ fn file(name: &str) -> std::path::PathBuf {
 /// uninterrupted run's. Also with the fluid re-sorted by cell every 7 steps
 /// (`Parameters::sort_fluid_every`), saved between two sorts: the order and the ids
 /// carry over, and the sort's schedule follows the run's step count, not the session's.
+/// And with the collision correction on the predicted state, whose pairs come from the
+/// previous step's neighbour list in an uninterrupted run and from a fresh search after
+/// the restart and after each sort.
 #[test]
 fn resumed_run_is_bit_identical() {
-    for sort in [None, Some(7)] {
+    let predicted = Some(Collision {
+        stage: CollisionStage::Predicted,
+        ..Collision::default()
+    });
+    for (sort, collision) in [(None, None), (Some(7), None), (Some(7), predicted)] {
         let sorted_scene = || {
             let p = *scene().parameters_ref();
             scene().parameters(Parameters {
                 sort_fluid_every: sort,
+                collision: collision.or(p.collision),
                 ..p
             })
         };
-        let path = file(&format!("resume-{sort:?}"));
+        let path = file(&format!("resume-{sort:?}-{}", collision.is_some()));
         let mut straight = sorted_scene().build().expect("valid");
         for _ in 0..60 {
             straight.step().expect("step");

@@ -598,22 +598,24 @@ fn neighbour_count_criterion_marks_edges_not_interior() {
 /// The collision correction (Koshizuka et al. 1998) on two isolated particles flying at
 /// each other at 1 m/s without gravity: once closer than δ l₀ they exchange momentum as
 /// in an inelastic collision, so afterwards each moves back at e · 1 m/s (e = 0.2),
-/// total momentum stays zero, and the kinetic energy falls by e². Tolerance 1e-12.
-#[test]
-fn collision_reverses_approach_with_restitution() {
+/// total momentum stays zero, and the kinetic energy falls by e². Tolerance 1e-12. At
+/// either stage of the step the pair comes no closer than δ l₀ less one step's approach,
+/// 2 u Δt.
+fn collision_reverses_approach_with_restitution(stage: mps::CollisionStage) {
     use mps::scene::geometry::{BoxShape, Tank};
     use mps::{Collision, Parameters, Simulation, TimeStep};
-    let (l0, e) = (0.01, 0.2);
+    let (l0, e, dt, delta) = (0.01, 0.2, 1e-4, 0.5);
     let a = BoxShape::new(DVec2::new(0.5, 0.5), DVec2::new(0.5 + l0, 0.5 + l0));
     let b = BoxShape::new(DVec2::new(0.52, 0.5), DVec2::new(0.52 + l0, 0.5 + l0));
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
             gravity: DVec2::ZERO,
-            time_step: TimeStep::Fixed(1e-4),
+            time_step: TimeStep::Fixed(dt),
             collision: Some(Collision {
-                distance_over_l0: 0.5,
+                distance_over_l0: delta,
                 restitution: e,
+                stage,
             }),
             ..Parameters::default()
         })
@@ -623,16 +625,30 @@ fn collision_reverses_approach_with_restitution() {
         .build()
         .unwrap();
     assert_eq!(sim.fluid_count(), 2);
+    let mut closest = f64::INFINITY;
     for _ in 0..200 {
         sim.step().unwrap();
+        closest = closest.min(sim.positions()[1].x - sim.positions()[0].x);
     }
     let (ua, ub) = (sim.velocities()[0], sim.velocities()[1]);
     assert_abs_diff_eq!(ua.x, -e, epsilon = 1e-12);
     assert_abs_diff_eq!(ub.x, e, epsilon = 1e-12);
     assert_abs_diff_eq!(ua.x + ub.x, 0.0, epsilon = 1e-12);
     assert_abs_diff_eq!(ua.y, 0.0, epsilon = 1e-12);
-    let gap = sim.positions()[1].x - sim.positions()[0].x;
-    assert!(gap > 0.0, "they bounced back instead of passing through");
+    assert!(
+        closest >= delta * l0 - 2.0 * dt - 1e-12,
+        "{stage:?}: the pair closed to {closest} m"
+    );
+}
+
+#[test]
+fn collision_on_the_corrected_velocities_reverses_approach() {
+    collision_reverses_approach_with_restitution(mps::CollisionStage::Corrected);
+}
+
+#[test]
+fn collision_on_the_predicted_state_reverses_approach() {
+    collision_reverses_approach_with_restitution(mps::CollisionStage::Predicted);
 }
 
 /// Random particle clouds (2D and 3D, uniform in a box, some pairs far closer than l₀):

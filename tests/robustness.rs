@@ -7,7 +7,7 @@ use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, LinearSolver, Multigrid,
 };
 use mps::scene::geometry::{Ball, BoxShape, Tank};
-use mps::{Collision, Parameters, PressureSource, Simulation, TimeStep};
+use mps::{Collision, CollisionStage, Parameters, PressureSource, Simulation, TimeStep};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// A small deterministic generator (64-bit LCG, Knuth's constants), so that a failing
@@ -96,6 +96,11 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
         p.collision = Some(Collision {
             distance_over_l0: rng.hostile(0.2, 0.9),
             restitution: rng.hostile(0.0, 1.0),
+            stage: if rng.next() < 0.5 {
+                CollisionStage::Corrected
+            } else {
+                CollisionStage::Predicted
+            },
         });
     }
     // The water box lies in the tank when its corners are sensible.
@@ -212,6 +217,14 @@ fn random_parameters_and_scenes_never_panic() {
 /// run twice and when run on 1 and on 2 threads.
 #[test]
 fn runs_are_bit_identical_across_repeats_and_thread_counts() {
+    for stage in [CollisionStage::Corrected, CollisionStage::Predicted] {
+        bit_identical_with(stage);
+    }
+}
+
+/// The runs of `runs_are_bit_identical_across_repeats_and_thread_counts` with the
+/// collision correction at `stage`.
+fn bit_identical_with(stage: CollisionStage) {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -222,7 +235,10 @@ fn runs_are_bit_identical_across_repeats_and_thread_counts() {
             let mut sim = mps::cases::dam_break_2d(l / 100.0)
                 .parameters(Parameters {
                     l0: l / 100.0,
-                    collision: Some(Collision::default()),
+                    collision: Some(Collision {
+                        stage,
+                        ..Collision::default()
+                    }),
                     sort_fluid_every: Some(7),
                     ..Parameters::default()
                 })
@@ -251,6 +267,6 @@ fn runs_are_bit_identical_across_repeats_and_thread_counts() {
     let one = run(1);
     let two = run(2);
     let again = run(2);
-    assert!(one == two, "1 and 2 threads differ");
-    assert!(two == again, "two runs on 2 threads differ");
+    assert!(one == two, "1 and 2 threads differ ({stage:?})");
+    assert!(two == again, "two runs on 2 threads differ ({stage:?})");
 }

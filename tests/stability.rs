@@ -14,7 +14,10 @@ use mps::cases::tsunami_column;
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::scene::geometry::{Aabb, Ball, BoxShape, Difference, Shape, Tank};
-use mps::{Collision, Parameters, PressureSource, Shifting, Simulation, TimeStep, Vector};
+use mps::{
+    Collision, CollisionStage, Parameters, PressureSource, Shifting, Simulation, StepError,
+    TimeStep, Vector,
+};
 
 const G: f64 = 9.81;
 const RHO: f64 = 1000.0;
@@ -189,12 +192,37 @@ fn dam_break_2d_long_run_stays_in_the_tank() {
     dam_break_2d_checked("dam break 2D, 5 s", GradientForm::MinimumPressure);
 }
 
+/// The dam break of `dam_break_2d_long_run_stays_in_the_tank` with the collision
+/// correction on the predicted state (`CollisionStage::Predicted`), under the same checks
+/// and bounds.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn dam_break_2d_with_collisions_before_the_pressure() {
+    dam_break_2d_at(
+        "dam break 2D, 5 s, collisions on the predicted state",
+        GradientForm::MinimumPressure,
+        CollisionStage::Predicted,
+    );
+}
+
 /// The dam break of `dam_break_2d_long_run_stays_in_the_tank` with the pressure gradient
 /// `gradient`, under its checks.
 fn dam_break_2d_checked(name: &str, gradient: GradientForm) {
+    dam_break_2d_at(name, gradient, CollisionStage::Corrected);
+}
+
+/// The dam break with the pressure gradient `gradient` and the collision correction at
+/// `stage`, under the checks of `dam_break_2d_long_run_stays_in_the_tank`.
+fn dam_break_2d_at(name: &str, gradient: GradientForm, stage: CollisionStage) {
     let l = mps::cases::KO_COLUMN;
     let (w, h) = (4.0 * l, 8.0 * l);
-    let mut sim = with_gradient(tank_2d(l / 16.0, w, h), gradient)
+    let builder = with_gradient(tank_2d(l / 16.0, w, h), gradient);
+    let p = *builder.parameters_ref();
+    let mut sim = builder
+        .parameters(Parameters {
+            collision: p.collision.map(|c| Collision { stage, ..c }),
+            ..p
+        })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(l, 2.0 * l)))
         .build()
         .unwrap();
@@ -641,8 +669,12 @@ struct StillTank {
 }
 
 /// Hydrostatic tank 0.2 × 0.2 m at l₀ = 0.01 m for `t_end` s with the given source and
-/// step.
-fn still_tank(source: PressureSource, time_step: TimeStep, t_end: f64) -> StillTank {
+/// step; a step that fails ends the run with its error.
+fn still_tank(
+    source: PressureSource,
+    time_step: TimeStep,
+    t_end: f64,
+) -> Result<StillTank, StepError> {
     let (w, h, l0) = (0.2, 0.2, 0.01);
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(Parameters {
@@ -659,7 +691,7 @@ fn still_tank(source: PressureSource, time_step: TimeStep, t_end: f64) -> StillT
     let bottom: Vec<usize> = (0..nf).filter(|&i| sim.positions()[i].y < l0).collect();
     let (mut vmax, mut samples) = (0.0f64, Vec::new());
     while sim.time() < t_end {
-        let info = sim.step().unwrap();
+        let info = sim.step()?;
         vmax = vmax.max(info.max_speed);
         if sim.time() > 0.5 * t_end {
             let p: f64 = bottom.iter().map(|&i| sim.pressures()[i]).sum();
@@ -676,35 +708,52 @@ fn still_tank(source: PressureSource, time_step: TimeStep, t_end: f64) -> StillT
         .sum::<f64>()
         / nf as f64)
         .sqrt();
-    StillTank {
+    Ok(StillTank {
         vmax,
         rms,
         mean,
         sd: var.sqrt(),
         drift: avg(&samples[half..]) - avg(&samples[..half]),
-    }
+    })
 }
 
 /// Δt = 1e-5 s, a hundred times below the usual step. The standard source
 /// −γ (ρ/Δt²)(n* − n⁰)/n⁰ turns the same number-density jitter into a pressure 1/Δt²
-/// larger, and the tank boils (printed, measured: speeds of several m/s within 0.1 s).
-/// The remedy is the mixed source of Tanaka & Masunaga (2010), whose velocity-divergence
-/// term scales as 1/Δt, with a density weight γ = 2e-4 (γ/Δt² = 2e6 1/s², ten
-/// times the standard source's 0.2/(1e-3)² at the usual step): it holds the tank
-/// still (max speed below 0.02 √(gH)) with the bottom pressure within 2% of ρ g (H − l₀/2).
+/// larger, and the tank boils: speeds of several m/s within 0.1 s, or a particle past
+/// the runaway limit (`StepError::Runaway`), which the order of the solver's last
+/// digits decides; either is the failure, and the test asserts it (the tank is not
+/// held still). The remedy is the mixed source of Tanaka & Masunaga (2010), whose
+/// velocity-divergence term scales as 1/Δt, with a density weight γ = 2e-4
+/// (γ/Δt² = 2e6 1/s², ten times the standard source's 0.2/(1e-3)² at the usual step):
+/// it holds the tank still (max speed below 0.02 √(gH)) with the bottom pressure within
+/// 2% of ρ g (H − l₀/2).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn very_small_time_step_mixed_source_holds() {
     let (h, l0, t_end) = (0.2, 0.01, 0.1);
     let dt = TimeStep::Fixed(1e-5);
     let hydro = RHO * G * (h - 0.5 * l0);
-    let std = still_tank(PressureSource::default(), dt, t_end);
-    let mix = still_tank(PressureSource::Mixed { relaxation: 2e-4 }, dt, t_end);
+    let still = 0.02 * (G * h).sqrt();
+    match still_tank(PressureSource::default(), dt, t_end) {
+        Ok(std) => {
+            println!(
+                "Δt = 1e-5 s, {t_end} s: standard source max speed {:.3} m/s, bottom pressure {:.0} ± {:.0} Pa",
+                std.vmax, std.mean, std.sd
+            );
+            assert!(std.vmax > still, "the standard source held the tank still");
+        }
+        Err(e) => {
+            println!("Δt = 1e-5 s, {t_end} s: standard source failed: {e}");
+            assert!(e.is_numerical(), "{e}");
+        }
+    }
+    let mix = still_tank(PressureSource::Mixed { relaxation: 2e-4 }, dt, t_end)
+        .unwrap_or_else(|e| panic!("mixed source: {e}"));
     println!(
-        "Δt = 1e-5 s, {t_end} s: standard source max speed {:.3} m/s, bottom pressure {:.0} ± {:.0} Pa; mixed source {:.4} m/s, {:.0} ± {:.0} Pa (ρ g (H − l0/2) = {hydro:.0} Pa)",
-        std.vmax, std.mean, std.sd, mix.vmax, mix.mean, mix.sd
+        "Δt = 1e-5 s, {t_end} s: mixed source max speed {:.4} m/s, bottom pressure {:.0} ± {:.0} Pa (ρ g (H − l0/2) = {hydro:.0} Pa)",
+        mix.vmax, mix.mean, mix.sd
     );
-    assert!(mix.vmax <= 0.02 * (G * h).sqrt());
+    assert!(mix.vmax <= still);
     approx::assert_abs_diff_eq!(mix.mean, hydro, epsilon = 0.02 * hydro);
 }
 
@@ -726,7 +775,8 @@ fn still_water_ten_seconds() {
         PressureSource::default(),
         Parameters::<DVec2>::default().time_step,
         10.0,
-    );
+    )
+    .unwrap_or_else(|e| panic!("still water: {e}"));
     let c = (G * h).sqrt();
     println!(
         "still water, 10 s: max speed {:.3} m/s, RMS speed at the end {:.3} m/s (√(gH) = {c:.2}), bottom pressure {:.0} ± {:.0} Pa (ρ g (H − l0/2) = {hydro:.0} Pa), drift {:+.1} Pa",

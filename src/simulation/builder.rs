@@ -638,6 +638,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 solids: StandingSolids::new(&grid),
                 grid,
                 neighbors: NeighborList::default(),
+                neighbors_current: false,
                 system: PressureSystem::default(),
                 solution: Vec::new(),
                 sealed: Vec::new(),

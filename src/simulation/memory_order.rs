@@ -48,6 +48,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if sort.keys.windows(2).all(|k| k[0] <= k[1]) {
             return;
         }
+        self.work.neighbors_current = false;
         sort.order.clear();
         sort.order.extend(0..nf as u32);
         let keys = &sort.keys;

@@ -33,6 +33,8 @@ pub struct Collision {
     pub distance_over_l0: f64,
     /// e: the coefficient of restitution (0 ≤ e ≤ 1; 0.2 usual).
     pub restitution: f64,
+    /// Which state of the step the correction acts on.
+    pub stage: CollisionStage,
 }
 
 impl Default for Collision {
@@ -40,8 +42,29 @@ impl Default for Collision {
         Self {
             distance_over_l0: 0.5,
             restitution: 0.2,
+            stage: CollisionStage::Corrected,
         }
     }
+}
+
+/// Where in the step the collision correction acts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CollisionStage {
+    /// On the corrected velocities uⁿ⁺¹, after the pressure correction (stage 6); the
+    /// positions are left as they are, so the next step's explicit stage moves the pair
+    /// with the reduced approach. A pair just outside δ l₀ can still close in to a
+    /// fraction of it in the next explicit stage, before the pressure sees it.
+    #[default]
+    Corrected,
+    /// On the predicted state u*, r* of the explicit stage, before the neighbour search
+    /// and the pressure (stage 1½), as in Koshizuka et al. (1998) and the reference MPS
+    /// code: the velocity change Δuᵢ of a colliding pair also moves it, r* += Δuᵢ Δt, so
+    /// the pressure Poisson equation never sees the pair closer than the collision
+    /// allowed. The pairs are the previous step's (found again first when the fluid was
+    /// re-sorted, lost particles, or was changed by the user), and each particle's
+    /// impulses are summed in the order of the partners' indices, so that the result
+    /// does not depend on the list's order: restarts stay bit-identical.
+    Predicted,
 }
 
 /// Particle shifting (Lind, Xu, Stansby & Rogers 2012, in MPS form): after the

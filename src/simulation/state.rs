@@ -113,6 +113,9 @@ pub(crate) struct Workspace<V: Vector> {
     /// The solids' grid and, when they stand still, their wall particles' solid pairs.
     pub(crate) solids: StandingSolids<V>,
     pub(crate) neighbors: NeighborList,
+    /// Whether `neighbors` holds the pairs of the particles under their present indices
+    /// (false at build, and after a sort, a removal or a change of the fluid by the user).
+    pub(crate) neighbors_current: bool,
     pub(crate) system: PressureSystem,
     pub(crate) solution: Vec<f64>,
     /// Sealed-cluster labels of the pressure rows (see `PressureSystem::sealed_clusters`).

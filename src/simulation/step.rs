@@ -20,7 +20,7 @@ use crate::pressure::solver::{SolveFailure, SolveReport};
 use crate::pressure::source::SourceInput;
 use crate::simulation::hooks::{Stage, StageView};
 use crate::simulation::info::{StageTimes, StepInfo};
-use crate::simulation::params::{Outflow, Shifting, TimeStep};
+use crate::simulation::params::{CollisionStage, Outflow, Shifting, TimeStep};
 use crate::simulation::state::{Simulation, context};
 use crate::space::Vector;
 use rayon::prelude::*;
@@ -94,6 +94,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             });
         }
         let rows = self.state.pressure_particles();
+        self.work.neighbors_current = true;
         self.work.neighbors.rebuild_split(
             &self.work.grid,
             self.work.solids.search(),
@@ -175,6 +176,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// for the next Δt.
     fn refresh_fluid_state(&mut self) -> Result<(), StepError> {
         let nf = self.state.fluid;
+        self.work.neighbors_current = false;
         for i in 0..nf {
             let (r, u) = (self.state.positions[i], self.state.velocities[i]);
             if !(r.is_finite() && u.is_finite()) {
@@ -312,8 +314,21 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         }
         // 1. Explicit stage (paper eq. 8): u* = uⁿ + Δt (ν∇²uⁿ + g + f), r* = rⁿ + Δt u*.
         self.explicit_stage(step, time, dt)?;
-        self.notify(Stage::Explicit, step, time, dt);
         clock.lap(|t| &mut t.explicit);
+        // 1½. Collision correction on the predicted state u*, r* (opt-in,
+        // `CollisionStage::Predicted`; Koshizuka et al. 1998).
+        if let Some(c) = self.config.params.collision
+            && c.stage == CollisionStage::Predicted
+        {
+            self.collide_predicted(
+                step,
+                c.distance_over_l0 * self.config.params.l0,
+                c.restitution,
+                dt,
+            )?;
+            clock.lap(|t| &mut t.correction);
+        }
+        self.notify(Stage::Explicit, step, time, dt);
         // 2. Neighbour lists at r*, then the number density n* (paper eq. 4).
         self.search_neighbors(step)?;
         clock.lap(|t| &mut t.neighbors);
@@ -330,8 +345,11 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         clock.times.solver_setup = report.setup_seconds;
         // 5. Correction (paper eq. 12): uⁿ⁺¹ = u* − (Δt/ρ)⟨∇P⟩, rⁿ⁺¹ = r* + Δt u'.
         self.correction_stage(dt);
-        // 6. Collision correction (opt-in, Koshizuka et al. 1998).
-        if let Some(c) = self.config.params.collision {
+        // 6. Collision correction on uⁿ⁺¹ (opt-in, Koshizuka et al. 1998;
+        // `CollisionStage::Corrected`).
+        if let Some(c) = self.config.params.collision
+            && c.stage == CollisionStage::Corrected
+        {
             self.collide(c.distance_over_l0 * self.config.params.l0, c.restitution);
         }
         // 6½. Particle shifting (opt-in, Lind et al. 2012): δr = −A l₀ U Δt ∇C.
@@ -637,6 +655,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         compact(&mut self.state.ids, &keep);
         self.state.fluid -= gone;
         self.state.left_domain += gone;
+        self.work.neighbors_current = false;
         for o in &mut self.scene.obstacles {
             o.particles.shift(gone);
         }
@@ -817,6 +836,70 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             .par_iter_mut()
             .zip(du.par_iter())
             .for_each(|(u, d)| *u += *d);
+    }
+
+    /// Stage 1½ (`CollisionStage::Predicted`): the collision of [`Self::collide`] on the
+    /// predicted state u*, r*, each particle's impulses summed in the order of its
+    /// partners' indices; a particle whose velocity changes by Δu moves by Δu Δt. The
+    /// pairs are the previous step's neighbour list (every pair within δ l₀ now was within
+    /// rₑ then: no particle crosses more than a fraction of l₀ in a step), searched again
+    /// first when that list no longer matches the particles' indices.
+    fn collide_predicted(
+        &mut self,
+        step: u64,
+        dist: f64,
+        e: f64,
+        dt: f64,
+    ) -> Result<(), StepError> {
+        let nf = self.state.fluid;
+        if !self.work.neighbors_current || self.work.neighbors.rows() < nf {
+            self.search_neighbors(step)?;
+        }
+        let d2 = dist * dist;
+        let du = &mut self.work.scratch;
+        du.resize(nf, V::ZERO);
+        let (pos, vel, nbs) = (
+            &self.state.positions,
+            &self.state.velocities,
+            &self.work.neighbors,
+        );
+        du.par_iter_mut().enumerate().for_each(|(i, d)| {
+            // The few partners of a collision, in index order (fixed-size: a particle
+            // rarely has more than three partners within δ l₀; beyond the buffer the
+            // rest are summed in the list's order).
+            let mut hits = [(u32::MAX, V::ZERO); 8];
+            let (mut count, mut rest) = (0, V::ZERO);
+            for nb in nbs.of(i) {
+                let j = nb.j as usize;
+                let r = pos[j] - pos[i];
+                let r2 = r.length_squared();
+                if r2 < d2 && r2 > 0.0 {
+                    let approach = (vel[j] - vel[i]).dot(r);
+                    if approach < 0.0 {
+                        let share = if j < nf { 0.5 } else { 1.0 };
+                        let impulse = r * (share * (1.0 + e) * approach / r2);
+                        if count < hits.len() {
+                            hits[count] = (nb.j, impulse);
+                            count += 1;
+                        } else {
+                            rest += impulse;
+                        }
+                    }
+                }
+            }
+            let hits = &mut hits[..count];
+            hits.sort_unstable_by_key(|h| h.0);
+            *d = hits.iter().fold(V::ZERO, |a, h| a + h.1) + rest;
+        });
+        self.state.velocities[..nf]
+            .par_iter_mut()
+            .zip(self.state.positions[..nf].par_iter_mut())
+            .zip(du.par_iter())
+            .for_each(|((u, r), d)| {
+                *u += *d;
+                *r += *d * dt;
+            });
+        Ok(())
     }
 
     /// Writes the CSV row (when `row`) and a frame when one is due, after step `step` (0:

@@ -1,0 +1,162 @@
+//! Where the collision correction acts, against the round-off of the pressure solve: the
+//! Koshizuka & Oka dam break of the stability suite (column L × 2L, tank 4L × 8L,
+//! l₀ = L/16, collision δ = 0.5 l₀, e = 0.2) run for 5 s with each
+//! [`CollisionStage`], under small changes that only move the solution's last digits:
+//! the multigrid's over-correction α (1, 1.2, 1.3, 1.4, 1.5) and the solver's tolerance
+//! (1e-8, 5e-9), with the minimum-pressure and the piezometric gradient.
+//!
+//! `cargo run --release --example collision_stage [-- --out DIR]`
+//!
+//! Each run prints the largest fluid pressure and its time, the largest speed, the
+//! number of steps above 30 kPa, and how the run ended; the summary counts the runs per
+//! stage that failed or exceeded the stability suite's bound, 20 ρ g (2L).
+
+use glam::DVec2;
+use mps::operators::gradient::GradientForm;
+use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
+use mps::scene::geometry::{BoxShape, Tank};
+use mps::{Collision, CollisionStage, Parameters, Simulation};
+use std::fmt::Write as _;
+
+/// What one run measured.
+struct Outcome {
+    steps: u64,
+    max_pressure: f64,
+    at: f64,
+    max_speed: f64,
+    above_30_kpa: usize,
+    error: Option<String>,
+}
+
+fn run(stage: CollisionStage, gradient: GradientForm, alpha: f64, tol: f64) -> Outcome {
+    let l = mps::cases::KO_COLUMN;
+    let l0 = l / 16.0;
+    let (w, h) = (4.0 * l, 8.0 * l);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            gradient,
+            collision: Some(Collision {
+                stage,
+                ..Collision::default()
+            }),
+            ..Parameters::default()
+        })
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, h), 4.0 * l0))
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(l, 2.0 * l)))
+        .solver(ConjugateGradient::new(
+            CgParams {
+                tolerance: tol,
+                ..CgParams::default()
+            },
+            Multigrid::new(MultigridParams {
+                coarse_scaling: alpha,
+                ..MultigridParams::default()
+            }),
+        ))
+        .build()
+        .expect("the dam break is a valid scene");
+    let nf = sim.fluid_count();
+    let mut o = Outcome {
+        steps: 0,
+        max_pressure: 0.0,
+        at: 0.0,
+        max_speed: 0.0,
+        above_30_kpa: 0,
+        error: None,
+    };
+    while sim.time() < 5.0 {
+        match sim.step() {
+            Ok(info) => o.max_speed = o.max_speed.max(info.max_speed),
+            Err(e) => {
+                o.error = Some(e.to_string());
+                break;
+            }
+        }
+        o.steps = sim.steps();
+        let p = sim.pressures()[..nf].iter().fold(0.0f64, |a, &b| a.max(b));
+        if p > 30e3 {
+            o.above_30_kpa += 1;
+        }
+        if p > o.max_pressure {
+            o.max_pressure = p;
+            o.at = sim.time();
+        }
+    }
+    o
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let out = args
+        .iter()
+        .position(|a| a == "--out")
+        .and_then(|i| args.get(i + 1))
+        .cloned();
+    let bound = 20.0 * 1000.0 * 9.81 * 2.0 * mps::cases::KO_COLUMN;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "collision_stage: K&O dam break, l0 = L/16, 5 s; bound 20 rho g 2L = {:.1} kPa",
+        bound / 1e3
+    );
+    let _ = writeln!(
+        text,
+        "{:<10} {:<12} {:>5} {:>7} {:>6} {:>10} {:>7} {:>8} {:>6}  end",
+        "stage", "gradient", "alpha", "tol", "steps", "pmax kPa", "at s", "vmax m/s", ">30kPa"
+    );
+    print!("{text}");
+    let mut summary = String::new();
+    for stage in [CollisionStage::Corrected, CollisionStage::Predicted] {
+        let (mut runs, mut failed, mut over, mut worst, mut fastest) = (0, 0, 0, 0.0f64, 0.0f64);
+        for (gname, gradient) in [
+            ("minimum", GradientForm::MinimumPressure),
+            ("piezometric", GradientForm::MinimumPiezometric),
+        ] {
+            for alpha in [1.0, 1.2, 1.3, 1.4, 1.5] {
+                for tol in [1e-8, 5e-9] {
+                    let o = run(stage, gradient, alpha, tol);
+                    runs += 1;
+                    let end = match &o.error {
+                        Some(e) => {
+                            failed += 1;
+                            format!("failed: {e}")
+                        }
+                        None => "5 s".to_string(),
+                    };
+                    if o.max_pressure > bound {
+                        over += 1;
+                    }
+                    worst = worst.max(o.max_pressure);
+                    fastest = fastest.max(o.max_speed);
+                    let line = format!(
+                        "{:<10} {:<12} {:>5} {:>7.0e} {:>6} {:>10.1} {:>7.3} {:>8.2} {:>6}  {end}\n",
+                        format!("{stage:?}"),
+                        gname,
+                        alpha,
+                        tol,
+                        o.steps,
+                        o.max_pressure / 1e3,
+                        o.at,
+                        o.max_speed,
+                        o.above_30_kpa
+                    );
+                    print!("{line}");
+                    text.push_str(&line);
+                }
+            }
+        }
+        let _ = writeln!(
+            summary,
+            "{stage:?}: {runs} runs, {failed} failed, {over} above the bound; largest pressure {:.1} kPa, largest speed {:.2} m/s",
+            worst / 1e3,
+            fastest
+        );
+    }
+    print!("{summary}");
+    text.push_str(&summary);
+    if let Some(dir) = out {
+        std::fs::create_dir_all(&dir).expect("output directory");
+        std::fs::write(format!("{dir}/summary.txt"), text).expect("summary written");
+    }
+}
