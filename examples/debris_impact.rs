@@ -10,7 +10,7 @@ mod plot;
 use mps::cases::tsunami_column;
 use mps::dynamics::Floating;
 use mps::glam::DVec3;
-use mps::scene::geometry::BoxShape;
+use mps::scene::geometry::{BoxShape, Shape};
 use plot::Series;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -67,6 +67,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let center = lo + DVec3::splat(0.5 * o.side);
     let mut hit: Option<f64> = None;
     let mut closest = (f64::INFINITY, 0.0);
+    // The column of `cases::tsunami_column`, and the nearest of the box's particles to it
+    // over the run (turns included): the box's surface lies l0/2 beyond its outer
+    // particles, so the two surfaces overlap where this distance falls below l0/2.
+    let column = BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
+    let mut nearest = (f64::INFINITY, 0.0);
     while sim.time() < o.end {
         sim.step()?;
         let f = sim.obstacle("column").expect("the case's column").force().x;
@@ -95,6 +100,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 hit = Some(sim.time());
             }
         }
+        let ids = sim.body_particles("debris").expect("the debris");
+        let d = ids
+            .iter()
+            .map(|&i| column.signed_distance(sim.positions()[i as usize]))
+            .fold(f64::INFINITY, f64::min);
+        if d < nearest.0 {
+            nearest = (d, sim.time());
+        }
         force.push((sim.time(), f));
         path.push((c.x, c.z));
     }
@@ -107,7 +120,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     let summary = format!(
         "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {} m on the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
-         box in contact with the column's upstream face (gap within l0) at {}; closest gap in front of it {:.4} m at {:.3} s\n\
+         box in contact with the column's upstream face (gap within l0) at {}; closest gap in front of it {:.4} m at {:.3} s (centre and half side, turns ignored)\n\
+         nearest box particle to the column's surface: {:.4} m at {:.3} s (the surfaces touch at l0/2 = {:.4} m)\n\
          highest column force {f_peak:.1} N at {t_peak:.3} s; box's farthest x {:.3} m, highest centre z {:.3} m\n",
         o.l0,
         o.side,
@@ -121,6 +135,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )),
         closest.0,
         closest.1,
+        nearest.0,
+        nearest.1,
+        0.5 * o.l0,
         path.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
         path.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max),
     );

@@ -60,6 +60,10 @@ struct Options {
     /// Collision distance as a fraction of l0 (default: the case's); 0 switches it off.
     #[arg(long)]
     collision: Option<f64>,
+    /// Run the collision correction on the predicted state, before the pressure
+    /// (`CollisionStage::Predicted`), instead of on the corrected velocities.
+    #[arg(long)]
+    collision_predicted: bool,
     /// Courant number of the time step (default: the case's, 0.2).
     #[arg(long)]
     courant: Option<f64>,
@@ -164,6 +168,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         params.collision = (d > 0.0).then(|| mps::Collision {
             distance_over_l0: d,
             ..params.collision.unwrap_or_default()
+        });
+    }
+    if o.collision_predicted {
+        params.collision = params.collision.map(|c| mps::Collision {
+            stage: mps::CollisionStage::Predicted,
+            ..c
         });
     }
     if let Some(a) = o.compressibility {
@@ -303,6 +313,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "pressure gradient: {:?}",
         sim.parameters().gradient
     );
+    if let Some(c) = sim.parameters().collision
+        && c.stage == mps::CollisionStage::Predicted
+    {
+        let _ = writeln!(summary, "collision correction: {c:?}");
+    }
     if let Some(v) = o.gate_speed {
         let _ = writeln!(
             summary,
