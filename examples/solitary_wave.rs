@@ -67,6 +67,10 @@ struct Options {
     /// case's, 0.2).
     #[arg(long)]
     restitution: Option<f64>,
+    /// Run the collision correction on the predicted state, before the pressure
+    /// (`CollisionStage::Predicted`), instead of on the corrected velocities.
+    #[arg(long)]
+    collision_predicted: bool,
     /// The multigrid's over-correction α (`MultigridParams::coarse_scaling`; 1: none,
     /// the default).
     #[arg(long, default_value_t = 1.0)]
@@ -196,6 +200,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 o.restitution.unwrap_or(SOLITARY_COLLISION.restitution)
             ),
             Some(_) => "off".to_string(),
+        } + if o.collision_predicted {
+            ", on the predicted state"
+        } else {
+            ""
         },
         o.dt_max
             .map_or("the flume's (1e-3 s)".to_string(), |d| format!("{d} s"))
@@ -255,6 +263,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if let (Some(e), Some(collision)) = (o.restitution, params.collision.as_mut()) {
             collision.restitution = e;
+        }
+        if let (true, Some(collision)) = (o.collision_predicted, params.collision.as_mut()) {
+            collision.stage = mps::CollisionStage::Predicted;
         }
         match o.source {
             Source::Standard => {
