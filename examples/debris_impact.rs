@@ -121,7 +121,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let summary = format!(
         "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {} m on the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
          box in contact with the column's upstream face (gap within l0) at {}; closest gap in front of it {:.4} m at {:.3} s (centre and half side, turns ignored)\n\
-         nearest box particle to the column's surface: {:.4} m at {:.3} s (the surfaces touch at l0/2 = {:.4} m)\n\
+         nearest box particle to the column's surface: {:.5} m at {:.3} s (the surfaces touch at l0/2 = {:.5} m)\n\
          highest column force {f_peak:.1} N at {t_peak:.3} s; box's farthest x {:.3} m, highest centre z {:.3} m\n",
         o.l0,
         o.side,
