@@ -651,6 +651,68 @@ fn collision_on_the_predicted_state_reverses_approach() {
     collision_reverses_approach_with_restitution(mps::CollisionStage::Predicted);
 }
 
+/// A particle at rest with twelve partners on a ring of radius 0.4 l₀ around it, all
+/// flying at it at 1 m/s (no gravity; more partners than the predicted stage keeps on
+/// the stack): one step of the collision on the predicted state. The impulses of a
+/// fluid pair are equal and opposite, so the total momentum stays zero, the centre
+/// stays at rest by symmetry, the ring's particles all reverse with one radial speed,
+/// and the kinetic energy falls. The pressure, which so dense a cluster would raise to
+/// megapascals, is made negligible by a source relaxation γ = 1e-30, so that only the
+/// collision acts. Tolerance 1e-12 m/s.
+#[test]
+fn collision_on_the_predicted_state_with_many_partners() {
+    use mps::scene::geometry::{BoxShape, Tank};
+    use mps::{Collision, CollisionStage, Parameters, Simulation, TimeStep};
+    let (l0, n) = (0.01, 12);
+    let block = BoxShape::new(DVec2::new(0.3, 0.3), DVec2::new(0.3 + 13.0 * l0, 0.3 + l0));
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            gravity: DVec2::ZERO,
+            time_step: TimeStep::Fixed(1e-5),
+            source: mps::PressureSource::NumberDensity { relaxation: 1e-30 },
+            collision: Some(Collision {
+                distance_over_l0: 0.5,
+                stage: CollisionStage::Predicted,
+                ..Collision::default()
+            }),
+            ..Parameters::default()
+        })
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(1.0, 1.0), 4.0 * l0))
+        .fluid(block)
+        .build()
+        .unwrap();
+    assert_eq!(sim.fluid_count(), n + 1);
+    let centre = DVec2::new(0.5, 0.5);
+    let dirs: Vec<DVec2> = (0..n)
+        .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64))
+        .collect();
+    sim.fluid_positions_mut()[0] = centre;
+    sim.fluid_velocities_mut()[0] = DVec2::ZERO;
+    for (k, d) in dirs.iter().enumerate() {
+        sim.fluid_positions_mut()[k + 1] = centre + *d * (0.4 * l0);
+        sim.fluid_velocities_mut()[k + 1] = -*d;
+    }
+    let energy = |s: &Simulation<DVec2>| {
+        s.velocities()[..n + 1]
+            .iter()
+            .map(|u| u.length_squared())
+            .sum::<f64>()
+    };
+    let before = energy(&sim);
+    sim.step().unwrap();
+    let u = &sim.velocities()[..n + 1];
+    let momentum = u.iter().fold(DVec2::ZERO, |a, v| a + *v);
+    assert_abs_diff_eq!(momentum.length(), 0.0, epsilon = 1e-12);
+    assert_abs_diff_eq!(u[0].length(), 0.0, epsilon = 1e-12);
+    let radial: Vec<f64> = dirs.iter().zip(&u[1..]).map(|(d, v)| v.dot(*d)).collect();
+    assert!(radial[0] > 0.0, "the ring still closes in: {}", radial[0]);
+    for r in &radial {
+        assert_abs_diff_eq!(*r, radial[0], epsilon = 1e-12);
+    }
+    assert!(energy(&sim) < before);
+}
+
 /// Random particle clouds (2D and 3D, uniform in a box, some pairs far closer than l₀):
 /// the cell-grid neighbour list holds exactly the pairs a brute-force search finds within
 /// the larger radius, with the weight of each radius, each row in the same order for any

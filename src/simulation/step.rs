@@ -864,11 +864,11 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             &self.work.neighbors,
         );
         du.par_iter_mut().enumerate().for_each(|(i, d)| {
-            // The few partners of a collision, in index order (fixed-size: a particle
-            // rarely has more than three partners within δ l₀; beyond the buffer the
-            // rest are summed in the list's order).
+            // The few partners of a collision, in index order: a particle rarely has
+            // more than three within δ l₀, so they go to a buffer on the stack, and to
+            // the heap beyond it.
             let mut hits = [(u32::MAX, V::ZERO); 8];
-            let (mut count, mut rest) = (0, V::ZERO);
+            let (mut count, mut more) = (0, Vec::new());
             for nb in nbs.of(i) {
                 let j = nb.j as usize;
                 let r = pos[j] - pos[i];
@@ -882,14 +882,21 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                             hits[count] = (nb.j, impulse);
                             count += 1;
                         } else {
-                            rest += impulse;
+                            more.push((nb.j, impulse));
                         }
                     }
                 }
             }
-            let hits = &mut hits[..count];
-            hits.sort_unstable_by_key(|h| h.0);
-            *d = hits.iter().fold(V::ZERO, |a, h| a + h.1) + rest;
+            let sum = |h: &mut [(u32, V)]| {
+                h.sort_unstable_by_key(|h| h.0);
+                h.iter().fold(V::ZERO, |a, h| a + h.1)
+            };
+            *d = if more.is_empty() {
+                sum(&mut hits[..count])
+            } else {
+                more.extend_from_slice(&hits);
+                sum(&mut more)
+            };
         });
         self.state.velocities[..nf]
             .par_iter_mut()
