@@ -9,7 +9,8 @@ use crate::space::Vector;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Stage {
-    /// 1. The explicit stage: u* and r* (paper eq. 8).
+    /// 1. The explicit stage: u* and r* (paper eq. 8), after the collision correction
+    /// when it acts on the predicted state (stage 1½, `CollisionStage::Predicted`).
     Explicit,
     /// 2–3. The number density n* and the free-surface flags at r* (paper eq. 4, §2.3).
     NumberDensity,
