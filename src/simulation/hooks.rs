@@ -10,7 +10,7 @@ use crate::space::Vector;
 #[non_exhaustive]
 pub enum Stage {
     /// 1. The explicit stage: u* and r* (paper eq. 8), after the collision correction
-    /// when it acts on the predicted state (stage 1½, `CollisionStage::Predicted`).
+    ///    when it acts on the predicted state (stage 1½, `CollisionStage::Predicted`).
     Explicit,
     /// 2–3. The number density n* and the free-surface flags at r* (paper eq. 4, §2.3).
     NumberDensity,

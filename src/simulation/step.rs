@@ -819,15 +819,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         du.par_iter_mut().enumerate().for_each(|(i, d)| {
             let mut acc = V::ZERO;
             for nb in nbs.of(i) {
-                let j = nb.j as usize;
-                let r = pos[j] - pos[i];
-                let r2 = r.length_squared();
-                if r2 < d2 && r2 > 0.0 {
-                    let approach = (vel[j] - vel[i]).dot(r);
-                    if approach < 0.0 {
-                        let share = if j < nf { 0.5 } else { 1.0 };
-                        acc += r * (share * (1.0 + e) * approach / r2);
-                    }
+                if let Some(impulse) = collision_impulse(i, nb.j as usize, pos, vel, nf, d2, e) {
+                    acc += impulse;
                 }
             }
             *d = acc;
@@ -870,20 +863,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             let mut hits = [(u32::MAX, V::ZERO); 8];
             let (mut count, mut more) = (0, Vec::new());
             for nb in nbs.of(i) {
-                let j = nb.j as usize;
-                let r = pos[j] - pos[i];
-                let r2 = r.length_squared();
-                if r2 < d2 && r2 > 0.0 {
-                    let approach = (vel[j] - vel[i]).dot(r);
-                    if approach < 0.0 {
-                        let share = if j < nf { 0.5 } else { 1.0 };
-                        let impulse = r * (share * (1.0 + e) * approach / r2);
-                        if count < hits.len() {
-                            hits[count] = (nb.j, impulse);
-                            count += 1;
-                        } else {
-                            more.push((nb.j, impulse));
-                        }
+                if let Some(impulse) = collision_impulse(i, nb.j as usize, pos, vel, nf, d2, e) {
+                    if count < hits.len() {
+                        hits[count] = (nb.j, impulse);
+                        count += 1;
+                    } else {
+                        more.push((nb.j, impulse));
                     }
                 }
             }
@@ -981,4 +966,27 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         }
         Ok(last)
     }
+}
+
+/// The velocity change of fluid particle `i` from its collision with particle `j`
+/// (Koshizuka et al. 1998), `None` unless the pair is closer than √`d2` and approaching:
+/// Δuᵢ = share (1 + e) ((uⱼ − uᵢ)·rᵢⱼ) rᵢⱼ / |rᵢⱼ|², with share ½ for a fluid partner of
+/// equal mass and 1 for a boundary particle of infinite mass (`j ≥ fluid`).
+#[inline]
+fn collision_impulse<V: Vector>(
+    i: usize,
+    j: usize,
+    pos: &[V],
+    vel: &[V],
+    fluid: usize,
+    d2: f64,
+    e: f64,
+) -> Option<V> {
+    let r = pos[j] - pos[i];
+    let r2 = r.length_squared();
+    let approach = (vel[j] - vel[i]).dot(r);
+    (r2 < d2 && r2 > 0.0 && approach < 0.0).then(|| {
+        let share = if j < fluid { 0.5 } else { 1.0 };
+        r * (share * (1.0 + e) * approach / r2)
+    })
 }
