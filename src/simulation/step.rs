@@ -808,26 +808,10 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     /// masses, fluid–boundary pairs against a fixed particle of infinite mass.
     fn collide(&mut self, dist: f64, e: f64) {
         let nf = self.state.fluid;
-        let d2 = dist * dist;
-        let du = &mut self.work.scratch;
-        du.resize(nf, V::ZERO);
-        let (pos, vel, nbs) = (
-            &self.state.positions,
-            &self.state.velocities,
-            &self.work.neighbors,
-        );
-        du.par_iter_mut().enumerate().for_each(|(i, d)| {
-            let mut acc = V::ZERO;
-            for nb in nbs.of(i) {
-                if let Some(impulse) = collision_impulse(i, nb.j as usize, pos, vel, nf, d2, e) {
-                    acc += impulse;
-                }
-            }
-            *d = acc;
-        });
+        self.collision_changes(dist, e, false);
         self.state.velocities[..nf]
             .par_iter_mut()
-            .zip(du.par_iter())
+            .zip(self.work.scratch.par_iter())
             .for_each(|(u, d)| *u += *d);
     }
 
@@ -844,10 +828,29 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         e: f64,
         dt: f64,
     ) -> Result<(), StepError> {
-        let nf = self.state.fluid;
-        if !self.work.neighbors_current || self.work.neighbors.rows() < nf {
+        if !self.work.neighbors_current {
             self.search_neighbors(step)?;
         }
+        let nf = self.state.fluid;
+        self.collision_changes(dist, e, true);
+        self.state.velocities[..nf]
+            .par_iter_mut()
+            .zip(self.state.positions[..nf].par_iter_mut())
+            .zip(self.work.scratch.par_iter())
+            .for_each(|((u, r), d)| {
+                *u += *d;
+                *r += *d * dt;
+            });
+        Ok(())
+    }
+
+    /// The velocity change Δuᵢ of every fluid particle from its collisions with the pairs
+    /// of the neighbour list closer than `dist` (`collision_impulse`), into
+    /// `work.scratch`. With `by_partner_index` each particle's impulses are summed in the
+    /// order of its partners' indices, so that the sum does not depend on the list's
+    /// order; otherwise in the list's order.
+    fn collision_changes(&mut self, dist: f64, e: f64, by_partner_index: bool) {
+        let nf = self.state.fluid;
         let d2 = dist * dist;
         let du = &mut self.work.scratch;
         du.resize(nf, V::ZERO);
@@ -856,20 +859,27 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             &self.state.velocities,
             &self.work.neighbors,
         );
+        let impulses = |i: usize| {
+            nbs.of(i).iter().filter_map(move |nb| {
+                collision_impulse(i, nb.j as usize, pos, vel, nf, d2, e).map(|d| (nb.j, d))
+            })
+        };
         du.par_iter_mut().enumerate().for_each(|(i, d)| {
+            if !by_partner_index {
+                *d = impulses(i).fold(V::ZERO, |a, (_, h)| a + h);
+                return;
+            }
             // The few partners of a collision, in index order: a particle rarely has
             // more than three within δ l₀, so they go to a buffer on the stack, and to
             // the heap beyond it.
             let mut hits = [(u32::MAX, V::ZERO); 8];
             let (mut count, mut more) = (0, Vec::new());
-            for nb in nbs.of(i) {
-                if let Some(impulse) = collision_impulse(i, nb.j as usize, pos, vel, nf, d2, e) {
-                    if count < hits.len() {
-                        hits[count] = (nb.j, impulse);
-                        count += 1;
-                    } else {
-                        more.push((nb.j, impulse));
-                    }
+            for hit in impulses(i) {
+                if count < hits.len() {
+                    hits[count] = hit;
+                    count += 1;
+                } else {
+                    more.push(hit);
                 }
             }
             let sum = |h: &mut [(u32, V)]| {
@@ -883,15 +893,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 sum(&mut more)
             };
         });
-        self.state.velocities[..nf]
-            .par_iter_mut()
-            .zip(self.state.positions[..nf].par_iter_mut())
-            .zip(du.par_iter())
-            .for_each(|((u, r), d)| {
-                *u += *d;
-                *r += *d * dt;
-            });
-        Ok(())
     }
 
     /// Writes the CSV row (when `row`) and a frame when one is due, after step `step` (0:
