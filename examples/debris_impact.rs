@@ -7,7 +7,7 @@
 #[path = "common/plot.rs"]
 mod plot;
 
-use mps::cases::tsunami_column;
+use mps::cases::{tsunami_column, tsunami_column_box};
 use mps::dynamics::Floating;
 use mps::glam::DVec3;
 use mps::scene::geometry::{BoxShape, Shape};
@@ -70,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The column of `cases::tsunami_column`, and the nearest of the box's particles to it
     // over the run (turns included): the box's surface lies l0/2 beyond its outer
     // particles, so the two surfaces overlap where this distance falls below l0/2.
-    let column = BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
+    let column = tsunami_column_box();
     let mut nearest = (f64::INFINITY, 0.0);
     while sim.time() < o.end {
         sim.step()?;

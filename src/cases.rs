@@ -71,8 +71,13 @@ pub const TSUNAMI_SORT_EVERY: u32 = 10;
 /// in memory by cell every [`TSUNAMI_SORT_EVERY`] steps, so its particles' indices change
 /// during the run (each one's build index is [`Simulation::fluid_ids`]).
 pub fn tsunami_column(l0: f64, probe_radius: f64) -> SimulationBuilder<DVec3> {
-    let column = BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75));
-    tsunami_column_around(l0, probe_radius, column)
+    tsunami_column_around(l0, probe_radius, tsunami_column_box())
+}
+
+/// The square column of [`tsunami_column`]: 0.12 × 0.12 m at x = 0.90–1.02 m,
+/// y = 0.24–0.36 m, the tank's full height (0.75 m).
+pub fn tsunami_column_box() -> BoxShape<DVec3> {
+    BoxShape::new(DVec3::new(0.90, 0.24, 0.0), DVec3::new(1.02, 0.36, 0.75))
 }
 
 /// The [`tsunami_column`] case with another obstacle `column` in place of the square

@@ -344,10 +344,7 @@ fn tsunami_column_coarse_through_reflected_wave() {
         min: DVec3::ZERO,
         max: DVec3::new(1.6, 0.61, 0.75),
         open_top: true,
-        obstacle: Some(BoxShape::new(
-            DVec3::new(0.90, 0.24, 0.0),
-            DVec3::new(1.02, 0.36, 0.75),
-        )),
+        obstacle: Some(mps::cases::tsunami_column_box()),
     };
     run_checked(
         "3D column, 2.5 s",
