@@ -23,8 +23,8 @@ use mps::pressure::solver::{
 };
 use mps::scene::geometry::{BoxShape, Tank};
 use mps::{
-    Collision, Parameters, PressureLaplacian, PressureSource, Shifting, Simulation, TimeStep,
-    Vector,
+    Collision, CourantLimits, Parameters, PressureLaplacian, PressureSource, Shifting, Simulation,
+    TimeStep, Vector,
 };
 use plot::Series;
 use series::{first_crossing, moving_average, observed_order, peak, read_table, rms_difference};
@@ -252,18 +252,8 @@ impl Knob {
                 p.source = PressureSource::ErrorCompensating;
             }
             Knob::Piezometric => p.gradient = GradientForm::MinimumPiezometric,
-            Knob::Courant01 => {
-                p.time_step = TimeStep::Courant {
-                    courant: 0.1,
-                    max: 1e-3,
-                }
-            }
-            Knob::Courant04 => {
-                p.time_step = TimeStep::Courant {
-                    courant: 0.4,
-                    max: 1e-3,
-                }
-            }
+            Knob::Courant01 => p.time_step = TimeStep::Courant(CourantLimits::new(0.1, 1e-3)),
+            Knob::Courant04 => p.time_step = TimeStep::Courant(CourantLimits::new(0.4, 1e-3)),
         }
     }
 }

@@ -1,14 +1,19 @@
 //! Still water in a deep tank at a fine spacing: how long each pressure treatment holds
-//! it still. A 2D tank 0.6 m wide, water `--depth` deep at spacing `--l0`, no initial
-//! motion, the step capped at `--dt-max`; each configuration runs to `--end` or until a
-//! step fails, and prints the largest speed over the run and how it ended.
+//! it still. A 2D tank `--width` wide (0.6 m), water `--depth` deep at spacing `--l0`,
+//! no initial motion, the step capped at `--dt-max` and held to the wave limit
+//! Δt ≤ C_g l₀ / √(gH) (`--wave-courant`, 0 leaves it out); each configuration runs to
+//! `--end` or until a step fails, and prints the largest speed over the run and how it
+//! ended.
 //!
-//! `cargo run --release --example deep_still_water [-- --l0 0.0025 --depth 0.15 --dt-max 1e-3 --end 1.0]`
+//! `cargo run --release --example deep_still_water [-- --l0 0.0025 --width 0.6 --depth
+//! 0.15 --dt-max 1e-3 --wave-courant 0.3 --end 1.0 --only defaults]`
 
 use glam::DVec2;
 use mps::operators::gradient::GradientForm;
 use mps::scene::geometry::{BoxShape, Tank};
-use mps::{Collision, CollisionStage, Parameters, PressureSource, Simulation, TimeStep};
+use mps::{
+    Collision, CollisionStage, CourantLimits, Parameters, PressureSource, Simulation, TimeStep,
+};
 
 /// The tank and the run.
 #[derive(clap::Parser)]
@@ -17,34 +22,45 @@ struct Options {
     /// Particle spacing l0 (m).
     #[arg(long, default_value_t = 0.0025)]
     l0: f64,
+    /// Tank width (m).
+    #[arg(long, default_value_t = 0.6)]
+    width: f64,
     /// Water depth (m).
     #[arg(long, default_value_t = 0.15)]
     depth: f64,
     /// Largest time step (s).
     #[arg(long, default_value_t = 1e-3)]
     dt_max: f64,
+    /// Wave Courant number C_g of the step (0 leaves the wave limit out).
+    #[arg(long, default_value_t = 0.3)]
+    wave_courant: f64,
     /// Simulated time of each run (s).
     #[arg(long, default_value_t = 1.0)]
     end: f64,
+    /// Run only the configurations whose name contains this text.
+    #[arg(long)]
+    only: Option<String>,
 }
 
 fn main() {
     let o = <Options as clap::Parser>::parse();
-    let width = 0.6;
+    let width = o.width;
     println!(
-        "deep_still_water: tank {width} m wide, water {} m deep ({} layers) at l0 = {} m, dt <= {} s, to {} s",
+        "deep_still_water: tank {width} m wide, water {} m deep ({} layers) at l0 = {} m, dt <= {} s, wave Courant number {}, to {} s",
         o.depth,
         (o.depth / o.l0).round(),
         o.l0,
         o.dt_max,
+        o.wave_courant,
         o.end
     );
     let base = Parameters::<DVec2> {
         l0: o.l0,
-        time_step: TimeStep::Courant {
+        time_step: TimeStep::Courant(CourantLimits {
             courant: 0.2,
+            wave_courant: o.wave_courant,
             max: o.dt_max,
-        },
+        }),
         ..Parameters::default()
     };
     let configs: Vec<(&str, Parameters<DVec2>)> = vec![
@@ -96,6 +112,12 @@ fn main() {
         ),
     ];
     for (name, params) in configs {
+        if o.only
+            .as_ref()
+            .is_some_and(|only| !name.contains(only.as_str()))
+        {
+            continue;
+        }
         let mut sim = Simulation::<DVec2>::builder()
             .parameters(params)
             .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(width, o.depth)))
@@ -122,12 +144,20 @@ fn main() {
                 }
             }
         }
+        let nf = sim.fluid_count();
+        let rms = (sim.velocities()[..nf]
+            .iter()
+            .map(|u| u.length_squared())
+            .sum::<f64>()
+            / nf as f64)
+            .sqrt();
         println!(
-            "{name:<40} steps {:>6}  t {:.3} s  largest speed by t/2 {:.3} m/s, over the run {:.3} m/s  {}",
+            "{name:<40} steps {:>6}  t {:.3} s  largest speed by t/2 {:.3} m/s, over the run {:.3} m/s, RMS at the end {:.3} m/s  {}",
             sim.steps(),
             sim.time(),
             at_half,
             vmax,
+            rms,
             end.map_or("held".to_string(), |e| format!("failed: {e}"))
         );
     }

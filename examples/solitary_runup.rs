@@ -28,7 +28,7 @@ use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::scene::geometry::{BoxShape, Conforming, Intersection, Rotated, Shape};
-use mps::{Collision, FluidOverlap, Shifting, TimeStep};
+use mps::{Collision, CourantLimits, FluidOverlap, Shifting, TimeStep};
 use series::column_level;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -236,10 +236,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // Δt ≤ 0.1 l₀/√(g h): the flume's default cap of 1e-3 s let a particle of the
         // toe, where the fluid's lattice meets the turned beach a spacing apart, fall into
         // the gap and run away at h/40 (t = 0.017 s); 2.5e-4 s, this cap there, holds.
-        params.time_step = TimeStep::Courant {
-            courant: 0.2,
-            max: 0.1 * l0 / (9.81 * h).sqrt(),
-        };
+        params.time_step = TimeStep::Courant(CourantLimits::new(0.2, 0.1 * l0 / (9.81 * h).sqrt()));
         params.collision = o.collision.map(|d| Collision {
             distance_over_l0: d,
             ..Collision::default()

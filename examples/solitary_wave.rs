@@ -295,8 +295,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Gradient::Piezometric => GradientForm::MinimumPiezometric,
             };
         }
-        if let (Some(max), TimeStep::Courant { courant, .. }) = (o.dt_max, params.time_step) {
-            params.time_step = TimeStep::Courant { courant, max };
+        if let (Some(max), TimeStep::Courant(limits)) = (o.dt_max, &mut params.time_step) {
+            limits.max = max;
         }
         let mut sim = builder.parameters(params).build()?;
         let last = xs.iter().fold(0.0_f64, |a, &b| a.max(b));

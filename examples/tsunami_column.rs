@@ -67,6 +67,10 @@ struct Options {
     /// Courant number of the time step (default: the case's, 0.2).
     #[arg(long)]
     courant: Option<f64>,
+    /// Wave Courant number C_g of the time step (default: the case's, 0.3); 0 leaves
+    /// the wave limit out.
+    #[arg(long)]
+    wave_courant: Option<f64>,
     /// Largest time step (s) (default: the case's, 1e-3).
     #[arg(long)]
     dt_max: Option<f64>,
@@ -160,9 +164,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let probe_radius = 1.5 * o.l0;
     let case = tsunami_column(o.l0, probe_radius);
     let mut params: Parameters<_> = *case.parameters_ref();
-    if let mps::TimeStep::Courant { courant, max } = &mut params.time_step {
-        *courant = o.courant.unwrap_or(*courant);
-        *max = o.dt_max.unwrap_or(*max);
+    if let mps::TimeStep::Courant(limits) = &mut params.time_step {
+        limits.courant = o.courant.unwrap_or(limits.courant);
+        limits.wave_courant = o.wave_courant.unwrap_or(limits.wave_courant);
+        limits.max = o.dt_max.unwrap_or(limits.max);
     }
     if let Some(d) = o.collision {
         params.collision = (d > 0.0).then(|| mps::Collision {

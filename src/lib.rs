@@ -97,8 +97,8 @@ pub use scene::FluidOverlap;
 pub use scene::obstacle::Obstacle;
 pub use simulation::hooks::{Stage, StageView, StepHooks};
 pub use simulation::params::{
-    Collision, CollisionStage, NonExhaustive, Outflow, Parameters, Retry, Shifting, SpeedLimit,
-    TimeStep,
+    Collision, CollisionStage, CourantLimits, NonExhaustive, Outflow, Parameters, Retry, Shifting,
+    SpeedLimit, TimeStep,
 };
 pub use simulation::{ParticleKind, Simulation, SimulationBuilder, StageTimes, StepInfo};
 pub use space::Vector;

@@ -9,7 +9,8 @@ use mps::dynamics::{Kinematics, Table};
 use mps::glam::DVec2;
 use mps::scene::geometry::{Aabb, BoxShape, Tank};
 use mps::{
-    Parameters, Shifting, ShiftingSpeed, Simulation, SimulationBuilder, StepError, TimeStep,
+    CourantLimits, Parameters, Shifting, ShiftingSpeed, Simulation, SimulationBuilder, StepError,
+    TimeStep,
 };
 
 #[path = "../examples/common/series.rs"]
@@ -137,7 +138,7 @@ fn the_courant_step_follows_a_fast_body() {
     .build()
     .unwrap();
     sim.step().unwrap();
-    let TimeStep::Courant { courant, .. } = sim.parameters().time_step else {
+    let TimeStep::Courant(CourantLimits { courant, .. }) = sim.parameters().time_step else {
         panic!("the default time step is Courant");
     };
     let info = sim.step().unwrap();

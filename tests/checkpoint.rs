@@ -160,10 +160,7 @@ fn resuming_with_other_settings_is_refused_unless_accepted() {
     let slower = |b: mps::SimulationBuilder<DVec2>| {
         let p = *b.parameters_ref();
         b.parameters(mps::Parameters {
-            time_step: mps::TimeStep::Courant {
-                courant: 0.1,
-                max: 1e-3,
-            },
+            time_step: mps::TimeStep::Courant(mps::CourantLimits::new(0.1, 1e-3)),
             ..p
         })
     };

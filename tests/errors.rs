@@ -8,7 +8,8 @@ use mps::pressure::solver::{
 };
 use mps::scene::geometry::{Aabb, BoxShape, Shape, Tank};
 use mps::{
-    BuildError, FluidOverlap, Parameters, PressureSource, Probe, Simulation, StepError, TimeStep,
+    BuildError, CourantLimits, FluidOverlap, Parameters, PressureSource, Probe, Simulation,
+    StepError, TimeStep,
 };
 
 const L0: f64 = 0.02;
@@ -196,33 +197,45 @@ fn invalid_parameters_name_field_and_value() {
     );
     assert_eq!(
         invalid_field(Parameters {
-            time_step: TimeStep::Courant {
-                courant: 0.0,
-                max: 1e-3
-            },
+            time_step: TimeStep::Courant(CourantLimits::new(0.0, 1e-3)),
             ..p
         }),
         ("time_step.courant", 0.0)
     );
     assert_eq!(
         invalid_field(Parameters {
-            time_step: TimeStep::Courant {
-                courant: -0.2,
-                max: 1e-3
-            },
+            time_step: TimeStep::Courant(CourantLimits::new(-0.2, 1e-3)),
             ..p
         }),
         ("time_step.courant", -0.2)
     );
     assert_eq!(
         invalid_field(Parameters {
-            time_step: TimeStep::Courant {
-                courant: 0.2,
-                max: 0.0
-            },
+            time_step: TimeStep::Courant(CourantLimits::new(0.2, 0.0)),
             ..p
         }),
         ("time_step.max", 0.0)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Courant(CourantLimits {
+                wave_courant: 1.5,
+                ..CourantLimits::default()
+            }),
+            ..p
+        }),
+        ("time_step.wave_courant", 1.5)
+    );
+    assert_eq!(
+        invalid_field(Parameters {
+            time_step: TimeStep::Courant(CourantLimits {
+                wave_courant: f64::NAN,
+                ..CourantLimits::default()
+            }),
+            ..p
+        })
+        .0,
+        "time_step.wave_courant"
     );
     let solver_field = |tolerance, max_iterations| {
         let cg = CgParams {

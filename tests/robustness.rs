@@ -7,7 +7,9 @@ use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Identity, LinearSolver, Multigrid,
 };
 use mps::scene::geometry::{Ball, BoxShape, Tank};
-use mps::{Collision, CollisionStage, Parameters, PressureSource, Simulation, TimeStep};
+use mps::{
+    Collision, CollisionStage, CourantLimits, Parameters, PressureSource, Simulation, TimeStep,
+};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// A small deterministic generator (64-bit LCG, Knuth's constants), so that a failing
@@ -77,10 +79,15 @@ fn random_case(rng: &mut Lcg) -> Result<Simulation<DVec2>, mps::BuildError> {
     p.time_step = if rng.next() < 0.5 {
         TimeStep::Fixed(rng.hostile(1e-5, 5e-3))
     } else {
-        TimeStep::Courant {
+        TimeStep::Courant(CourantLimits {
             courant: rng.hostile(0.05, 0.5),
+            wave_courant: if rng.next() < 0.25 {
+                0.0
+            } else {
+                rng.hostile(0.05, 1.0)
+            },
             max: rng.hostile(1e-4, 2e-3),
-        }
+        })
     };
     let cg = CgParams {
         tolerance: rng.hostile(1e-10, 1e-3),

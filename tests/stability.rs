@@ -784,3 +784,42 @@ fn still_water_ten_seconds() {
     approx::assert_abs_diff_eq!(s.mean, hydro, epsilon = 0.03 * hydro);
     assert!(s.drift.abs() <= 0.03 * hydro);
 }
+
+/// Deep still water at a fine spacing: 120 layers (l₀ = 0.005 m, 0.6 m deep) in a tank
+/// 0.15 m wide, 1.5 s, the defaults. With the step held only to its 1e-3 s cap,
+/// Δt √(gH)/l₀ = 0.49, this tank runs away at t = 0.56 s (`cargo run --release --example
+/// deep_still_water -- --l0 0.005 --depth 0.6 --width 0.15 --wave-courant 0`); the
+/// default wave limit C_g = 0.3 holds the step to 0.3 l₀/√(gH), and the water holds:
+/// every step's checks (`run_checked`), the pressure below twenty times the hydrostatic
+/// bottom pressure ρ g H (the dam break's blow-up bound: a particle that closes in on
+/// a neighbour reads a spike of several ρ g H from the source), and
+/// no particle faster than a fall through the whole depth, √(2 g H) (the bound of the
+/// hydrostatic tests: the surface's jitter throws single particles at up to a few metres
+/// a second).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn deep_still_water_at_a_fine_spacing_holds() {
+    let (l0, w, h) = (0.005, 0.15, 0.6);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, 2.0 * h), 4.0 * l0))
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(w, h)))
+        .build()
+        .unwrap();
+    let cavity = cavity_2d(w, 2.0 * h);
+    let m = run_checked(
+        "deep still water",
+        &mut sim,
+        1.5,
+        &cavity,
+        20.0 * RHO * G * h,
+    );
+    assert!(
+        m.max_speed < (2.0 * G * h).sqrt(),
+        "largest speed {} m/s",
+        m.max_speed
+    );
+}

@@ -14,14 +14,60 @@ use crate::space::Vector;
 pub enum TimeStep {
     /// A constant Δt (s).
     Fixed(f64),
-    /// Δt = min(Δt_max, C l₀ / |u|max) (Courant condition), and Δt ≤ 0.2 l₀²/ν
-    /// when ν > 0.
-    Courant {
-        /// Courant number C (0 < C ≤ 1; 0.1–0.2 usual).
-        courant: f64,
-        /// Largest allowed Δt_max (s).
-        max: f64,
-    },
+    /// Δt from the flow at each step: the Courant conditions of [`CourantLimits`].
+    Courant(CourantLimits),
+}
+
+/// The limits of an adaptive step:
+/// Δt = min(Δt_max, C l₀ / |u|max, C_g l₀ / √(|g| H)), and Δt ≤ 0.2 l₀²/ν when ν > 0.
+///
+/// The wave limit C_g bounds the step by the speed √(|g| H) of long gravity waves in
+/// water of depth H: the longest run of the fluid's heights along g without a gap of l₀
+/// (a droplet thrown clear of the water does not count). It is the speed of the
+/// pressure's hydrostatic part, √(p/ρ) at the bottom. The pressure gradient's error at
+/// a disordered particle grows with p/l₀ and moves the particle by that error times
+/// Δt²: relative to l₀ it scales with (Δt √(|g| H) / l₀)², so a cap that is safe at one
+/// depth and spacing lets still water run away at a finer spacing or a greater depth:
+/// 60 and 120 layers of still water both run away within 0.7 s at the 1e-3 s cap, that
+/// is at Δt √(gH)/l₀ = 0.49. The limit reads the fluid's geometry, not its pressure: a
+/// step cut by a pressure spike raises the next source term −γ(ρ/Δt²)(n* − n⁰)/n⁰ and
+/// with it the spike. Nor is a smaller C_g safer without end: the same source turns the
+/// number-density jitter into a pressure 1/Δt² larger, and at C_g = 0.2 the free surface
+/// of 120 layers boils over within about 2 s in two runs of three, where C_g = 0.3 and
+/// 0.4 held all three for 4 s (docs/stability.md, Deep still water).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CourantLimits {
+    /// Courant number C on the fastest fluid or body particle (0 < C ≤ 1; 0.1–0.2
+    /// usual).
+    pub courant: f64,
+    /// C_g on the long-wave speed √(|g| H) (0 < C_g ≤ 1, or 0 to leave it out; 0.3 by
+    /// default).
+    pub wave_courant: f64,
+    /// Largest allowed Δt_max (s).
+    pub max: f64,
+}
+
+impl Default for CourantLimits {
+    fn default() -> Self {
+        Self {
+            courant: 0.2,
+            wave_courant: 0.3,
+            max: 1e-3,
+        }
+    }
+}
+
+impl CourantLimits {
+    /// The limits with Courant number `courant` and cap `max`, the wave limit at its
+    /// default.
+    #[must_use]
+    pub fn new(courant: f64, max: f64) -> Self {
+        Self {
+            courant,
+            max,
+            ..Self::default()
+        }
+    }
 }
 
 /// The collision (anti-clustering) correction of Koshizuka et al. (1998): fluid pairs
@@ -242,10 +288,7 @@ impl<V: Vector> Default for Parameters<V> {
             free_surface: FreeSurfaceCriterion::default(),
             source: PressureSource::default(),
             compressibility: 4.5e-10,
-            time_step: TimeStep::Courant {
-                courant: 0.2,
-                max: 1e-3,
-            },
+            time_step: TimeStep::Courant(CourantLimits::default()),
             gradient: GradientForm::default(),
             collision: None,
             shifting: None,
@@ -355,12 +398,22 @@ impl<V: Vector> Parameters<V> {
         )?;
         match self.time_step {
             TimeStep::Fixed(dt) => check(pos(dt), "time_step", dt, "finite and > 0")?,
-            TimeStep::Courant { courant, max } => {
+            TimeStep::Courant(CourantLimits {
+                courant,
+                wave_courant,
+                max,
+            }) => {
                 check(
                     courant.is_finite() && courant > 0.0 && courant <= 1.0,
                     "time_step.courant",
                     courant,
                     "in (0, 1]",
+                )?;
+                check(
+                    (0.0..=1.0).contains(&wave_courant),
+                    "time_step.wave_courant",
+                    wave_courant,
+                    "in [0, 1]",
                 )?;
                 check(pos(max), "time_step.max", max, "finite and > 0")?;
             }

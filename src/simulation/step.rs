@@ -20,7 +20,7 @@ use crate::pressure::solver::{SolveFailure, SolveReport};
 use crate::pressure::source::SourceInput;
 use crate::simulation::hooks::{Stage, StageView};
 use crate::simulation::info::{StageTimes, StepInfo};
-use crate::simulation::params::{CollisionStage, Outflow, Shifting, TimeStep};
+use crate::simulation::params::{CollisionStage, CourantLimits, Outflow, Shifting, TimeStep};
 use crate::simulation::state::{Simulation, context};
 use crate::space::Vector;
 use rayon::prelude::*;
@@ -105,27 +105,95 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         Ok(())
     }
 
-    /// The step size for the next step: the Courant limit C l₀ / |u|max capped at Δt_max,
-    /// and the viscous limit 0.2 l₀²/ν when ν > 0.
+    /// The step size for the next step: [`TimeStep::Fixed`]'s, or the limits of
+    /// [`CourantLimits`]: the Courant limit C l₀ / |u|max, the wave limit
+    /// C_g l₀ / √(|g| H) with H the water's depth along g, the cap Δt_max, and the
+    /// viscous limit 0.2 l₀²/ν when ν > 0.
     pub fn next_dt(&self) -> f64 {
         match self.config.params.time_step {
             TimeStep::Fixed(dt) => dt,
-            TimeStep::Courant { courant, max } => {
+            TimeStep::Courant(CourantLimits {
+                courant,
+                wave_courant,
+                max,
+            }) => {
+                let p = &self.config.params;
                 let mut dt = max;
                 // The fluid's and the moving bodies' fastest particle.
                 let speed = self.state.max_speed.max(self.scene.bodies.max_speed);
                 if speed > 0.0 {
-                    dt = dt.min(courant * self.config.params.l0 / speed);
+                    dt = dt.min(courant * p.l0 / speed);
                 }
-                if self.config.params.viscosity > 0.0 {
-                    dt = dt.min(
-                        0.2 * self.config.params.l0 * self.config.params.l0
-                            / self.config.params.viscosity,
-                    );
+                let g = p.gravity.length();
+                if wave_courant > 0.0 && g > 0.0 {
+                    let wave = (g * self.water_depth()).sqrt();
+                    if wave > 0.0 {
+                        dt = dt.min(wave_courant * p.l0 / wave);
+                    }
+                }
+                if p.viscosity > 0.0 {
+                    dt = dt.min(0.2 * p.l0 * p.l0 / p.viscosity);
                 }
                 dt
             }
         }
+    }
+
+    /// H: the depth of the water, along g: the longest run of fluid heights without a
+    /// gap of l₀ (heights binned at l₀, the number of occupied bins in a row, times l₀).
+    /// In still water it is the depth; a jet or a run-up that hangs together counts
+    /// with its water, a droplet thrown clear of it does not (0 without fluid or
+    /// gravity).
+    fn water_depth(&self) -> f64 {
+        let g = self.config.params.gravity;
+        let g_len = g.length();
+        let nf = self.state.fluid;
+        if nf == 0 || g_len == 0.0 {
+            return 0.0;
+        }
+        let up = g * (-1.0 / g_len);
+        let heights = &self.state.positions[..nf];
+        let (lo, hi) = heights
+            .par_iter()
+            .map(|r| {
+                let z = r.dot(up);
+                (z, z)
+            })
+            .reduce(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            );
+        // Bins l₀ wide centred on lo + k l₀, so that the layers of a lattice fall into
+        // bins of their own; the domain bounds their number, a cap keeps a
+        // pathological one in memory.
+        const MAX_BINS: f64 = (1 << 20) as f64;
+        let width = self.config.params.l0.max((hi - lo) / MAX_BINS);
+        let bins = ((hi - lo) / width).round() as usize + 1;
+        let bin = |z: f64| (((z - lo) / width).round() as usize).min(bins - 1);
+        let occupied = heights
+            .par_chunks(4096)
+            .fold(
+                || vec![false; bins],
+                |mut seen, chunk| {
+                    for r in chunk {
+                        seen[bin(r.dot(up))] = true;
+                    }
+                    seen
+                },
+            )
+            .reduce(
+                || vec![false; bins],
+                |mut a, b| {
+                    a.iter_mut().zip(b).for_each(|(x, y)| *x |= y);
+                    a
+                },
+            );
+        let (mut run, mut longest) = (0usize, 0usize);
+        for &o in &occupied {
+            run = if o { run + 1 } else { 0 };
+            longest = longest.max(run);
+        }
+        longest as f64 * width
     }
 
     /// Advances one time step: the stages of the semi-implicit algorithm (paper eqs. 8–12).
