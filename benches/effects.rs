@@ -1,6 +1,7 @@
 //! The price of each opt-in effect (issue: a scene pays only for what it asks for): the
 //! whole-step time of one 3D scene — a block of about 20k fluid particles collapsing in a
-//! tank past a plate — with nothing extra, then with each effect switched on alone:
+//! tank past a plate — with nothing extra, with the time step's wave limit left out, then
+//! with each effect switched on alone:
 //! viscosity (ν = 1e-6 m²/s), the collision correction, four probes, the plate as a
 //! measured obstacle (rather than a plain boundary), a moving plate, particle shifting,
 //! the free-surface asymmetry test, the CSV time series, and the CSV with a ParaView
@@ -11,7 +12,10 @@ use glam::DVec3;
 use mps::dynamics::Kinematics;
 use mps::operators::free_surface::Asymmetry;
 use mps::scene::geometry::{BoxShape, Tank};
-use mps::{Collision, OutputConfig, Parameters, Probe, Shifting, Simulation, SimulationBuilder};
+use mps::{
+    Collision, CourantLimits, OutputConfig, Parameters, Probe, Shifting, Simulation,
+    SimulationBuilder, TimeStep,
+};
 use std::time::Duration;
 
 const L0: f64 = 0.01;
@@ -57,6 +61,19 @@ fn benches(c: &mut Criterion) {
     };
     let cases: Vec<(&str, SimulationBuilder<DVec3>)> = vec![
         ("baseline", scene(base).boundary(plate())),
+        (
+            // The wave limit of the step left out: what finding the water's depth H
+            // costs every step (the scene is below the limit, so the steps are alike).
+            "no_wave_limit",
+            scene(Parameters {
+                time_step: TimeStep::Courant(CourantLimits {
+                    wave_courant: 0.0,
+                    ..CourantLimits::default()
+                }),
+                ..base
+            })
+            .boundary(plate()),
+        ),
         (
             "viscosity",
             scene(Parameters {
