@@ -276,9 +276,11 @@ pub enum StepError {
     },
     /// The flow ran away: a fluid particle moves faster than the scene's speed limit
     /// ([`Parameters::speed_limit`](crate::Parameters::speed_limit)), the signature of a
-    /// numerical blow-up (in a dam break, particles squeezed against a wall in the run-up).
+    /// numerical blow-up (in a dam break, particles squeezed against a wall in the run-up;
+    /// in still water deeper than about 120 layers, the pressure source's jitter,
+    /// docs/stability.md).
     #[error(
-        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; enable the collision correction (Parameters::collision), lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
+        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; enable the collision correction (Parameters::collision; in water deeper than about 120 layers on the predicted state, CollisionStage::Predicted, or lower the source's relaxation), lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
     )]
     Runaway {
         /// Step number.
