@@ -126,7 +126,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 }
                 let g = p.gravity.length();
                 if wave_courant > 0.0 && g > 0.0 {
-                    let wave = (g * self.water_depth()).sqrt();
+                    let wave = (g * self.water_depth(p.gravity * (-1.0 / g))).sqrt();
                     if wave > 0.0 {
                         dt = dt.min(wave_courant * p.l0 / wave);
                     }
@@ -139,20 +139,16 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         }
     }
 
-    /// H: the depth of the water, along g: the longest run of fluid heights without a
-    /// gap of l₀ (heights binned at l₀, the number of occupied bins in a row, times l₀).
-    /// In still water it is the depth; a jet or a run-up that hangs together counts
-    /// with its water, a droplet thrown clear of it does not (0 without fluid or
-    /// gravity).
-    fn water_depth(&self) -> f64 {
-        let g = self.config.params.gravity;
-        let g_len = g.length();
-        let nf = self.state.fluid;
-        if nf == 0 || g_len == 0.0 {
+    /// H: the depth of the water along the unit vector `up` (against g): the longest run
+    /// of fluid heights without a gap of l₀ (heights binned at l₀, the number of
+    /// occupied bins in a row, times l₀). In still water it is the depth; a jet or a
+    /// run-up that hangs together counts with its water, a droplet thrown clear of it
+    /// does not (0 without fluid).
+    fn water_depth(&self, up: V) -> f64 {
+        let heights = &self.state.positions[..self.state.fluid];
+        if heights.is_empty() {
             return 0.0;
         }
-        let up = g * (-1.0 / g_len);
-        let heights = &self.state.positions[..nf];
         let (lo, hi) = heights
             .par_iter()
             .map(|r| {
