@@ -6,8 +6,10 @@
 //! Each system is the one solved in the 20th step of a block of water n particles on a
 //! side collapsing in a tank twice as long (l₀ = 0.01 m, rₑ = 2.1 l₀)
 //! ([`Simulation::pressure_system`]). Every solver solves it `--repeat` times from a zero
-//! start and from the 19th step's pressure (a warm start, as in a run); the table gives
-//! the median wall time of each.
+//! start and from the 19th step's pressure (a warm start, as in a run), the solvers in
+//! turn round after round; the table gives the median wall time of each, and of the warm
+//! solves' set-up. `--only default,f32` keeps the configurations whose names contain
+//! one of the words.
 //!
 //! The incomplete Cholesky factorisation IC(0) comes from the faer-precond crate, plugged
 //! in through the [`Preconditioner`] trait as any user's own preconditioner would be.
@@ -188,7 +190,32 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn study(label: &str, system: &PressureSystem, warm: &[f64], fluid: usize, repeat: usize) {
+/// One solve from `start`: its wall time and report.
+fn timed(
+    solver: &mut dyn LinearSolver,
+    system: &PressureSystem,
+    start: &[f64],
+) -> (
+    f64,
+    Result<mps::pressure::solver::SolveReport, SolveFailure>,
+) {
+    let mut x = start.to_vec();
+    let t = Instant::now();
+    let report = solver.solve(system, &mut x);
+    (t.elapsed().as_secs_f64(), report)
+}
+
+/// The table of one system. The configurations run in turn, round after round (`repeat`
+/// rounds, each solving cold and then warm with every configuration), so that a drift of
+/// the machine's speed reaches every configuration alike.
+fn study(
+    label: &str,
+    system: &PressureSystem,
+    warm: &[f64],
+    fluid: usize,
+    repeat: usize,
+    only: &[String],
+) {
     println!(
         "\n{label}: {fluid} fluid particles, {} unknowns, {} off-diagonal non-zeros",
         system.unknowns(),
@@ -198,32 +225,36 @@ fn study(label: &str, system: &PressureSystem, warm: &[f64], fluid: usize, repea
         "| solver | set-up (ms) | cold: iterations | cold: solve (ms) | warm: iterations | warm: solve (ms) | residual |"
     );
     println!("|---|---|---|---|---|---|---|");
-    for (name, mut solver) in configurations() {
-        if name == "cholesky" && system.unknowns() > 40_000 {
-            continue;
+    let mut solvers: Vec<_> = configurations()
+        .into_iter()
+        .filter(|(name, _)| !(*name == "cholesky" && system.unknowns() > 40_000))
+        .filter(|(name, _)| only.is_empty() || only.iter().any(|o| name.contains(o.as_str())))
+        .collect();
+    let zero = vec![0.0; system.unknowns()];
+    let mut times = vec![(Vec::new(), Vec::new(), Vec::new()); solvers.len()];
+    let mut last = Vec::new();
+    for _ in 0..repeat {
+        last.clear();
+        for ((_, solver), (cold_t, warm_t, setup_t)) in solvers.iter_mut().zip(&mut times) {
+            let (t, cold) = timed(solver.as_mut(), system, &zero);
+            cold_t.push(t);
+            let (t, warm) = timed(solver.as_mut(), system, warm);
+            warm_t.push(t);
+            setup_t.push(warm.as_ref().map_or(0.0, |w| w.setup_seconds));
+            last.push((cold, warm));
         }
-        let mut runs = |start: &[f64]| {
-            let mut times = Vec::new();
-            let mut last = None;
-            for _ in 0..repeat {
-                let mut x = start.to_vec();
-                let t = Instant::now();
-                let report = solver.solve(system, &mut x);
-                times.push(t.elapsed().as_secs_f64());
-                last = Some(report);
-            }
-            (median(times), last.expect("one run"))
-        };
-        let (cold_t, cold) = runs(&vec![0.0; system.unknowns()]);
-        let (warm_t, warm_r) = runs(warm);
-        match (cold, warm_r) {
+    }
+    for (((name, _), (cold_t, warm_t, setup_t)), (cold, warm)) in
+        solvers.iter().zip(times).zip(last)
+    {
+        match (cold, warm) {
             (Ok(c), Ok(w)) => println!(
                 "| {name} | {:.1} | {} | {:.1} | {} | {:.1} | {:.1e} |",
-                w.setup_seconds * 1e3,
+                median(setup_t) * 1e3,
                 c.iterations,
-                cold_t * 1e3,
+                median(cold_t) * 1e3,
                 w.iterations,
-                warm_t * 1e3,
+                median(warm_t) * 1e3,
                 w.residual
             ),
             (c, w) => println!("| {name} | failed: {c:?} / {w:?} |"),
@@ -237,13 +268,21 @@ struct Options {
     /// Scenes as dim:n, comma-separated (n particles along an edge).
     #[arg(long, value_delimiter = ',', default_values_t = ["3d:22".to_string(), "3d:47".into(), "2d:140".into(), "2d:280".into()])]
     sizes: Vec<String>,
-    /// Timed repetitions of each solve.
+    /// Timed repetitions of each solve (rounds over all the configurations).
     #[arg(long, default_value_t = 3)]
     repeat: usize,
+    /// Only the configurations whose names contain one of these, comma-separated (all by
+    /// default).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let Options { sizes, repeat } = <Options as clap::Parser>::parse();
+    let Options {
+        sizes,
+        repeat,
+        only,
+    } = <Options as clap::Parser>::parse();
     println!("threads: {}", rayon::current_num_threads());
     for s in sizes {
         let (dim, n) = s.split_once(':').ok_or("sizes are dim:n")?;
@@ -259,6 +298,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &warm,
             fluid,
             repeat,
+            &only,
         );
     }
     Ok(())

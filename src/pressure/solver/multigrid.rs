@@ -63,8 +63,10 @@ pub struct MultigridParams {
     /// The coarsest level is solved directly once it has at most this many rows.
     pub coarse_rows: usize,
     /// Store the level matrices in f32 (accumulating in f64): fewer bytes per sweep, but
-    /// on the finest level a conversion every set-up; measured slower than f64 at 100k
-    /// unknowns (docs/performance.md), so off by default.
+    /// on the finest level a conversion every set-up. Measured a few per cent faster than
+    /// f64 at 80–110k unknowns, within the machine's noise (docs/performance.md); off by
+    /// default, as another rounding of the preconditioner moves every run's trajectory
+    /// by round-off.
     pub single_precision: bool,
     /// The over-correction α of every coarse correction, x ← x + α P x꜀ (0 < α < 2;
     /// 1 by default: none). A piecewise-constant prolongation gives a correction too
