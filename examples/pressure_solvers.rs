@@ -23,7 +23,7 @@ use mps::pressure::incompressibility::PressureSystem;
 use mps::pressure::solver::{
     CgParams, Cholesky, ConjugateGradient, Cycle, Jacobi, LinearSolver, Multigrid, MultigridParams,
 };
-use mps::pressure::solver::{Preconditioner, SolveFailure};
+use mps::pressure::solver::{Preconditioner, SolveFailure, SolveReport};
 use mps::scene::geometry::{BoxShape, Tank};
 use mps::{Parameters, Simulation, Vector};
 use std::time::Instant;
@@ -195,10 +195,7 @@ fn timed(
     solver: &mut dyn LinearSolver,
     system: &PressureSystem,
     start: &[f64],
-) -> (
-    f64,
-    Result<mps::pressure::solver::SolveReport, SolveFailure>,
-) {
+) -> (f64, Result<SolveReport, SolveFailure>) {
     let mut x = start.to_vec();
     let t = Instant::now();
     let report = solver.solve(system, &mut x);
