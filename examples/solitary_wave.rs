@@ -13,7 +13,7 @@ use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::{Collision, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, TimeStep};
-use series::{column_level, travel_time};
+use series::{column_level, moving_average, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -90,17 +90,31 @@ struct Options {
 struct Crest {
     x: f64,
     height: f64,
+    smoothed: f64,
+    width: f64,
     time: f64,
 }
 
-/// The crest at gauge `k`: its height is the highest level seen; its time the centroid
-/// of the level's excess over half that height, which is steadier than the time of the
-/// highest sample (the level moves in steps of l₀ as particles pass).
-fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
+/// The crest at gauge `k`: its height is the highest level seen; its smoothed height the
+/// highest of the level's centred moving average over `window` seconds; its width how
+/// long that average stays above half its highest value; its time the
+/// centroid of the level's excess over half the highest level, which is steadier than
+/// the time of the highest sample (the level moves in steps of l₀²/h as particles pass).
+fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64, window: f64) -> Crest {
     let height = rows
         .iter()
         .map(|(_, v)| v[k] - h)
         .fold(f64::NEG_INFINITY, f64::max);
+    let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let levels: Vec<f64> = rows.iter().map(|r| r.1[k] - h).collect();
+    let average = moving_average(&times, &levels, window);
+    let smoothed = average.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let width = times
+        .windows(2)
+        .zip(&average)
+        .filter(|&(_, &a)| a > 0.5 * smoothed)
+        .map(|(t, _)| t[1] - t[0])
+        .sum();
     let (mut sw, mut swt) = (0.0, 0.0);
     for (t, v) in rows {
         let w = v[k] - h - 0.5 * height;
@@ -112,6 +126,8 @@ fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64) -> Crest {
     Crest {
         x,
         height,
+        smoothed,
+        width,
         time: swt / sw,
     }
 }
@@ -238,12 +254,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     writeln!(
         summary,
-        "{:>5} {:>8} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8} {:>9} {:>8} {:>5}",
+        "{:>5} {:>8} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>9} {:>8} {:>5}",
         "A/h",
         "gauge x",
         "crest A",
         "theory A",
         "err A",
+        "smooth A",
+        "err sm",
+        "width",
         "c meas",
         "c theory",
         "err c",
@@ -361,14 +380,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o.out.join(format!("gauges_A{ratio}.csv")),
             gauge_csv(&xs, &rows, h),
         )?;
+        // The smoothing window 0.2/(k c): a centred mean of A sech²(k c t) over w lowers
+        // its peak by (k c w)²/12 of A, 0.33%, and averages out the level's steps.
+        let k = piston.wave_number();
+        let window = 0.2 / (k * c);
+        // The theory's duration above A/2: sech² = 1/2 at k c t = ±acosh √2.
+        let width_theory = 2.0 * std::f64::consts::SQRT_2.acosh() / (k * c);
         let crests: Vec<Crest> = xs
             .iter()
             .enumerate()
-            .map(|(k, &x)| crest(&rows, k, x, h))
+            .map(|(i, &x)| crest(&rows, i, x, h, window))
             .collect();
         // The profile at the first gauge, against A sech²(k (x − c (t − t_crest))) about
         // the measured crest time, over the wave's body (η > A/10 in theory).
-        let k = piston.wave_number();
         let g0 = &crests[0];
         let (mut sum, mut n) = (0.0, 0);
         for (t, v) in &rows {
@@ -389,11 +413,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             writeln!(
                 summary,
-                "{ratio:5.2} {:8.3} {:9.4} {:9.4} {:+7.1}% {:9.3} {:9.3} {:+7.1}% {:9.3} {wall:8.1} {left:5}",
+                "{ratio:5.2} {:8.3} {:9.4} {:9.4} {:+7.1}% {:9.4} {:+7.1}% {:8.3} {:9.3} {:9.3} {:+7.1}% {:9.3} {wall:8.1} {left:5}",
                 cr.x,
                 cr.height,
                 amplitude,
                 100.0 * (cr.height - amplitude) / amplitude,
+                cr.smoothed,
+                100.0 * (cr.smoothed - amplitude) / amplitude,
+                cr.width / width_theory,
                 measured_c,
                 c,
                 100.0 * (measured_c - c) / c,
@@ -403,7 +430,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     writeln!(
         summary,
-        "c meas: gauge distance from the previous gauge over the lag of the two levels' largest cross-correlation; crest A: the highest level less h; prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A; left: fluid particles thrown out of the domain (removed)"
+        "c meas: gauge distance from the previous gauge over the lag of the two levels' largest cross-correlation; crest A: the highest level less h; smooth A: the highest of the level's centred moving average over 0.2/(k c), less h (the mean lowers A sech² by 0.33%); width: how long that mean stays above half its highest value, over the theory's 2 acosh(√2)/(k c); prof rms: RMS of η − A sech²(k c (t − t_crest)) at the first gauge where the theory exceeds A/10, over A; left: fluid particles thrown out of the domain (removed)"
     )?;
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), summary)?;

@@ -188,7 +188,8 @@ impl SolitaryFlume {
 /// [`Simulation::left_domain`] ([`Outflow::Remove`]), as in the column case. Its pressure
 /// gradient is the piezometric form ([`GradientForm::MinimumPiezometric`]): with the
 /// minimum-pressure form the crest lost 35–45% of its height by 30 h; with this one it
-/// keeps it within 10% at A/h = 0.1–0.3, h/20 (docs/validation.md, rung 5). Add gauges
+/// is 7–17% below A at 10, 20 and 30 h for A/h = 0.1–0.3 at h/20, read from the smoothed
+/// level (docs/validation.md, rung 5). Add gauges
 /// with [`Probe::water_level`] at `(x, 0)`.
 ///
 /// # Errors
