@@ -13,7 +13,7 @@ use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::{Collision, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, TimeStep};
-use series::{column_level, moving_average, travel_time};
+use series::{column_level, moving_average, peak, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -95,20 +95,17 @@ struct Crest {
     time: f64,
 }
 
-/// The crest at gauge `k`: its height is the highest level seen; its smoothed height the
-/// highest of the level's centred moving average over `window` seconds; its width how
-/// long that average stays above half its highest value; its time the
-/// centroid of the level's excess over half the highest level, which is steadier than
-/// the time of the highest sample (the level moves in steps of l₀²/h as particles pass).
-fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64, window: f64) -> Crest {
-    let height = rows
-        .iter()
-        .map(|(_, v)| v[k] - h)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let levels: Vec<f64> = rows.iter().map(|r| r.1[k] - h).collect();
-    let average = moving_average(&times, &levels, window);
-    let smoothed = average.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+/// The crest of one gauge's `level` series (sampled at `times`): its height is the
+/// highest level seen, less `h`; its smoothed height the highest of the level's centred
+/// moving average over `window` seconds; its width how long that average stays above
+/// half its highest value; its time the centroid of the level's excess over half the
+/// highest level, which is steadier than the time of the highest sample (the level moves
+/// in steps of l₀²/h as particles pass).
+fn crest(times: &[f64], level: &[f64], x: f64, h: f64, window: f64) -> Crest {
+    let eta: Vec<f64> = level.iter().map(|v| v - h).collect();
+    let height = peak(times, &eta).0;
+    let average = moving_average(times, &eta, window);
+    let smoothed = peak(times, &average).0;
     let width = times
         .windows(2)
         .zip(&average)
@@ -116,8 +113,8 @@ fn crest(rows: &[(f64, Vec<f64>)], k: usize, x: f64, h: f64, window: f64) -> Cre
         .map(|(t, _)| t[1] - t[0])
         .sum();
     let (mut sw, mut swt) = (0.0, 0.0);
-    for (t, v) in rows {
-        let w = v[k] - h - 0.5 * height;
+    for (t, e) in times.iter().zip(&eta) {
+        let w = e - 0.5 * height;
         if w > 0.0 {
             sw += w;
             swt += w * t;
@@ -386,10 +383,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let window = 0.2 / (k * c);
         // The theory's duration above A/2: sech² = 1/2 at k c t = ±acosh √2.
         let width_theory = 2.0 * std::f64::consts::SQRT_2.acosh() / (k * c);
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let levels: Vec<Vec<f64>> = (0..xs.len())
+            .map(|i| rows.iter().map(|r| r.1[i]).collect())
+            .collect();
         let crests: Vec<Crest> = xs
             .iter()
-            .enumerate()
-            .map(|(i, &x)| crest(&rows, i, x, h, window))
+            .zip(&levels)
+            .map(|(&x, level)| crest(&times, level, x, h, window))
             .collect();
         // The profile at the first gauge, against A sech²(k (x − c (t − t_crest))) about
         // the measured crest time, over the wave's body (η > A/10 in theory).
@@ -403,13 +404,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let profile_rms = (sum / n.max(1) as f64).sqrt() / amplitude;
-        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
-        let gauge = |k: usize| -> Vec<f64> { rows.iter().map(|r| r.1[k]).collect() };
         for (i, cr) in crests.iter().enumerate() {
             let measured_c = if i == 0 {
                 f64::NAN
             } else {
-                (cr.x - crests[i - 1].x) / travel_time(&times, &gauge(i - 1), &gauge(i), true)
+                (cr.x - crests[i - 1].x) / travel_time(&times, &levels[i - 1], &levels[i], true)
             };
             writeln!(
                 summary,
