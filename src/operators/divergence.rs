@@ -7,7 +7,8 @@ use crate::space::Vector;
 
 /// ⟨∇·u⟩ᵢ = (d/n⁰) Σ_{j≠i} (uⱼ − uᵢ)·(rⱼ − rᵢ) wᵢⱼ / |rⱼ − rᵢ|² (the divergence model of
 /// Koshizuka & Oka 1996, the gradient model applied to a vector field), over every
-/// neighbour: wall and dummy particles carry their (zero) velocity.
+/// neighbour: wall and dummy particles carry their solid's velocity (zero for a standing
+/// one).
 #[inline]
 pub fn velocity_divergence<V: Vector>(ctx: &OperatorContext<'_, V>, u: &[V], i: usize) -> f64 {
     let (ri, ui) = (ctx.positions[i], u[i]);

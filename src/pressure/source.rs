@@ -65,7 +65,8 @@ pub struct SourceInput<'a, V: Vector, K: Kernel> {
     pub kernel: &'a K,
     /// Number-density support radius rₑ (m).
     pub re: f64,
-    /// Velocities u* after the explicit stage (zero for boundary particles).
+    /// Velocities u* after the explicit stage (a solid particle carries its solid's, zero
+    /// for a standing one).
     pub velocities: &'a [V],
     /// Number density n* at r*.
     pub n_star: &'a [f64],
