@@ -16,13 +16,14 @@
 //! [--profile]` (`--profile` prints the still tank's RMS speed and mean pressure, and the
 //! closed box's mean pressure, layer by layer).
 
+#[path = "common/options.rs"]
+mod options;
+
 use glam::DVec2;
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::scene::geometry::{BoxShape, Difference, Tank};
-use mps::{
-    Collision, Parameters, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, Simulation,
-};
+use mps::{Collision, Parameters, PressureLaplacian, PressureSource, Simulation};
 use std::io::Write;
 
 const G: f64 = 9.81;
@@ -70,14 +71,7 @@ fn parameters(c: &Config) -> Parameters<DVec2> {
         p.free_surface.asymmetry = Some(Asymmetry::default());
     }
     if c.shifting {
-        p.shifting = Some(Shifting {
-            speed: if c.relative_shifting {
-                ShiftingSpeed::Relative
-            } else {
-                ShiftingSpeed::Absolute
-            },
-            ..Shifting::default()
-        });
+        p.shifting = Some(options::shifting(c.relative_shifting));
     }
     if c.mixed {
         p.source = PressureSource::Mixed { relaxation: 0.01 };

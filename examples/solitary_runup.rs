@@ -17,6 +17,8 @@
 //!
 //! `cargo run --release --example solitary_runup -- --help` lists the options.
 
+#[path = "common/options.rs"]
+mod options;
 #[path = "common/plot.rs"]
 mod plot;
 #[path = "common/series.rs"]
@@ -24,12 +26,12 @@ mod series;
 
 use glam::DVec2;
 use mps::cases::{SolitaryFlume, solitary_wave_2d};
-use mps::dynamics::SolitaryTheory;
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::scene::geometry::{BoxShape, Conforming, Intersection, Rotated, Shape};
-use mps::{Collision, CourantLimits, FluidOverlap, Shifting, TimeStep};
+use mps::{Collision, CourantLimits, FluidOverlap, TimeStep};
+use options::Theory;
 use series::column_level;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -61,9 +63,17 @@ struct Options {
     /// Switch on the collision correction at this distance (a fraction of l0).
     #[arg(long)]
     collision: Option<f64>,
+    /// The solitary wave the paddle follows: Boussinesq's (Goring 1978, the case's) or
+    /// Rayleigh's (Guizien & Barthélemy 2002).
+    #[arg(long, value_enum, default_value_t = Theory::Boussinesq)]
+    theory: Theory,
     /// Switch on particle shifting with the free-surface asymmetry test.
     #[arg(long)]
     shifting: bool,
+    /// With `--shifting`: scale the shift by each particle's speed relative to its
+    /// neighbours (`ShiftingSpeed::Relative`) instead of its own speed.
+    #[arg(long, requires = "shifting")]
+    relative_shifting: bool,
     /// Use the minimum-pressure gradient (`GradientForm::MinimumPressure`, the flume's
     /// before this release) in place of the case's piezometric form.
     #[arg(long)]
@@ -187,15 +197,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     writeln!(
         summary,
-        "beach: {}; collision correction: {}; shifting with the asymmetry test: {}; gradient: {}",
+        "beach: {}; paddle: {}; collision correction: {}; shifting with the asymmetry test: {}; gradient: {}",
         if o.staircase {
             "on the scene's lattice (staircase)"
         } else {
             "conforming (particles in layers parallel to the slope)"
         },
+        o.theory.describe(),
         o.collision
             .map_or("off".to_string(), |d| format!("{d} l0, e = 0.2")),
-        if o.shifting { "on" } else { "off" },
+        match (o.shifting, o.relative_shifting) {
+            (false, _) => "off",
+            (true, false) => "on",
+            (true, true) => "on (relative speed)",
+        },
         if o.minimum_pressure_gradient {
             "minimum pressure"
         } else {
@@ -223,7 +238,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             amplitude,
             length,
             l0,
-            theory: SolitaryTheory::Boussinesq,
+            theory: o.theory.into(),
         };
         let piston = flume.piston()?;
         let (c, k) = (piston.celerity(), piston.wave_number());
@@ -244,7 +259,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ..Collision::default()
         });
         if o.shifting {
-            params.shifting = Some(Shifting::default());
+            params.shifting = Some(options::shifting(o.relative_shifting));
             params.free_surface.asymmetry = Some(Asymmetry::default());
         }
         if o.minimum_pressure_gradient {

@@ -4,15 +4,17 @@
 //!
 //! `cargo run --release --example solitary_wave -- --help` lists the options.
 
+#[path = "common/options.rs"]
+mod options;
 #[path = "common/series.rs"]
 mod series;
 
 use mps::cases::{SOLITARY_COLLISION, SolitaryFlume, solitary_wave_2d};
-use mps::dynamics::SolitaryTheory;
 use mps::operators::free_surface::Asymmetry;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
-use mps::{Collision, PressureLaplacian, PressureSource, Shifting, ShiftingSpeed, TimeStep};
+use mps::{Collision, PressureLaplacian, PressureSource, TimeStep};
+use options::Theory;
 use series::{column_level, moving_average, peak, travel_time};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -170,24 +172,6 @@ enum Gradient {
     Piezometric,
 }
 
-/// The solitary wave of the paddle's path (`--theory`).
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-enum Theory {
-    /// Boussinesq's, k = √(3A/4h³): Goring's procedure (the case's).
-    Boussinesq,
-    /// Rayleigh's, k = √(3A/(4h²(h + A))): Guizien & Barthélemy's procedure.
-    Rayleigh,
-}
-
-impl From<Theory> for SolitaryTheory {
-    fn from(t: Theory) -> Self {
-        match t {
-            Theory::Boussinesq => SolitaryTheory::Boussinesq,
-            Theory::Rayleigh => SolitaryTheory::Rayleigh,
-        }
-    }
-}
-
 /// The command-line name of an option's value, for the summary's heading.
 fn value_name(v: impl clap::ValueEnum) -> String {
     v.to_possible_value()
@@ -214,10 +198,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         summary,
         "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; paddle: {}; shifting with the asymmetry test: {}{}; higher-order Laplacian: {}; source: {}{}; gradient: {}; collision correction: {}; largest time step: {}",
         o.layers,
-        match o.theory {
-            Theory::Boussinesq => "Boussinesq's wave (Goring 1978)",
-            Theory::Rayleigh => "Rayleigh's wave (Guizien & Barthelemy 2002)",
-        },
+        o.theory.describe(),
         on_off(o.shifting),
         if o.relative_shifting {
             " (relative speed)"
@@ -287,14 +268,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ));
         let mut params = *builder.parameters_ref();
         if o.shifting {
-            params.shifting = Some(Shifting {
-                speed: if o.relative_shifting {
-                    ShiftingSpeed::Relative
-                } else {
-                    ShiftingSpeed::Absolute
-                },
-                ..Shifting::default()
-            });
+            params.shifting = Some(options::shifting(o.relative_shifting));
             params.free_surface.asymmetry = Some(Asymmetry::default());
         }
         if o.higher_order_laplacian {

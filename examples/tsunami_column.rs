@@ -4,6 +4,8 @@
 //!
 //! `cargo run --release --example tsunami_column -- --help` lists the options.
 
+#[path = "common/options.rs"]
+mod options;
 #[path = "common/plot.rs"]
 mod plot;
 
@@ -188,14 +190,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         params.sort_fluid_every = (k > 0).then_some(k);
     }
     if o.shifting {
-        params.shifting = Some(mps::Shifting {
-            speed: if o.relative_shifting {
-                mps::ShiftingSpeed::Relative
-            } else {
-                mps::ShiftingSpeed::Absolute
-            },
-            ..mps::Shifting::default()
-        });
+        params.shifting = Some(options::shifting(o.relative_shifting));
     }
     if o.asymmetry {
         params.free_surface.asymmetry = Some(mps::operators::free_surface::Asymmetry::default());

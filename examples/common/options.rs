@@ -1,0 +1,47 @@
+//! Command-line values shared by the examples (through `#[path]`, not library API): the
+//! solitary wave a paddle follows, and particle shifting by either speed.
+#![allow(dead_code)]
+
+use mps::dynamics::SolitaryTheory;
+use mps::{Shifting, ShiftingSpeed};
+
+/// Particle shifting with its default settings, scaled by each particle's speed relative
+/// to its neighbours (`relative`, `ShiftingSpeed::Relative`) or by its own speed.
+pub fn shifting(relative: bool) -> Shifting {
+    Shifting {
+        speed: if relative {
+            ShiftingSpeed::Relative
+        } else {
+            ShiftingSpeed::Absolute
+        },
+        ..Shifting::default()
+    }
+}
+
+/// The solitary wave of the paddle's path (`--theory`).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Theory {
+    /// Boussinesq's, k = √(3A/4h³): Goring's procedure (the case's).
+    Boussinesq,
+    /// Rayleigh's, k = √(3A/(4h²(h + A))): Guizien & Barthélemy's procedure.
+    Rayleigh,
+}
+
+impl Theory {
+    /// The name the summaries print.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Theory::Boussinesq => "Boussinesq's wave (Goring 1978)",
+            Theory::Rayleigh => "Rayleigh's wave (Guizien & Barthelemy 2002)",
+        }
+    }
+}
+
+impl From<Theory> for SolitaryTheory {
+    fn from(t: Theory) -> Self {
+        match t {
+            Theory::Boussinesq => SolitaryTheory::Boussinesq,
+            Theory::Rayleigh => SolitaryTheory::Rayleigh,
+        }
+    }
+}
