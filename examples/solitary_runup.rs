@@ -206,11 +206,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         o.theory.describe(),
         o.collision
             .map_or("off".to_string(), |d| format!("{d} l0, e = 0.2")),
-        match (o.shifting, o.relative_shifting) {
-            (false, _) => "off",
-            (true, false) => "on",
-            (true, true) => "on (relative speed)",
-        },
+        options::shifting_label(o.shifting, o.relative_shifting),
         if o.minimum_pressure_gradient {
             "minimum pressure"
         } else {

@@ -196,15 +196,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut summary = String::new();
     writeln!(
         summary,
-        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; paddle: {}; shifting with the asymmetry test: {}{}; higher-order Laplacian: {}; source: {}{}; gradient: {}; collision correction: {}; largest time step: {}",
+        "solitary_wave: h = {h} m, l0 = {l0} m (h/{}), gauges at x = {xs:?} m, flume {length} m; paddle: {}; shifting with the asymmetry test: {}; higher-order Laplacian: {}; source: {}{}; gradient: {}; collision correction: {}; largest time step: {}",
         o.layers,
         o.theory.describe(),
-        on_off(o.shifting),
-        if o.relative_shifting {
-            " (relative speed)"
-        } else {
-            ""
-        },
+        options::shifting_label(o.shifting, o.relative_shifting),
         on_off(o.higher_order_laplacian),
         value_name(o.source),
         o.relaxation

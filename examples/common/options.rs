@@ -18,6 +18,15 @@ pub fn shifting(relative: bool) -> Shifting {
     }
 }
 
+/// How the summaries name the shifting settings: "off", "on", or "on (relative speed)".
+pub fn shifting_label(on: bool, relative: bool) -> &'static str {
+    match (on, relative) {
+        (false, _) => "off",
+        (true, false) => "on",
+        (true, true) => "on (relative speed)",
+    }
+}
+
 /// The solitary wave of the paddle's path (`--theory`).
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum Theory {
