@@ -263,12 +263,14 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
 
 /// Two heavy squares (0.08 m, 2000 kg/m³), one above the other with 3 l₀ of water
 /// between, l₀ = 0.01 m: both sink, the lower one onto the floor and the upper one onto
-/// the lower one, where it has landed at 0.8 s (the two within l₀ of each other, the
-/// upper one approaching the lower slower than 0.05 m/s). It rests on the water between
-/// them, which the pressure holds about l₀/2 thick and which has no friction (contact
-/// friction acts only where the surfaces touch), so the water's jitter slides it
-/// sideways (at 0.8 s it moves at 0.117 m/s relative to the lower one, 0.034 m/s of it
-/// vertical) and later off, and it tips over the lower one's edge. Through all of it, to 2.5 s, every particle of either body stays at
+/// the lower one, where it has landed at 0.8 s (the two within l₀ of each other, and the
+/// upper one's vertical speed relative to the lower one, averaged over 0.7–0.9 s, under
+/// 0.05 m/s: the water's jitter shakes it at some 0.02–0.05 m/s RMS, so one sample can
+/// exceed that bound either way, and the mean over 0.2 s, some 200 steps, is the
+/// approach). It rests on the water between them, which the pressure holds about l₀/2
+/// thick and which has no friction (contact friction acts only where the surfaces
+/// touch), so the jitter slides it sideways (the test prints its speed relative to the
+/// lower one at 0.8 s) and later off, and it tips over the lower one's edge. Through all of it, to 2.5 s, every particle of either body stays at
 /// least 0.45 l₀ outside the other body and above the floor (the contact keeps the
 /// surfaces, l₀/2 outside the particles, apart: l₀/2, less the slack of its
 /// finite-difference normal). The water between the bodies is squeezed as the upper one
@@ -330,20 +332,29 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
     };
     let (mut least, mut lowest) = (f64::INFINITY, f64::INFINITY);
     let mut resting = None;
+    // The relative vertical speed over 0.7–0.9 s: sum, sum of squares, samples.
+    let (mut sum, mut squares, mut samples) = (0.0, 0.0, 0);
     while sim.time() < 2.5 {
         sim.step().unwrap();
         let (s, z) = separation(&sim);
         least = least.min(s);
         lowest = lowest.min(z);
+        let (a, b) = (sim.body("lower").unwrap(), sim.body("upper").unwrap());
+        let relative = b.velocity - a.velocity;
+        if (0.7..=0.9).contains(&sim.time()) {
+            sum += relative.y;
+            squares += relative.y * relative.y;
+            samples += 1;
+        }
         if resting.is_none() && sim.time() >= 0.8 {
-            let (a, b) = (sim.body("lower").unwrap(), sim.body("upper").unwrap());
-            let relative = b.velocity - a.velocity;
-            resting = Some((gap(&sim), relative.y.abs(), relative.length()));
+            resting = Some((gap(&sim), relative.length()));
         }
     }
-    let (g, approach, speed) = resting.unwrap();
+    let (g, speed) = resting.unwrap();
+    let approach = (sum / samples as f64).abs();
+    let jitter = (squares / samples as f64).sqrt();
     println!(
-        "stack: at 0.8 s gap {:.3} l0, approach {approach:.3} m/s, relative speed {speed:.3} m/s; closest {:.3} l0 to the other, {:.3} l0 to the floor",
+        "stack: at 0.8 s gap {:.3} l0, relative speed {speed:.3} m/s; over 0.7-0.9 s mean approach {approach:.3} m/s, RMS {jitter:.3} m/s ({samples} steps); closest {:.3} l0 to the other, {:.3} l0 to the floor",
         g / l0,
         least / l0,
         lowest / l0

@@ -2,8 +2,8 @@
 //! a given time.
 
 use crate::dynamics::contact;
-use crate::dynamics::floating::FloatingState;
-use crate::dynamics::motion::{Kinematics, SharedMotion};
+use crate::dynamics::floating::{FloatingState, VALUES};
+use crate::dynamics::motion::{Kinematics, RigidAcceleration, SharedMotion};
 use crate::scene::obstacle::Obstacle;
 use crate::scene::penetration::Solids;
 use crate::space::Vector;
@@ -22,9 +22,10 @@ pub(crate) struct MovingBody<V: Vector> {
     pub reference: Vec<V>,
     /// Each obstacle face's area vector on the body as built (turned with the body).
     pub faces: Vec<V>,
-    /// The time and the centre's velocity of the last placement (a prescribed body's
-    /// acceleration over a step is the change of its velocity since then).
-    pub last: Option<(f64, V)>,
+    /// The time, the centre's velocity and the angular velocity of the last placement (a
+    /// prescribed body's acceleration over a step is the change of its velocities since
+    /// then).
+    pub last: Option<(f64, V, [f64; 3])>,
 }
 
 /// What moves a body: a prescribed motion, or the fluid and gravity.
@@ -116,17 +117,26 @@ impl<V: Vector> Bodies<V> {
                 for (face, &area) in obstacles[o].particles.faces.iter_mut().zip(&b.faces) {
                     face.1 = kin.rotate(area);
                 }
-                // A prescribed obstacle's face pressure subtracts the centre's mean
-                // acceleration over the step, (v(t) − v(t₀))/(t − t₀) (Adami et al. 2012,
-                // eq. 27 for a moving wall); placing it back in time (a failed step
-                // undone) keeps the acceleration and only moves the reference.
+                // A prescribed obstacle's face pressure subtracts the acceleration of
+                // each face's point (Adami et al. 2012, eq. 27 for a moving wall): the
+                // centre's and the angular acceleration are the means over the step,
+                // (v(t) − v(t₀))/(t − t₀) and (ω(t) − ω(t₀))/(t − t₀), the centripetal
+                // part from ω(t); placing it back in time (a failed step undone) keeps
+                // the acceleration and only moves the reference.
                 if matches!(b.drive, Drive::Prescribed(_)) {
-                    if let Some((t0, v0)) = b.last
+                    let w = kin.angular_velocity;
+                    if let Some((t0, v0, w0)) = b.last
                         && t > t0
                     {
-                        obstacles[o].acceleration = (kin.velocity - v0) * (1.0 / (t - t0));
+                        let rate = 1.0 / (t - t0);
+                        obstacles[o].acceleration = RigidAcceleration {
+                            linear: (kin.velocity - v0) * rate,
+                            angular: std::array::from_fn(|k| (w[k] - w0[k]) * rate),
+                            angular_velocity: w,
+                            center: kin.center + kin.displacement,
+                        };
                     }
-                    b.last = Some((t, kin.velocity));
+                    b.last = Some((t, kin.velocity, w));
                 }
             }
         }
@@ -149,10 +159,10 @@ impl<V: Vector> Bodies<V> {
     /// Restores the floating bodies' states from [`floating_values`](Self::floating_values);
     /// on a count that does not match, returns the count found.
     pub fn set_floating_values(&mut self, values: &[f64]) -> Result<(), usize> {
-        if values.len() != 21 * self.floating {
+        if values.len() != VALUES * self.floating {
             return Err(values.len());
         }
-        let mut chunks = values.chunks(21);
+        let mut chunks = values.chunks(VALUES);
         for b in &mut self.list {
             if let Drive::Floating(s) = &mut b.drive {
                 let chunk = chunks.next().ok_or(values.len())?;
@@ -190,12 +200,17 @@ impl<V: Vector> Bodies<V> {
     }
 
     /// Each floating body's obstacle takes its torque about the body's centre of mass
-    /// and subtracts its acceleration in the face pressure.
+    /// and subtracts the acceleration of each face's point in the face pressure.
     pub fn sync_obstacles(&self, obstacles: &mut [Obstacle<V>]) {
         for b in &self.list {
             if let (Drive::Floating(s), Some(o)) = (&b.drive, b.obstacle) {
                 obstacles[o].pivot = Some(s.position());
-                obstacles[o].acceleration = s.acceleration;
+                obstacles[o].acceleration = RigidAcceleration {
+                    linear: s.acceleration,
+                    angular: s.angular_acceleration,
+                    angular_velocity: s.omega,
+                    center: s.position(),
+                };
             }
         }
     }
@@ -206,6 +221,62 @@ impl<V: Vector> Bodies<V> {
         for b in &mut self.list {
             for i in &mut b.particles {
                 *i -= removed as u32;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::dynamics::Kinematics;
+    use crate::geometry::{Aabb, BoxShape};
+    use crate::{Parameters, Simulation, TimeStep};
+    use approx::assert_relative_eq;
+    use glam::DVec2;
+
+    /// A plate that turns with a constant angular acceleration ω̇ about its centre while
+    /// the centre accelerates at a: after each step its obstacle's acceleration field is
+    /// a + ω̇ × r − ω(t)² r about the centre where it is now (the step's means of a and
+    /// ω̇ are exact for velocities linear in t).
+    #[test]
+    fn a_turning_obstacle_reads_the_acceleration_of_each_point() {
+        let (a, w0, dw) = (DVec2::new(0.3, -0.2), 0.5, 2.0);
+        let c = DVec2::new(0.6, 0.2);
+        let motion = move |t: f64| {
+            Kinematics::planar(
+                c,
+                a * (0.5 * t * t),
+                w0 * t + 0.5 * dw * t * t,
+                a * t,
+                w0 + dw * t,
+            )
+        };
+        let mut sim = Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0: 0.02,
+                time_step: TimeStep::Fixed(2e-3),
+                ..Parameters::default()
+            })
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.2, 0.2)))
+            .moving_obstacle(
+                "plate",
+                BoxShape::new(DVec2::new(0.5, 0.18), DVec2::new(0.7, 0.22)),
+                motion,
+            )
+            .domain(Aabb::new(DVec2::new(-0.2, -0.2), DVec2::new(1.0, 0.8)))
+            .build()
+            .unwrap();
+        for _ in 0..5 {
+            sim.step().unwrap();
+            let t = sim.time();
+            let field = sim.obstacle("plate").unwrap().acceleration;
+            let (centre, w) = (c + a * (0.5 * t * t), w0 + dw * t);
+            for q in [DVec2::new(0.7, 0.25), DVec2::new(0.45, 0.1)] {
+                let r = q - centre;
+                let expected = a + DVec2::new(-r.y, r.x) * dw - r * (w * w);
+                let got = field.at(q);
+                assert_relative_eq!(got.x, expected.x, epsilon = 1e-9);
+                assert_relative_eq!(got.y, expected.y, epsilon = 1e-9);
             }
         }
     }

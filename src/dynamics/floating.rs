@@ -97,6 +97,9 @@ fn rotation(w: [f64; 3]) -> M3 {
     r
 }
 
+/// The number of values of one floating body's state in a checkpoint.
+pub(crate) const VALUES: usize = 24;
+
 /// The state of one floating body: what it weighs and where it is.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct FloatingState<V: Vector> {
@@ -112,6 +115,8 @@ pub(crate) struct FloatingState<V: Vector> {
     pub omega: [f64; 3],
     /// The acceleration of the last update (for the face pressure's extrapolation).
     pub acceleration: V,
+    /// The angular acceleration ω̇ of the last update (the same).
+    pub angular_acceleration: [f64; 3],
 }
 
 impl<V: Vector> FloatingState<V> {
@@ -133,6 +138,7 @@ impl<V: Vector> FloatingState<V> {
             velocity: V::ZERO,
             omega: [0.0; 3],
             acceleration: V::ZERO,
+            angular_acceleration: [0.0; 3],
         })
     }
 
@@ -167,6 +173,11 @@ impl<V: Vector> FloatingState<V> {
         );
         for (w, a) in self.omega.iter_mut().zip(alpha) {
             *w += dt * a;
+        }
+        self.angular_acceleration = alpha;
+        if V::DIM == 2 {
+            self.angular_acceleration[0] = 0.0;
+            self.angular_acceleration[1] = 0.0;
         }
         self.keep_in_plane();
         self.displacement += self.velocity * dt;
@@ -227,22 +238,23 @@ impl<V: Vector> FloatingState<V> {
         self.keep_in_plane();
     }
 
-    /// The state as numbers, for checkpoints: displacement, rotation, velocity, ω and
-    /// acceleration (3 + 9 + 3 + 3 + 3 values).
+    /// The state as numbers, for checkpoints: displacement, rotation, velocity, ω,
+    /// acceleration and ω̇ ([`VALUES`] = 3 + 9 + 3 + 3 + 3 + 3 values).
     pub fn to_values(&self) -> Vec<f64> {
-        let mut out = Vec::with_capacity(21);
+        let mut out = Vec::with_capacity(VALUES);
         out.extend(to3(self.displacement));
         out.extend(self.rotation.iter().flatten());
         out.extend(to3(self.velocity));
         out.extend(self.omega);
         out.extend(to3(self.acceleration));
+        out.extend(self.angular_acceleration);
         out
     }
 
     /// Restores the state from [`to_values`](Self::to_values); `false` if the count is
     /// wrong.
     pub fn set_values(&mut self, values: &[f64]) -> bool {
-        if values.len() != 21 {
+        if values.len() != VALUES {
             return false;
         }
         let v = |at: usize| V::from_fn(|k| values[at + k]);
@@ -251,6 +263,7 @@ impl<V: Vector> FloatingState<V> {
         self.velocity = v(12);
         self.omega = [values[15], values[16], values[17]];
         self.acceleration = v(18);
+        self.angular_acceleration = [values[21], values[22], values[23]];
         true
     }
 }
@@ -325,6 +338,9 @@ mod tests {
         spin.omega = [0.0; 3];
         spin.advance(0.1, DVec2::ZERO, [0.0, 0.0, 1.0], DVec2::ZERO);
         assert_relative_eq!(spin.omega[2], 0.1 / 0.5, max_relative = 1e-12);
+        // ... and the angular acceleration τ / I that the face pressure reads.
+        assert_eq!(spin.angular_acceleration[..2], [0.0, 0.0]);
+        assert_relative_eq!(spin.angular_acceleration[2], 2.0, max_relative = 1e-12);
     }
 
     #[test]

@@ -101,6 +101,46 @@ impl<V: Vector> Kinematics<V> {
     }
 }
 
+/// The acceleration of every point of a rigid solid: at the point q where it is now,
+/// a(q) = a꜀ + ω̇ × (q − x) + ω × (ω × (q − x)), the acceleration of its centre x, the
+/// tangential part and the centripetal part (in 2D with ω and ω̇ about the plane's
+/// normal). The face pressure of an obstacle extrapolates the fluid's pressure with
+/// g − a(q) (Adami, Hu & Adams 2012, eq. 27 for a moving wall).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct RigidAcceleration<V: Vector> {
+    /// The centre's acceleration a꜀ (m/s²).
+    pub linear: V,
+    /// The angular acceleration ω̇ (rad/s²).
+    pub angular: [f64; 3],
+    /// The angular velocity ω (rad/s).
+    pub angular_velocity: [f64; 3],
+    /// The centre x where it is now (m).
+    pub center: V,
+}
+
+impl<V: Vector> RigidAcceleration<V> {
+    /// A solid that does not accelerate.
+    pub const NONE: Self = Self {
+        linear: V::ZERO,
+        angular: [0.0; 3],
+        angular_velocity: [0.0; 3],
+        center: V::ZERO,
+    };
+
+    /// The acceleration of the body's point now at `q`; a body that does not turn has its
+    /// centre's at every point, to the bit.
+    pub fn at(&self, q: V) -> V {
+        let w = self.angular_velocity;
+        if self.angular == [0.0; 3] && w == [0.0; 3] {
+            return self.linear;
+        }
+        let r = to3(q - self.center);
+        let tangential = cross(self.angular, r);
+        let centripetal = cross(w, cross(w, r));
+        self.linear + V::from_fn(|k| tangential[k] + centripetal[k])
+    }
+}
+
 impl Kinematics<glam::DVec2> {
     /// A 2D body turned by `angle` (radians, counter-clockwise) about `center` (as built),
     /// its centre displaced by `displacement`, moving with `velocity` and turning at
@@ -476,6 +516,43 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use glam::{DVec2, DVec3};
+
+    #[test]
+    fn rigid_acceleration_has_centre_tangential_and_centripetal_parts() {
+        // 2D: ω = 2, ω̇ = 3 about the plane's normal, at r = (1, 0) from the centre:
+        // ω̇ × r = (0, 3), ω × (ω × r) = −ω² r = (−4, 0).
+        let field = RigidAcceleration {
+            linear: DVec2::new(0.1, 0.2),
+            angular: [0.0, 0.0, 3.0],
+            angular_velocity: [0.0, 0.0, 2.0],
+            center: DVec2::new(0.5, 0.5),
+        };
+        let a = field.at(DVec2::new(1.5, 0.5));
+        assert_relative_eq!(a.x, 0.1 - 4.0, epsilon = 1e-14);
+        assert_relative_eq!(a.y, 0.2 + 3.0, epsilon = 1e-14);
+        // 3D, a turn about the axis (1, 1, 0)/√2: the centripetal part is −ω² times the
+        // distance from the axis, the part of r along the axis gives none.
+        let (w, axis) = (1.5, DVec3::new(1.0, 1.0, 0.0).normalize());
+        let field = RigidAcceleration {
+            linear: DVec3::ZERO,
+            angular: [0.0; 3],
+            angular_velocity: (axis * w).to_array(),
+            center: DVec3::ZERO,
+        };
+        let r = DVec3::new(2.0, 0.0, 0.5);
+        let across = r - axis * r.dot(axis);
+        let a = field.at(r);
+        for k in 0..3 {
+            assert_relative_eq!(a[k], -w * w * across[k], epsilon = 1e-13);
+        }
+        // A solid that does not turn has its centre's acceleration everywhere, to the bit.
+        let still = RigidAcceleration {
+            linear: DVec3::new(0.3, -9.81, 1e-17),
+            ..RigidAcceleration::NONE
+        };
+        assert_eq!(still.at(DVec3::new(4.0, 5.0, 6.0)), still.linear);
+        assert_eq!(RigidAcceleration::<DVec2>::NONE.at(DVec2::ONE), DVec2::ZERO);
+    }
 
     #[test]
     fn table_interpolates_and_holds_its_ends() {

@@ -17,7 +17,7 @@ use std::sync::Arc;
 use thiserror::Error;
 
 const MAGIC: &[u8; 8] = b"MPSCKPT\0";
-const VERSION: u32 = 4;
+const VERSION: u32 = 5;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, Clone, Error)]

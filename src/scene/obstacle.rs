@@ -5,8 +5,9 @@
 //! is outside every solid. The face lies l₀/2 out from its wall particle along its
 //! outward normal n (half-way to that next lattice point). Its pressure is read from the
 //! fluid on its side, extrapolated to the wall particle as Adami, Hu & Adams (2012,
-//! eq. 27) do, with the solid's own acceleration a, and from there hydrostatically over
-//! the half spacing to the face:
+//! eq. 27) do, with the acceleration a of the solid's point there (its centre's, and for
+//! a turning solid the tangential and centripetal parts), and from there hydrostatically
+//! over the half spacing to the face:
 //!
 //! P_face = Σⱼ wᵢⱼ (Pⱼ + ρ (g − a)·(rᵢ − rⱼ)) / Σⱼ wᵢⱼ + ρ (g − a)·n l₀/2,
 //!
@@ -25,6 +26,7 @@
 //! force: the same sum over the faces whose wall particle lay inside the patch's region
 //! when the scene was built (the patch moves with a moving obstacle).
 
+use crate::dynamics::motion::RigidAcceleration;
 use crate::operators::OperatorContext;
 use crate::scene::ObstacleParticles;
 use crate::space::{Vector, cross, to3};
@@ -39,9 +41,10 @@ pub struct Obstacle<V: Vector> {
     pub(crate) torque: [f64; 3],
     /// The point the torque is taken about (a floating body's centre of mass).
     pub(crate) pivot: Option<V>,
-    /// The solid's own acceleration (m/s²), which the face pressure's extrapolation
-    /// subtracts from g (Adami et al. 2012, eq. 27 for a moving wall).
-    pub(crate) acceleration: V,
+    /// The acceleration of the solid's points (m/s²), which the face pressure's
+    /// extrapolation subtracts from g at each face (Adami et al. 2012, eq. 27 for a
+    /// moving wall).
+    pub(crate) acceleration: RigidAcceleration<V>,
     /// Named surface patches and their forces.
     pub(crate) patches: Vec<Patch<V>>,
 }
@@ -109,12 +112,12 @@ impl<V: Vector> Obstacle<V> {
     ) {
         let mut force = V::ZERO;
         let mut torque = [0.0; 3];
-        let body_force = gravity - self.acceleration;
         for p in &mut self.patches {
             p.force = V::ZERO;
         }
         for (k, &(i, area)) in self.particles.faces.iter().enumerate() {
             let i = i as usize;
+            let body_force = gravity - self.acceleration.at(ctx.positions[i]);
             let mut f = V::ZERO;
             for a in 0..V::DIM {
                 let component = area.get(a);

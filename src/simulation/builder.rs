@@ -3,6 +3,7 @@
 
 use crate::dynamics::body::PlaceError;
 use crate::dynamics::floating::{FloatingState, mass_properties};
+use crate::dynamics::motion::RigidAcceleration;
 use crate::dynamics::{Bodies, Drive, Floating, Motion, MovingBody};
 use crate::error::{BuildError, StepError};
 use crate::measure::checkpoint::{self, CheckpointError};
@@ -167,10 +168,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// Adds a named floating body: an obstacle that moves under gravity and the fluid's
     /// pressure force and torque (3 degrees of freedom in 2D, 6 in 3D), weighing what
     /// `floating` says, starting at rest where `shape` is. Where it meets another solid
-    /// it is moved back out along that solid's normal (a translation: the contact does
-    /// not change its spin, and stacked floating bodies are not supported yet; see
-    /// [`dynamics`](crate::dynamics) for the scheme). Give the builder a [`domain`](Self::domain) that holds
-    /// its path.
+    /// or another floating body, impulses at the contact points stop the surfaces'
+    /// approach (turning the body where they act off its centre) and the deepest overlap
+    /// is moved out along the other solid's normal (see [`dynamics`](crate::dynamics)
+    /// for the scheme). Give the builder a [`domain`](Self::domain) that holds its path.
     pub fn floating(
         self,
         name: impl Into<String>,
@@ -210,8 +211,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// Adds a named obstacle that moves as `motion` prescribes, its pressure force
     /// measured every step (see [`moving_boundary`](Self::moving_boundary) for how a
     /// solid moves). Its face pressure is extrapolated from the fluid with g less the
-    /// obstacle's acceleration, the change of the motion's centre velocity over each step
-    /// (a rotating obstacle's faces see the centre's acceleration, not their own).
+    /// acceleration of the obstacle's point at each face: the centre's and the angular
+    /// acceleration are the changes of the motion's velocities over each step, the
+    /// centripetal part follows from its angular velocity.
     pub fn moving_obstacle(
         self,
         name: impl Into<String>,
@@ -456,7 +458,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 force: V::ZERO,
                 torque: [0.0; 3],
                 pivot: None,
-                acceleration: V::ZERO,
+                acceleration: RigidAcceleration::NONE,
                 patches: Vec::new(),
             })
             .collect();
