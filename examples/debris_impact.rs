@@ -158,11 +158,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             line: true,
         }],
     )?;
-    plot::lines(
+    // A side view from the floor: the centre's height against the box's own size.
+    let top = path.iter().map(|p| p.1).fold(0.0, f64::max);
+    plot::lines_within(
         &o.out.join("trajectory.png"),
         "The box's centre (side view)",
         "x [m]",
         "z [m]",
+        (0.0, (1.5 * top).max(2.0 * o.side)),
         &[Series {
             label: "debris centre",
             points: path.iter().copied().step_by(every).collect(),

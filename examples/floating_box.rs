@@ -98,7 +98,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
         mean(&r.surface_drafts),
     );
     println!(
-        "{}D l0 {:7.4} rho_b {:6.0} | box as filled {:.4} m tall, bottom {:+.4} m from the shape's | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | below the particles' surface {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | largest tilt {:.2} deg | lowest bottom {:+.4} m | water's packing {} | wall {:.0} s",
+        "{}D l0 {:7.4} rho_b {:6.0} | box as filled {:.4} m tall, bottom {:+.4} m from the shape's | mean draft {:.4} m, Archimedes {:.4} m, {:+6.1}% | below the pressure's level {:.4} m, {:+6.1}% | below the particles' surface {:.4} m, {:+6.1}% | heave rms {:.4} -> {:.4} m | largest tilt {:.2} deg (heel {:.2} deg) | lowest bottom {:+.4} m | water's packing {} | wall {:.0} s",
         V::DIM,
         tank.l0,
         tank.density,
@@ -114,6 +114,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
         r.early_rms,
         r.late_rms,
         r.max_tilt,
+        r.max_heel,
         r.lowest,
         if r.packing.is_empty() {
             "none (too shallow for the slab)".to_string()
@@ -145,7 +146,7 @@ fn light_box(l0: f64, width: f64, depth: f64) -> BuoyancyTank {
 fn main() {
     let o = <Options as clap::Parser>::parse();
     println!(
-        "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2); water's packing = the strip's particles x l0^d over the volume of its slab from 3 l0 above the floor to 5 l0 below the volume gauge's level (1: the lattice as filled), mean over the same second(s)",
+        "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2); water's packing = the strip's particles x l0^d over the volume of its slab from 3 l0 above the floor to 5 l0 below the volume gauge's level (1: the lattice as filled), mean over the same second(s); largest tilt = the largest angle the box turned through, its turn about the vertical included, heel = the largest angle of its vertical axis from the vertical",
         light_box(0.01, 0.6, 0.3).metacentric_height(),
         o.heavy_side,
         o.end

@@ -79,7 +79,8 @@ fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
         r.early_rms,
         r.late_rms
     );
-    assert!(r.max_tilt < 10.0, "the box tilted by {}°", r.max_tilt);
+    // In 2D the heel is the whole turn.
+    assert!(r.max_heel < 10.0, "the box heeled by {}°", r.max_heel);
 }
 
 /// A square 0.1 m on a side at density 2000 kg/m³ sinks and rests on the floor: its
@@ -125,7 +126,9 @@ fn a_heavy_box_sinks_and_rests_on_the_floor() {
 
 /// The 3D box 0.2 × 0.2 × 0.1 m, density 500 kg/m³, in water 0.15 m deep at the coarse
 /// l₀ = 0.02 m (five particles tall; its faces lie between lattice planes, so the
-/// particles represent the box itself): it floats upright (it never turns by 10°), its
+/// particles represent the box itself): it floats upright (its vertical axis never leans
+/// by 10° from the vertical; a turn about the vertical, which nothing restores, does not
+/// count, and the test prints the whole turn beside the heel), its
 /// mean draft over 0.6–1.2 s below the pressure field's level far from the box is within
 /// l₀/2 of Archimedes' 0.05 m (the force reads the field at the box's faces), and below
 /// the water's level (the volume gauge) within one spacing: at five particles tall MPS
@@ -143,8 +146,10 @@ fn a_light_box_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
     let r = record(sim, bottom, width, 0.06, 0.6, 1.2).unwrap();
     let (draft, head_draft) = (mean(&r.drafts), mean(&r.head_drafts));
     println!(
-        "3D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m, below the particles' surface {:.4} m",
-        mean(&r.surface_drafts)
+        "3D draft below the water {draft:.4} m, below the pressure's level {head_draft:.4} m, below the particles' surface {:.4} m; largest heel {:.2}°, largest turn {:.2}°",
+        mean(&r.surface_drafts),
+        r.max_heel,
+        r.max_tilt
     );
     assert!((draft - 0.05).abs() < l0, "mean draft {draft} m");
     assert!(
@@ -152,7 +157,7 @@ fn a_light_box_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
         "mean draft below the pressure's level {head_draft} m"
     );
     assert!(r.lowest > 0.0);
-    assert!(r.max_tilt < 10.0, "the box tilted by {}°", r.max_tilt);
+    assert!(r.max_heel < 10.0, "the box heeled by {}°", r.max_heel);
 }
 
 /// A checkpoint carries the floating body's state: a run resumed at T joins the straight

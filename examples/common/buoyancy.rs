@@ -30,8 +30,12 @@ pub struct Record {
     pub late_rms: f64,
     /// The lowest the box's bottom went (m).
     pub lowest: f64,
-    /// The largest angle the box turned through from its pose as built (degrees).
+    /// The largest angle the box turned through from its pose as built (degrees), its
+    /// turn about the vertical included.
     pub max_tilt: f64,
+    /// The largest heel (degrees): the angle of the box's vertical axis from the
+    /// vertical, which a turn about the vertical (free in 3D) leaves unchanged.
+    pub max_heel: f64,
 }
 
 /// The mean of `v`.
@@ -88,13 +92,14 @@ pub fn record<V: Vector>(
         - 0.5 * l0;
     let columns = (width / l0).round() as usize;
     let mut top = vec![f64::NEG_INFINITY; columns.pow(V::DIM as u32 - 1)];
-    let (mut lowest, mut max_tilt) = (f64::INFINITY, 0.0f64);
+    let (mut lowest, mut max_tilt, mut max_heel) = (f64::INFINITY, 0.0f64, 0.0f64);
     while sim.time() < t_end {
         sim.step()?;
         let body = sim.body("box").unwrap();
         let m = body.rotation;
         let cos = (0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)).clamp(-1.0, 1.0);
         max_tilt = max_tilt.max(cos.acos().to_degrees());
+        max_heel = max_heel.max(m[up][up].clamp(-1.0, 1.0).acos().to_degrees());
         let dy = body.displacement.get(up);
         let box_bottom = bottom + dy;
         lowest = lowest.min(box_bottom);
@@ -158,5 +163,6 @@ pub fn record<V: Vector>(
         late_rms: rms(t_end - 1.0, t_end),
         lowest,
         max_tilt,
+        max_heel,
     })
 }

@@ -63,11 +63,25 @@ pub fn lines(
     y_label: &str,
     series: &[Series<'_>],
 ) -> Result<(), Box<dyn std::error::Error>> {
+    let y = range(series, |p| p.1, false);
+    lines_within(path, title, x_label, y_label, y, series)
+}
+
+/// [`lines`] with the y axis spanning `y` (a side view from the floor, say), not the
+/// data's own range.
+#[allow(dead_code)]
+pub fn lines_within(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    (y0, y1): (f64, f64),
+    series: &[Series<'_>],
+) -> Result<(), Box<dyn std::error::Error>> {
     register_font();
     let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let (x0, x1) = range(series, |p| p.0, false);
-    let (y0, y1) = range(series, |p| p.1, false);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
         .margin(12)
