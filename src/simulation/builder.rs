@@ -172,6 +172,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// approach (turning the body where they act off its centre) and the deepest overlap
     /// is moved out along the other solid's normal (see [`dynamics`](crate::dynamics)
     /// for the scheme). Give the builder a [`domain`](Self::domain) that holds its path.
+    /// A body resting on a dry solid has no water under it, and water that reaches it
+    /// later does not get there (its particles stand one spacing from the solid's), so
+    /// that face gives no buoyancy: start a body that should float off with water under
+    /// it.
     pub fn floating(
         self,
         name: impl Into<String>,
