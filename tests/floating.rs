@@ -270,9 +270,9 @@ fn a_heavy_box_landing_on_a_corner_tips_over_onto_a_face() {
 /// between, l₀ = 0.01 m: both sink, the lower one onto the floor and the upper one onto
 /// the lower one, where it has landed at 0.8 s (the two within l₀ of each other, and the
 /// upper one's vertical speed relative to the lower one, averaged over 0.7–0.9 s, under
-/// 0.05 m/s: the water's jitter shakes it at some 0.02–0.05 m/s RMS, so one sample can
-/// exceed that bound either way, and the mean over 0.2 s, some 200 steps, is the
-/// approach). It rests on the water between them, which the pressure holds about l₀/2
+/// 0.05 m/s: the water's jitter shakes it at an RMS of the bound's size, which the test
+/// prints, so one sample can exceed that bound either way, and the mean over 0.2 s, some
+/// 200 steps, is the approach). It rests on the water between them, which the pressure holds about l₀/2
 /// thick and which has no friction (contact friction acts only where the surfaces
 /// touch), so the jitter slides it sideways (the test prints its speed relative to the
 /// lower one at 0.8 s) and later off, and it tips over the lower one's edge. Through all of it, to 2.5 s, every particle of either body stays at

@@ -175,10 +175,6 @@ impl<V: Vector> FloatingState<V> {
             *w += dt * a;
         }
         self.angular_acceleration = alpha;
-        if V::DIM == 2 {
-            self.angular_acceleration[0] = 0.0;
-            self.angular_acceleration[1] = 0.0;
-        }
         self.keep_in_plane();
         self.displacement += self.velocity * dt;
         self.rotation = mat_mul(&rotation(self.omega.map(|w| w * dt)), &self.rotation);
@@ -195,11 +191,13 @@ impl<V: Vector> FloatingState<V> {
         self.kinematics().velocity_at(q)
     }
 
-    /// In 2D only the turn in the plane moves.
+    /// In 2D only the turn in the plane moves (ω and ω̇ about the plane's normal).
     fn keep_in_plane(&mut self) {
         if V::DIM == 2 {
-            self.omega[0] = 0.0;
-            self.omega[1] = 0.0;
+            for w in [&mut self.omega, &mut self.angular_acceleration] {
+                w[0] = 0.0;
+                w[1] = 0.0;
+            }
         }
     }
 
