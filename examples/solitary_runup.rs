@@ -91,9 +91,78 @@ struct Options {
     /// the default).
     #[arg(long, default_value_t = 1.0)]
     coarse_scaling: f64,
+    /// Save a checkpoint every this many steps (0: never): the run's state in
+    /// `checkpoint_A<A/h>.ckpt` and the example's own running values (the crest, the
+    /// run-up, the wall time so far) in `progress_A<A/h>.txt`, beside the shoreline's
+    /// series up to that step; removed when the amplitude's run ends.
+    #[arg(long, default_value_t = 0)]
+    checkpoint_every: u64,
+    /// Go on from the checkpoint in `--out` of each amplitude that has one (the same
+    /// options as the run that saved it; the run then continues bit for bit).
+    #[arg(long)]
+    resume: bool,
     /// Output folder.
     #[arg(long, default_value = "out/solitary_runup")]
     out: PathBuf,
+}
+
+/// What the example accumulates over a run, saved beside a checkpoint: the crest at the
+/// gauge, the run-up, the tip's height, the wall time so far, and the step they are at.
+#[derive(Clone, Copy)]
+struct Progress {
+    steps: u64,
+    crest: f64,
+    runup: f64,
+    tip: f64,
+    wall: f64,
+}
+
+impl Progress {
+    const START: Self = Self {
+        steps: 0,
+        crest: f64::NEG_INFINITY,
+        runup: f64::NEG_INFINITY,
+        tip: f64::NEG_INFINITY,
+        wall: 0.0,
+    };
+
+    /// One value a line (Rust's shortest form of an f64 reads back to the same bits).
+    fn to_text(self) -> String {
+        format!(
+            "steps {}\ncrest {}\nrunup {}\ntip {}\nwall {}\n",
+            self.steps, self.crest, self.runup, self.tip, self.wall
+        )
+    }
+
+    fn from_text(text: &str) -> Result<Self, String> {
+        let value = |key: &str| -> Result<&str, String> {
+            text.lines()
+                .find_map(|l| l.strip_prefix(key).and_then(|v| v.strip_prefix(' ')))
+                .ok_or_else(|| format!("no `{key}` in the progress file"))
+        };
+        let number = |key: &str| -> Result<f64, String> {
+            value(key)?
+                .parse()
+                .map_err(|e| format!("`{key}` in the progress file: {e}"))
+        };
+        Ok(Self {
+            steps: value("steps")?
+                .parse()
+                .map_err(|e| format!("`steps` in the progress file: {e}"))?,
+            crest: number("crest")?,
+            runup: number("runup")?,
+            tip: number("tip")?,
+            wall: number("wall")?,
+        })
+    }
+}
+
+/// Writes `text` to `path` through a temporary name, so that a run stopped while writing
+/// leaves the file as it was.
+fn write_atomically(path: &std::path::Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(tmp, path)
 }
 
 /// The shoreline heights over h of the runs in `dirs`, against time, and the law's R/h.
@@ -261,38 +330,64 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if o.minimum_pressure_gradient {
             params.gradient = GradientForm::MinimumPressure;
         }
-        let mut sim = builder
+        let checkpoint = o.out.join(format!("checkpoint_A{ratio}.ckpt"));
+        let progress_file = o.out.join(format!("progress_A{ratio}.txt"));
+        let csv_file = o.out.join(format!("runup_A{ratio}.csv"));
+        let resume = o.resume && checkpoint.exists();
+        let builder = builder
             .parameters(params)
             .boundary(beach_shape())
-            .fluid_overlap(FluidOverlap::Remove)
-            .build()?;
+            .fluid_overlap(FluidOverlap::Remove);
+        let mut sim = if resume {
+            builder.resume_from(&checkpoint).build()?
+        } else {
+            builder.build()?
+        };
         // Up the beach and back: the crest reaches the toe, climbs (h + R) cot β at about
         // √(g h), and the shoreline needs about as long to turn.
         let climb = 2.0 * (h * o.cot) / (9.81 * h).sqrt();
         let t_toe = piston.peak_time() + x_toe / c;
         let t_end = t_toe + 2.0 / (k * c) + climb;
         let clock = Instant::now();
-        let mut csv = String::from(
-            "time [s],eta at gauge [m],shoreline height [m],highest particle on the beach [m]\n",
-        );
-        let (mut crest, mut runup, mut tip, mut steps) = (
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            0u64,
-        );
+        let (mut csv, mut p) = if resume {
+            let p = Progress::from_text(&std::fs::read_to_string(&progress_file)?)?;
+            if p.steps != sim.steps() {
+                return Err(format!(
+                    "{} is at step {}, {} at step {}: they were not saved together",
+                    progress_file.display(),
+                    p.steps,
+                    checkpoint.display(),
+                    sim.steps()
+                )
+                .into());
+            }
+            println!(
+                "A/h = {ratio}: resumed at step {}, t = {} s",
+                p.steps,
+                sim.time()
+            );
+            (std::fs::read_to_string(&csv_file)?, p)
+        } else {
+            (
+                String::from(
+                    "time [s],eta at gauge [m],shoreline height [m],highest particle on the beach [m]\n",
+                ),
+                Progress::START,
+            )
+        };
+        let wall_before = p.wall;
         // The fluid near the beach and the part of it touching the beach above still
         // water, refilled every step.
         let (mut near, mut wet): (Vec<DVec2>, Vec<DVec2>) = (Vec::new(), Vec::new());
         while sim.time() < t_end {
             sim.step()?;
-            steps += 1;
+            p.steps += 1;
             let fluid = &sim.positions()[..sim.fluid_count()];
             let eta = column_level(fluid.iter().map(|p| p.x), x_gauge, h, l0 * l0) - h;
             // The incident crest: until the crest reaches the toe (the wave's long front
             // reaches the beach earlier, so part of its reflection is in the reading).
             if sim.time() <= t_toe {
-                crest = crest.max(eta);
+                p.crest = p.crest.max(eta);
             }
             // Fluid touching the beach above still water, highest first; the first of
             // those with a fluid neighbour (searched among the fluid near the beach).
@@ -316,14 +411,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 })
                 .map_or(0.0, |p| p.y - h);
             let highest = wet.first().map_or(0.0, |p| p.y - h);
-            runup = runup.max(shoreline);
-            tip = tip.max(highest);
-            if steps % 10 == 0 {
+            p.runup = p.runup.max(shoreline);
+            p.tip = p.tip.max(highest);
+            if p.steps % 10 == 0 {
                 writeln!(csv, "{},{eta},{shoreline},{highest}", sim.time())?;
             }
+            if o.checkpoint_every > 0 && p.steps % o.checkpoint_every == 0 {
+                p.wall = wall_before + clock.elapsed().as_secs_f64();
+                sim.save_checkpoint(checkpoint.with_extension("new"))?;
+                write_atomically(&csv_file, &csv)?;
+                write_atomically(&progress_file, &p.to_text())?;
+                std::fs::rename(checkpoint.with_extension("new"), &checkpoint)?;
+            }
         }
-        let wall = clock.elapsed().as_secs_f64();
-        std::fs::write(o.out.join(format!("runup_A{ratio}.csv")), csv)?;
+        let wall = wall_before + clock.elapsed().as_secs_f64();
+        let Progress {
+            steps,
+            crest,
+            runup,
+            tip,
+            ..
+        } = p;
+        std::fs::write(&csv_file, csv)?;
+        for done in [&checkpoint, &progress_file] {
+            if done.exists() {
+                std::fs::remove_file(done)?;
+            }
+        }
         let law = synolakis(ratio, o.cot);
         let law_gauge = synolakis(crest / h, o.cot);
         let row = format!(

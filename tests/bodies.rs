@@ -388,3 +388,48 @@ fn relative_speed_shifting_is_the_same_in_an_accelerating_tank() {
     );
     assert_relative_eq!(moving, resting, max_relative = 0.01);
 }
+
+/// A run resumed at T, while a paddle accelerates into the water, joins the straight run
+/// bit for bit at 2T, the paddle's pressure force included (its face pressure reads the
+/// paddle's acceleration over the step, (v(tⁿ⁺¹) − v(tⁿ))/Δt, from the placement at the
+/// resumed time).
+#[test]
+fn a_resumed_run_keeps_an_accelerating_paddle_bit_for_bit() {
+    let build = || {
+        let b = Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0: L0,
+                ..Parameters::default()
+            })
+            .fluid(BoxShape::new(DVec2::new(0.08, 0.0), DVec2::new(0.6, 0.2)))
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.8, 0.4), 4.0 * L0))
+            .domain(Aabb::new(DVec2::new(-0.2, -0.2), DVec2::new(1.0, 0.8)));
+        let a = 2.0;
+        b.moving_obstacle(
+            "paddle",
+            BoxShape::new(DVec2::new(0.0, 0.0), DVec2::new(0.08, 0.3)),
+            move |t: f64| {
+                Kinematics::translation(DVec2::new(0.5 * a * t * t, 0.0), DVec2::new(a * t, 0.0))
+            },
+        )
+    };
+    let dir = std::env::temp_dir().join(format!("mps-paddle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("paddle.ckpt");
+    let mut straight = build().build().unwrap();
+    straight.run_until(0.05).unwrap();
+    straight.save_checkpoint(&path).unwrap();
+    straight.run_until(0.1).unwrap();
+    let mut resumed = build().resume_from(&path).build().unwrap();
+    resumed.run_until(0.1).unwrap();
+    assert_eq!(resumed.steps(), straight.steps());
+    assert_eq!(resumed.pressures(), straight.pressures());
+    assert_eq!(resumed.positions(), straight.positions());
+    let force = |s: &Simulation<DVec2>| s.obstacle("paddle").unwrap().force();
+    assert!(
+        force(&straight).x < 0.0,
+        "the water pushes back on the paddle"
+    );
+    assert_eq!(force(&resumed), force(&straight));
+    let _ = std::fs::remove_dir_all(&dir);
+}
