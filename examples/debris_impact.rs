@@ -1,6 +1,11 @@
 //! Debris (a demonstration): the tsunami column case with a floating box on the wet bed
-//! in the bore's path. The bore lifts the box and carries it into the column. Records
-//! the column's force and the box's trajectory, and plots them. Uses only the public API.
+//! in the bore's path, one spacing of the bed's water under it. The bore lifts the box
+//! and carries it into the column. Records the column's force from the water and from
+//! the box's contacts, and the box's trajectory, and plots them. Uses only the public
+//! API.
+//!
+//! A box standing on the floor itself (`--clearance 0`) has no water under it, so its
+//! bottom face gives no buoyancy and the bore pushes it along the floor instead.
 //!
 //! `cargo run --release --example debris_impact -- --help` lists the options.
 
@@ -17,8 +22,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// A floating box carried by the dam-break bore into the column. Writes debris.csv (t,
-/// the column's force, the box's centre and velocity), summary.txt, force.png and
-/// trajectory.png in the output folder.
+/// the column's pressure force and the box's contact force on it, the box's centre and
+/// velocity), summary.txt, force.png and trajectory.png in the output folder.
 #[derive(clap::Parser)]
 #[command(name = "debris_impact")]
 struct Options {
@@ -34,9 +39,17 @@ struct Options {
     /// The box's density (kg/m³).
     #[arg(long, default_value_t = 500.0)]
     density: f64,
-    /// The box's upstream face (m from the reservoir's back wall).
+    /// The box's upstream face (m from the reservoir's back wall), moved to the nearest
+    /// lattice plane (a multiple of l0), so that the box's faces lie between lattice
+    /// points and its particles represent it exactly (as its other faces do for a side
+    /// and a clearance of whole spacings).
     #[arg(long, default_value_t = 0.55)]
     x: f64,
+    /// The box's bottom above the floor, in spacings l0: water of the wet bed lies
+    /// under a box raised by one (0: the box stands on the floor, with no water under
+    /// it).
+    #[arg(long, default_value_t = 1.0)]
+    clearance: f64,
     /// Output folder.
     #[arg(long, default_value = "out/debris_impact")]
     out: PathBuf,
@@ -46,7 +59,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
     // On the floor, centred on the column's centreline (y = 0.30 m).
-    let lo = DVec3::new(o.x, 0.30 - 0.5 * o.side, 0.0);
+    let x = (o.x / o.l0).round() * o.l0;
+    let lo = DVec3::new(x, 0.30 - 0.5 * o.side, o.clearance * o.l0);
     let debris = BoxShape::new(lo, lo + DVec3::splat(o.side));
     let mut sim = tsunami_column(o.l0, 1.5 * o.l0)
         .floating("debris", debris, Floating::Density(o.density))
@@ -61,9 +75,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let clock = Instant::now();
     let mut csv = String::from(
-        "time [s],column_Fx [N],debris_x [m],debris_y [m],debris_z [m],debris_ux [m/s],debris_uz [m/s]\n",
+        "time [s],column_Fx [N],column_contact_Fx [N],debris_x [m],debris_y [m],debris_z [m],debris_ux [m/s],debris_uz [m/s]\n",
     );
-    let (mut force, mut path) = (Vec::new(), Vec::new());
+    let (mut force, mut contact, mut path) = (Vec::new(), Vec::new(), Vec::new());
+    // The box's contact impulse on the column: the largest of one step, and the sum.
+    let (mut blow, mut impulse) = ((0.0, 0.0), 0.0);
+    // The box's mass, and its momentum along x at the start of the step of that blow.
+    let mass = sim.body_mass("debris").expect("the debris floats");
+    let (mut ux_before, mut momentum) = (0.0, 0.0);
     let center = lo + DVec3::splat(0.5 * o.side);
     let mut hit: Option<f64> = None;
     let mut closest = (f64::INFINITY, 0.0);
@@ -74,12 +93,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut nearest = (f64::INFINITY, 0.0);
     while sim.time() < o.end {
         sim.step()?;
-        let f = sim.obstacle("column").expect("the case's column").force().x;
+        let on_column = sim.obstacle("column").expect("the case's column");
+        let f = on_column.force().x;
+        let (j, fc) = (on_column.contact_impulse().x, on_column.contact_force().x);
+        impulse += j;
         let k = sim.body("debris").expect("the debris");
+        if j > blow.0 {
+            blow = (j, sim.time());
+            momentum = mass * ux_before;
+        }
+        ux_before = k.velocity.x;
         let c = center + k.displacement;
         writeln!(
             csv,
-            "{},{f},{},{},{},{},{}",
+            "{},{f},{fc},{},{},{},{},{}",
             sim.time(),
             c.x,
             c.y,
@@ -109,6 +136,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             nearest = (d, sim.time());
         }
         force.push((sim.time(), f));
+        contact.push((sim.time(), fc));
         path.push((c.x, c.z));
     }
     let wall = clock.elapsed().as_secs_f64();
@@ -118,15 +146,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (0.0, f64::NEG_INFINITY),
             |a, &b| if b.1 > a.1 { b } else { a },
         );
+    let (t_contact, f_contact) =
+        contact.iter().fold(
+            (0.0, f64::NEG_INFINITY),
+            |a, &b| if b.1 > a.1 { b } else { a },
+        );
     let summary = format!(
-        "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {} m on the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
+        "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {:.3} m, {} l0 above the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
          box in contact with the column's upstream face (gap within l0) at {}; closest gap in front of it {:.4} m at {:.3} s (centre and half side, turns ignored)\n\
          nearest box particle to the column's surface: {:.5} m at {:.3} s (the surfaces touch at l0/2 = {:.5} m)\n\
-         highest column force {f_peak:.1} N at {t_peak:.3} s; box's farthest x {:.3} m, highest centre z {:.3} m\n",
+         highest column force {f_peak:.1} N at {t_peak:.3} s (the water's pressure); box's farthest x {:.3} m, highest centre z {:.3} m\n\
+         the box's contacts on the column: largest impulse of a step {:.4} N s at {:.3} s (the box's momentum along x before that step: {momentum:.4} N s, its mass {mass:.4} kg), {:.4} N s in all along x; largest contact force (impulse over the step) {f_contact:.1} N at {t_contact:.3} s\n",
         o.l0,
         o.side,
         o.density,
-        o.x,
+        x,
+        o.clearance,
         o.end,
         sim.steps(),
         rayon::current_num_threads(),
@@ -140,6 +175,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         0.5 * o.l0,
         path.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
         path.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max),
+        blow.0,
+        blow.1,
+        impulse,
     );
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), &summary)?;
@@ -152,11 +190,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
         "t [s]",
         "Fx [N]",
-        &[Series {
-            label: "column force (raw)",
-            points: force.iter().copied().step_by(every).collect(),
-            line: true,
-        }],
+        &[
+            Series {
+                label: "column force, the water's pressure (raw)",
+                points: force.iter().copied().step_by(every).collect(),
+                line: true,
+            },
+            Series {
+                label: "the box's contact force on the column (impulse over the step)",
+                points: contact.iter().copied().step_by(every).collect(),
+                line: true,
+            },
+        ],
     )?;
     // A side view from the floor: the centre's height against the box's own size.
     let top = path.iter().map(|p| p.1).fold(0.0, f64::max);

@@ -548,3 +548,80 @@ fn a_square_of_half_the_waters_density_capsizes_and_a_wide_box_rights_itself() {
     );
     assert!(largest < 12.0, "the wide box's roll grew to {largest}°");
 }
+
+/// The contact impulse an obstacle reports is the momentum the floating bodies' contacts
+/// took from them: a heavy square (0.06 m, 0.5 kg per metre, in air) dropped from 2 l₀
+/// onto a standing block lands and rests on it; over the run the block's contact
+/// impulses sum to −(m g T + m v(T)), the box's momentum balance with gravity the only
+/// other force (no water reaches it), to 1e-9 of m g T, and once at rest the block
+/// carries the box's weight, its contact force −m g within 1%. The floor under the
+/// block, a boundary, reports nothing, and the pressure force of the dry block is zero.
+#[test]
+fn a_resting_box_loads_the_block_under_it_with_its_weight() {
+    use mps::dynamics::Floating;
+    use mps::scene::geometry::Tank;
+    use mps::{FluidOverlap, Simulation};
+    let (l0, side, mass) = (0.01, 0.06, 0.5);
+    let table = BoxShape::new(DVec2::new(0.1, 0.0), DVec2::new(0.3, 0.05));
+    let center = DVec2::new(0.2, 0.05 + 0.5 * side + 2.0 * l0);
+    let inertia = mass * side * side / 6.0;
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::new(0.45, 0.0), DVec2::new(0.53, 0.04)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.6, 0.4), 4.0 * l0))
+        .boundary(BoxShape::new(DVec2::new(0.41, 0.0), DVec2::new(0.45, 0.1)))
+        .boundary(BoxShape::new(DVec2::new(0.53, 0.0), DVec2::new(0.57, 0.1)))
+        .obstacle("table", table)
+        .floating(
+            "box",
+            BoxShape::new(
+                center - DVec2::splat(0.5 * side),
+                center + DVec2::splat(0.5 * side),
+            ),
+            Floating::Given {
+                mass,
+                center,
+                inertia: [[0.0; 3], [0.0; 3], [0.0, 0.0, inertia]],
+            },
+        )
+        .fluid_overlap(FluidOverlap::Remove)
+        .build()
+        .unwrap();
+    assert_eq!(sim.body_mass("box"), Some(mass));
+    assert_eq!(sim.body_mass("table"), None);
+    let g = sim.parameters().gravity.y.abs();
+    let mut total = DVec2::ZERO;
+    let mut first = None;
+    while sim.time() < 0.4 {
+        sim.step().unwrap();
+        let table = sim.obstacle("table").unwrap();
+        assert_eq!(table.force(), DVec2::ZERO);
+        total += table.contact_impulse();
+        if first.is_none() && table.contact_impulse() != DVec2::ZERO {
+            first = Some(sim.time());
+        }
+    }
+    let t = sim.time();
+    let v = sim.body("box").unwrap().velocity;
+    println!(
+        "contact from {:?} s; block's impulse {total} N s over {t} s, m g T = {} N s",
+        first,
+        mass * g * t
+    );
+    assert!(
+        first.is_some_and(|f| f > 0.03 && f < 0.1),
+        "landed at {first:?} s"
+    );
+    approx::assert_relative_eq!(
+        total.y,
+        -(mass * g * t + mass * v.y),
+        epsilon = 1e-9 * mass * g * t
+    );
+    approx::assert_relative_eq!(total.x, -mass * v.x, epsilon = 1e-9 * mass * g * t);
+    let load = sim.obstacle("table").unwrap().contact_force();
+    approx::assert_relative_eq!(load.y, -mass * g, max_relative = 0.01);
+    assert!(load.x.abs() < 1e-3 * mass * g, "sideways load {load}");
+}

@@ -64,6 +64,8 @@ pub(crate) struct Bodies<V: Vector> {
     pub floating: usize,
     /// The Coulomb friction coefficient μ of the floating bodies' contacts.
     pub friction: f64,
+    /// The obstacle index of each solid that is a named obstacle (`None` for a boundary).
+    pub obstacle_of: Vec<Option<usize>>,
 }
 
 impl<V: Vector> Bodies<V> {
@@ -195,7 +197,12 @@ impl<V: Vector> Bodies<V> {
             s.advance(dt, obstacles[o].force, obstacles[o].torque, gravity);
             solids.poses[b.solid] = Some(s.kinematics());
         }
-        contact::resolve(&mut self.list, solids, wall_end, l0, self.friction, dt);
+        let received = contact::resolve(&mut self.list, solids, wall_end, l0, self.friction, dt);
+        for (&o, impulse) in self.obstacle_of.iter().zip(received) {
+            if let Some(o) = o {
+                obstacles[o].contact = (impulse, dt);
+            }
+        }
         self.sync_obstacles(obstacles);
     }
 

@@ -45,7 +45,8 @@ struct Contact<V: Vector> {
 /// Resolves the contacts of every floating body of `list`, whose free motion over the
 /// step `dt` is done and whose poses are in `solids`; the poses follow the corrections.
 /// Particles `..wall_end` are wall particles (the bodies' outer layers); `friction` is
-/// the Coulomb coefficient μ.
+/// the Coulomb coefficient μ. Returns the impulse each solid received from the contacts
+/// (pass 1's; the position pass moves without an impulse).
 pub(crate) fn resolve<V: Vector>(
     list: &mut [MovingBody<V>],
     solids: &mut Solids<V>,
@@ -53,7 +54,8 @@ pub(crate) fn resolve<V: Vector>(
     l0: f64,
     friction: f64,
     dt: f64,
-) {
+) -> Vec<V> {
+    let mut received = vec![V::ZERO; solids.len()];
     let floating: Vec<usize> = (0..list.len())
         .filter(|&a| matches!(list[a].drive, Drive::Floating(_)))
         .collect();
@@ -68,7 +70,11 @@ pub(crate) fn resolve<V: Vector>(
     for &a in &floating {
         let contacts = contacts_of(&list[a], solids, wall_end, l0);
         if !contacts.is_empty() {
-            stop_approach(list, a, &contacts, solids, friction);
+            let impulses = stop_approach(list, a, &contacts, solids, friction);
+            for (c, j) in contacts.iter().zip(impulses) {
+                received[list[a].solid] += j;
+                received[c.other] -= j;
+            }
         }
     }
     // The pose moves with the velocity the contacts left, not with the free one: a body
@@ -82,6 +88,7 @@ pub(crate) fn resolve<V: Vector>(
     for &a in &floating {
         push_out(list, a, solids, wall_end, l0);
     }
+    received
 }
 
 /// The body that floats as solid `k`, if any.
@@ -91,14 +98,14 @@ fn floating_body<V: Vector>(list: &[MovingBody<V>], k: usize) -> Option<usize> {
 }
 
 /// Pass 1 for body `a`: the sweeps of normal (and, with `friction`, tangential) impulses
-/// over its `contacts`.
+/// over its `contacts`; returns each contact's accumulated impulse on `a`.
 fn stop_approach<V: Vector>(
     list: &mut [MovingBody<V>],
     a: usize,
     contacts: &[Contact<V>],
     solids: &Solids<V>,
     friction: f64,
-) {
+) -> Vec<V> {
     let others: Vec<Option<usize>> = contacts
         .iter()
         .map(|c| floating_body(list, c.other))
@@ -150,6 +157,12 @@ fn stop_approach<V: Vector>(
             }
         }
     }
+    contacts
+        .iter()
+        .zip(lambda)
+        .zip(tangential)
+        .map(|((c, l), t)| c.normal * l + t)
+        .collect()
 }
 
 /// Pass 2 for body `a`: moves its deepest contact out along the normal (sharing the move

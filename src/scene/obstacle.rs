@@ -47,6 +47,9 @@ pub struct Obstacle<V: Vector> {
     pub(crate) acceleration: RigidAcceleration<V>,
     /// Named surface patches and their forces.
     pub(crate) patches: Vec<Patch<V>>,
+    /// The impulse the floating bodies' contacts gave the obstacle in the last step
+    /// (N s), and that step's Δt.
+    pub(crate) contact: (V, f64),
 }
 
 /// A named part of an obstacle's surface: the wetted faces of the wall particles that lay
@@ -69,6 +72,32 @@ impl<V: Vector> Obstacle<V> {
     /// 2D), F = Σ P_face A_face over its wetted faces (see the module docs).
     pub fn force(&self) -> V {
         self.force
+    }
+
+    /// The impulse that contacts with floating bodies gave the obstacle in the last step
+    /// (N s; per metre of depth in 2D): the sum, over the contacts, of the normal and
+    /// friction impulses of `dynamics::contact` that stopped the solids' approach, with
+    /// the sign of the push on this obstacle. Zero in a scene without floating bodies and
+    /// in a step without contact. A rigid contact is inelastic and instantaneous, so this
+    /// impulse is the momentum a body gave up at impact; spread over a real impact's
+    /// duration it gives the impact force (the step's Δt is the shortest the model
+    /// resolves: see [`Obstacle::contact_force`]).
+    pub fn contact_impulse(&self) -> V {
+        self.contact.0
+    }
+
+    /// The contact impulse over the last step's Δt (N; per metre of depth in 2D): the
+    /// mean force of [`Obstacle::contact_impulse`] over the step. It is not part of
+    /// [`Obstacle::force`], which is the fluid's pressure alone. A rigid impact delivers
+    /// its impulse within one step, so its peak grows as Δt shrinks: report the impulse
+    /// beside it.
+    pub fn contact_force(&self) -> V {
+        let (impulse, dt) = self.contact;
+        if dt > 0.0 {
+            impulse * (1.0 / dt)
+        } else {
+            V::ZERO
+        }
     }
 
     /// Torque of the pressure force after the last step (N m; in 2D only the third

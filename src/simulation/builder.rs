@@ -464,6 +464,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 pivot: None,
                 acceleration: RigidAcceleration::NONE,
                 patches: Vec::new(),
+                contact: (V::ZERO, 0.0),
             })
             .collect();
         add_patches(&self.patches, &mut obstacles, &filled.positions)?;
@@ -711,11 +712,17 @@ fn moving_bodies<V: Vector>(
 ) -> Result<Bodies<V>, BuildError> {
     let mut list = Vec::new();
     let mut slot = 0;
+    let obstacle_of: Vec<Option<usize>> = solids
+        .iter()
+        .map(|s| {
+            s.obstacle.then(|| {
+                slot += 1;
+                slot - 1
+            })
+        })
+        .collect();
     for (k, s) in solids.iter().enumerate() {
-        let obstacle = s.obstacle.then(|| {
-            slot += 1;
-            slot - 1
-        });
+        let obstacle = obstacle_of[k];
         let drive = match &s.movement {
             Movement::Prescribed { motion, .. } => Drive::Prescribed(motion.clone()),
             Movement::Floating(f) => Drive::Floating(Box::new(floating_state(s, f, lattice)?)),
@@ -765,6 +772,7 @@ fn moving_bodies<V: Vector>(
         fastest: 0,
         floating,
         friction: 0.0,
+        obstacle_of,
     })
 }
 

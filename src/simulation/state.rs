@@ -298,6 +298,22 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             .find(|b| b.name == name)
             .map(|b| b.particles.as_slice())
     }
+    /// The mass of the floating body named `name` (kg; per metre of depth in 2D): the
+    /// one [`Floating::Given`](crate::dynamics::Floating) gave, or, for
+    /// [`Floating::Density`](crate::dynamics::Floating), the density times the volume of
+    /// the lattice cells its particles represent. `None` when no floating body has that
+    /// name.
+    pub fn body_mass(&self, name: &str) -> Option<f64> {
+        self.scene
+            .bodies
+            .list
+            .iter()
+            .find(|b| b.name == name)
+            .and_then(|b| match &b.drive {
+                crate::dynamics::body::Drive::Floating(s) => Some(s.mass),
+                crate::dynamics::body::Drive::Prescribed(_) => None,
+            })
+    }
     /// Where the moving or floating solid named `name` is now and how it moves: its
     /// transform from where it was built, and its velocity (for a floating body, its
     /// centre of mass as built is [`Kinematics::center`](crate::dynamics::Kinematics)).
