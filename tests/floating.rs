@@ -565,7 +565,9 @@ fn a_resting_box_loads_the_block_under_it_with_its_weight() {
     let table = BoxShape::new(DVec2::new(0.1, 0.0), DVec2::new(0.3, 0.05));
     let center = DVec2::new(0.2, 0.05 + 0.5 * side + 2.0 * l0);
     let inertia = mass * side * side / 6.0;
+    let dir = std::env::temp_dir().join(format!("mps-contact-{}", std::process::id()));
     let mut sim = Simulation::<DVec2>::builder()
+        .output(mps::OutputConfig::time_series(&dir))
         .parameters(Parameters {
             l0,
             ..Parameters::default()
@@ -624,4 +626,20 @@ fn a_resting_box_loads_the_block_under_it_with_its_weight() {
     let load = sim.obstacle("table").unwrap().contact_force();
     approx::assert_relative_eq!(load.y, -mass * g, max_relative = 0.01);
     assert!(load.x.abs() < 1e-3 * mass * g, "sideways load {load}");
+    // series.csv has the block's contact force beside its pressure force.
+    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();
+    let column = header
+        .iter()
+        .position(|h| h.contains("table_contact_Fy"))
+        .expect("a contact column");
+    let last: Vec<f64> = series
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(last[column], load.y);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,8 +1,10 @@
 //! Output a user asked for: a CSV time series and ParaView particle frames.
 //!
 //! * `series.csv`: one row per step, a header naming every column with its unit (time,
-//!   each obstacle's force components, each probe's values). Each row is written whole and
-//!   flushed, so an interrupted run leaves a valid file of complete rows.
+//!   each obstacle's force components, those of its patches and, in a scene with floating
+//!   bodies, of its contact force `<name>_contact_Fx [N]`, then each probe's values). Each
+//!   row is written whole and flushed, so an interrupted run leaves a valid file of
+//!   complete rows.
 //! * `frame_NNNNNN.vtu` (VTK XML unstructured grid, one vertex per particle, binary
 //!   base64-encoded arrays, full precision; written here, about a hundred lines, and read
 //!   back in the tests by the independent `vtkio` reader) every `frame_interval`

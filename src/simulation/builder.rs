@@ -506,10 +506,18 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let initial_speed = velocities.iter().map(|v| v.length()).fold(0.0, f64::max);
         let mut header = vec!["time [s]".to_string()];
         const AXES: [&str; 3] = ["x", "y", "z"];
+        // With floating bodies, each obstacle's contact force (`Obstacle::contact_force`).
+        let contacts = self
+            .solids
+            .iter()
+            .any(|s| matches!(s.movement, Movement::Floating(_)));
         for s in self.solids.iter().filter(|s| s.obstacle) {
             header.extend((0..V::DIM).map(|k| format!("{}_F{} [N]", s.name, AXES[k])));
             for (_, patch, _) in self.patches.iter().filter(|p| p.0 == s.name) {
                 header.extend((0..V::DIM).map(|k| format!("{}.{patch}_F{} [N]", s.name, AXES[k])));
+            }
+            if contacts {
+                header.extend((0..V::DIM).map(|k| format!("{}_contact_F{} [N]", s.name, AXES[k])));
             }
         }
         for pr in &self.probes {

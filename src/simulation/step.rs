@@ -974,10 +974,15 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if row {
             self.work.row.clear();
             self.work.row.push(self.state.time);
+            let contacts = self.scene.bodies.floating > 0;
             for o in &self.scene.obstacles {
                 self.work.row.extend((0..V::DIM).map(|k| o.force.get(k)));
                 for p in &o.patches {
                     self.work.row.extend((0..V::DIM).map(|k| p.force.get(k)));
+                }
+                if contacts {
+                    let f = o.contact_force();
+                    self.work.row.extend((0..V::DIM).map(|k| f.get(k)));
                 }
             }
             self.work.row.extend_from_slice(&self.scene.probe_values);
