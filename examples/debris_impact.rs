@@ -57,8 +57,15 @@ struct Options {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
+    if !(o.clearance.is_finite() && o.clearance >= 0.0) {
+        return Err(format!(
+            "--clearance {}: the box's height above the floor must be finite and >= 0",
+            o.clearance
+        )
+        .into());
+    }
     std::fs::create_dir_all(&o.out)?;
-    // On the floor, centred on the column's centreline (y = 0.30 m).
+    // On the floor or above it, centred on the column's centreline (y = 0.30 m).
     let x = (o.x / o.l0).round() * o.l0;
     let lo = DVec3::new(x, 0.30 - 0.5 * o.side, o.clearance * o.l0);
     let debris = BoxShape::new(lo, lo + DVec3::splat(o.side));
