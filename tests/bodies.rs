@@ -14,6 +14,8 @@ use mps::{
     TimeStep,
 };
 
+#[path = "common/restart.rs"]
+mod restart;
 #[path = "../examples/common/series.rs"]
 mod series;
 use series::{column_level, travel_time};
@@ -413,14 +415,7 @@ fn a_resumed_run_keeps_an_accelerating_paddle_bit_for_bit() {
             },
         )
     };
-    let dir = std::env::temp_dir().join(format!("mps-paddle-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("paddle.ckpt");
-    let mut straight = build().build().unwrap();
-    straight.run_until(0.05).unwrap();
-    straight.save_checkpoint(&path).unwrap();
-    straight.run_until(0.1).unwrap();
-    let mut resumed = build().resume_from(&path).build().unwrap();
+    let (straight, mut resumed) = restart::straight_and_resumed(build, "paddle", 0.05);
     resumed.run_until(0.1).unwrap();
     assert_eq!(resumed.steps(), straight.steps());
     assert_eq!(resumed.pressures(), straight.pressures());
@@ -431,5 +426,4 @@ fn a_resumed_run_keeps_an_accelerating_paddle_bit_for_bit() {
         "the water pushes back on the paddle"
     );
     assert_eq!(force(&resumed), force(&straight));
-    let _ = std::fs::remove_dir_all(&dir);
 }

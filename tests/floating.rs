@@ -1,6 +1,7 @@
 //! Floating bodies through the public API: a box lighter than water floats at its
 //! Archimedes draft and its heave dies down; a heavier one sinks and rests on the floor
-//! without entering it; a checkpoint carries a floating body's state.
+//! without entering it; a checkpoint carries a floating body's state; a body's contacts
+//! load the obstacle it rests on with its weight.
 
 use mps::cases::{BuoyancyTank, floating_box};
 use mps::glam::{DVec2, DVec3};
@@ -9,6 +10,8 @@ use mps::{Collision, Parameters, SimulationBuilder};
 
 #[path = "../examples/common/buoyancy.rs"]
 mod buoyancy;
+#[path = "common/restart.rs"]
+mod restart;
 use buoyancy::{mean, record, represented};
 use mps::scene::geometry::{BoxShape, Conforming, Rotated, Shape};
 
@@ -166,14 +169,7 @@ fn a_light_box_floats_within_a_spacing_of_its_archimedes_draft_in_3d() {
 fn a_resumed_run_keeps_the_floating_body_bit_for_bit() {
     let (l0, width, depth) = (0.02, 0.6, 0.3);
     let build = || scene::<DVec2>(l0, width, depth, 700.0);
-    let dir = std::env::temp_dir().join(format!("mps-floating-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("float.ckpt");
-    let mut straight = build().build().unwrap();
-    straight.run_until(0.05).unwrap();
-    straight.save_checkpoint(&path).unwrap();
-    straight.run_until(0.1).unwrap();
-    let mut resumed = build().resume_from(&path).build().unwrap();
+    let (straight, mut resumed) = restart::straight_and_resumed(build, "floating", 0.05);
     assert_eq!(resumed.body("box"), {
         let mut again = build().build().unwrap();
         again.run_until(0.05).unwrap();
@@ -182,7 +178,6 @@ fn a_resumed_run_keeps_the_floating_body_bit_for_bit() {
     resumed.run_until(0.1).unwrap();
     assert_eq!(resumed.body("box"), straight.body("box"));
     assert_eq!(resumed.positions(), straight.positions());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A heavy square (0.1 m, 2000 kg/m³) released in air turned by 30°, its lowest corner

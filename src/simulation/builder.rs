@@ -171,7 +171,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// or another floating body, impulses at the contact points stop the surfaces'
     /// approach (turning the body where they act off its centre) and the deepest overlap
     /// is moved out along the other solid's normal (see [`dynamics`](crate::dynamics)
-    /// for the scheme). Give the builder a [`domain`](Self::domain) that holds its path.
+    /// for the scheme); each named obstacle reports the impulse its contacts took
+    /// ([`Obstacle::contact_impulse`](crate::Obstacle::contact_impulse)). Give the
+    /// builder a [`domain`](Self::domain) that holds its path.
     /// A body resting on a dry solid has no water under it, and water that reaches it
     /// later does not get there (its particles stand one spacing from the solid's), so
     /// that face gives no buoyancy: start a body that should float off with water under
