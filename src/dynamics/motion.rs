@@ -335,7 +335,11 @@ pub enum SolitaryTheory {
     /// Rayleigh's (1876) wave, k = √(3A / (4h² (h + A))), longer by √(1 + A/h): the
     /// procedure of Guizien & Barthélemy (2002, J. Hydraulic Res. 40(3)), whose waves
     /// lose less of their amplitude while they form in front of the paddle than
-    /// Goring's.
+    /// Goring's. Measured in the rung-5 flume at h/60 with particle shifting
+    /// (docs/validation.md, rung 5): its crest within 5% of A at every gauge from 10 h to
+    /// 30 h for A/h = 0.1, 0.2 and 0.3, where Boussinesq's wave comes 6.0% low at 30 h
+    /// for A/h = 0.2 and 4.0–6.6% low for 0.3. Prefer it where the wave's height matters
+    /// at A/h ≥ 0.2.
     Rayleigh,
 }
 
