@@ -157,6 +157,30 @@ impl Progress {
     }
 }
 
+/// The still water's level at the gauge before the wave: the mean and the RMS scatter of
+/// η (the series' second column, sampled every 10 steps) over `from..=to` seconds, and
+/// the number of samples; `None` without a sample there.
+fn still_level(csv: &str, from: f64, to: f64) -> Option<(f64, f64, usize)> {
+    let etas: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let mut v = l.split(',').map(|x| x.parse::<f64>());
+            match (v.next(), v.next()) {
+                (Some(Ok(t)), Some(Ok(eta))) if (from..=to).contains(&t) => Some(eta),
+                _ => None,
+            }
+        })
+        .collect();
+    if etas.is_empty() {
+        return None;
+    }
+    let n = etas.len() as f64;
+    let mean = etas.iter().sum::<f64>() / n;
+    let rms = (etas.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n).sqrt();
+    Some((mean, rms, etas.len()))
+}
+
 /// Writes `text` to `path` through a temporary name, so that a run stopped while writing
 /// leaves the file as it was.
 fn write_atomically(path: &std::path::Path, text: &str) -> std::io::Result<()> {
@@ -296,6 +320,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "steps",
         "wall s"
     )?;
+    // The same run-up read from the still water's own level at the gauge.
+    let mut zeroed = Vec::new();
     for &ratio in &o.ratios {
         let amplitude = ratio * h;
         let flume = SolitaryFlume {
@@ -432,6 +458,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             tip,
             ..
         } = p;
+        // The still water before the wave: from 0.5 s (after the start's settling) until
+        // the theory's wave reaches 1% of A at the gauge (sech² = 0.01 at k c t = acosh 10).
+        let t_front = piston.peak_time() + x_gauge / c - 10f64.acosh() / (k * c);
+        let still = still_level(&csv, 0.5, t_front);
         std::fs::write(&csv_file, csv)?;
         for done in [&checkpoint, &progress_file] {
             if done.exists() {
@@ -450,10 +480,47 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         println!("{row}");
         writeln!(summary, "{row}")?;
+        zeroed.push(match still {
+            Some((level, scatter, samples)) => {
+                let (a0, r0) = ((crest - level) / h, (runup - level) / h);
+                let law0 = synolakis(a0, o.cot);
+                format!(
+                    "{ratio:5.3} {:+9.4} {:8.4} {samples:8} {t_front:8.2} {a0:10.4} {r0:9.4} {:+9.1}% {law0:10.4} {:+9.1}%",
+                    level / h,
+                    scatter / h,
+                    100.0 * (r0 / law - 1.0),
+                    100.0 * (r0 / law0 - 1.0),
+                )
+            }
+            None => format!(
+                "{ratio:5.3} no sample of the still water before the wave reaches the gauge (at {t_front:.2} s)"
+            ),
+        });
     }
     writeln!(
         summary,
         "R: the largest height above still water of a fluid particle within 1.5 l0 of the beach with a fluid neighbour within 1.5 l0 (tip R: of any fluid particle within 1.5 l0 of the beach); err: R against the law; gauge A: the crest at the gauge (a volume gauge over h) until the crest's time at the toe (the incident crest, with what the beach has reflected of the wave's front by then); law(A) = 2.831 sqrt(cot b) (A/h)^(5/4) with the nominal A, law(gauge) with the gauge's crest"
+    )?;
+    writeln!(
+        summary,
+        "\nRead from the still water's own level at the gauge (zeroed as a laboratory zeroes its gauges):\n{:>5} {:>9} {:>8} {:>8} {:>8} {:>10} {:>9} {:>10} {:>10} {:>10}",
+        "A/h",
+        "still/h",
+        "rms/h",
+        "samples",
+        "until s",
+        "gauge A/h",
+        "R/h",
+        "err",
+        "law(gauge)",
+        "err"
+    )?;
+    for row in &zeroed {
+        writeln!(summary, "{row}")?;
+    }
+    writeln!(
+        summary,
+        "still: the mean of the level at the gauge less h over the series' samples (every 10 steps) from 0.5 s until the theory's wave reaches 1% of A there, rms its scatter; gauge A and R here are read from that level, err against the law with the nominal A and with that gauge A"
     )?;
     print!("{summary}");
     std::fs::write(o.out.join("summary.txt"), summary)?;
