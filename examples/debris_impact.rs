@@ -55,6 +55,14 @@ struct Options {
     out: PathBuf,
 }
 
+/// The (time, value) sample of `series` with the largest value (the first of equals).
+fn highest(series: &[(f64, f64)]) -> (f64, f64) {
+    series.iter().fold(
+        (0.0, f64::NEG_INFINITY),
+        |a, &b| if b.1 > a.1 { b } else { a },
+    )
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Options as clap::Parser>::parse();
     if !(o.clearance.is_finite() && o.clearance >= 0.0) {
@@ -148,16 +156,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let wall = clock.elapsed().as_secs_f64();
     std::fs::write(o.out.join("debris.csv"), csv)?;
-    let (t_peak, f_peak) =
-        force.iter().fold(
-            (0.0, f64::NEG_INFINITY),
-            |a, &b| if b.1 > a.1 { b } else { a },
-        );
-    let (t_contact, f_contact) =
-        contact.iter().fold(
-            (0.0, f64::NEG_INFINITY),
-            |a, &b| if b.1 > a.1 { b } else { a },
-        );
+    let (t_peak, f_peak) = highest(&force);
+    let (t_contact, f_contact) = highest(&contact);
     let summary = format!(
         "debris_impact: l0 = {} m, box {} m of {} kg/m³ at x = {:.3} m, {} l0 above the floor, to {} s ({} steps, wall {wall:.0} s on {} threads)\n\
          box in contact with the column's upstream face (gap within l0) at {}; closest gap in front of it {:.4} m at {:.3} s (centre and half side, turns ignored)\n\

@@ -549,8 +549,8 @@ fn a_square_of_half_the_waters_density_capsizes_and_a_wide_box_rights_itself() {
 /// onto a standing block lands and rests on it; over the run the block's contact
 /// impulses sum to −(m g T + m v(T)), the box's momentum balance with gravity the only
 /// other force (no water reaches it), to 1e-9 of m g T, and once at rest the block
-/// carries the box's weight, its contact force −m g within 1%. The floor under the
-/// block, a boundary, reports nothing, and the pressure force of the dry block is zero.
+/// carries the box's weight, its contact force −m g within 1%. The pressure force of the
+/// dry block is zero throughout, and `series.csv` has its contact force.
 #[test]
 fn a_resting_box_loads_the_block_under_it_with_its_weight() {
     use mps::dynamics::Floating;

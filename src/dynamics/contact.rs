@@ -70,11 +70,7 @@ pub(crate) fn resolve<V: Vector>(
     for &a in &floating {
         let contacts = contacts_of(&list[a], solids, wall_end, l0);
         if !contacts.is_empty() {
-            let impulses = stop_approach(list, a, &contacts, solids, friction);
-            for (c, j) in contacts.iter().zip(impulses) {
-                received[list[a].solid] += j;
-                received[c.other] -= j;
-            }
+            stop_approach(list, a, &contacts, solids, friction, &mut received);
         }
     }
     // The pose moves with the velocity the contacts left, not with the free one: a body
@@ -98,14 +94,16 @@ fn floating_body<V: Vector>(list: &[MovingBody<V>], k: usize) -> Option<usize> {
 }
 
 /// Pass 1 for body `a`: the sweeps of normal (and, with `friction`, tangential) impulses
-/// over its `contacts`; returns each contact's accumulated impulse on `a`.
+/// over its `contacts`; each contact's accumulated impulse is added to `received` for
+/// `a`'s solid and taken from the other solid's.
 fn stop_approach<V: Vector>(
     list: &mut [MovingBody<V>],
     a: usize,
     contacts: &[Contact<V>],
     solids: &Solids<V>,
     friction: f64,
-) -> Vec<V> {
+    received: &mut [V],
+) {
     let others: Vec<Option<usize>> = contacts
         .iter()
         .map(|c| floating_body(list, c.other))
@@ -157,12 +155,11 @@ fn stop_approach<V: Vector>(
             }
         }
     }
-    contacts
-        .iter()
-        .zip(lambda)
-        .zip(tangential)
-        .map(|((c, l), t)| c.normal * l + t)
-        .collect()
+    for ((c, l), t) in contacts.iter().zip(lambda).zip(tangential) {
+        let j = c.normal * l + t;
+        received[list[a].solid] += j;
+        received[c.other] -= j;
+    }
 }
 
 /// Pass 2 for body `a`: moves its deepest contact out along the normal (sharing the move
