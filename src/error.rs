@@ -180,6 +180,17 @@ pub enum BuildError {
 #[derive(Debug, Clone, Error)]
 #[non_exhaustive]
 pub enum StepError {
+    /// [`Simulation::run_until`](crate::Simulation::run_until) was asked for an end time
+    /// that is NaN or infinite; no step was taken.
+    #[error("run_until at step {step}, t = {time} s: the end time {t_end} s is not finite")]
+    InvalidEndTime {
+        /// The number the next step would have had (no step was taken).
+        step: u64,
+        /// Simulated time (s).
+        time: f64,
+        /// The end time asked for (s).
+        t_end: f64,
+    },
     /// A particle's position, velocity or pressure became NaN or infinite.
     #[error("non-finite {quantity} of particle {particle} at step {step}, t = {time} s")]
     NonFinite {
@@ -348,6 +359,7 @@ impl StepError {
             | Self::BodyLeftDomain { step, .. }
             | Self::InvalidMotion { step, .. }
             | Self::BodyTooFast { step, .. }
+            | Self::InvalidEndTime { step, .. }
             | Self::Output { step, .. } => *step,
         }
     }

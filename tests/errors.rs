@@ -403,6 +403,90 @@ fn a_domain_too_large_for_32_bit_cells_is_rejected() {
     );
 }
 
+/// The same error for a spacing so small that the shapes' own boxes need more cells than
+/// the grid can count, with no domain given: it comes before the filling (which would
+/// visit 1.2e13 lattice points of the tank's box here), so the build returns at once.
+#[test]
+fn a_spacing_too_small_for_the_scene_is_rejected_before_filling() {
+    let l0 = 1e-7;
+    let r = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(water())
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.4, 0.3), 3.0 * l0))
+        .build();
+    assert!(
+        matches!(r, Err(BuildError::DomainTooLarge { cell, .. }) if cell == 2.1 * l0),
+        "{r:?}"
+    );
+}
+
+/// A domain given with a non-finite or an inverted corner names the field.
+#[test]
+fn an_invalid_domain_is_rejected() {
+    let cases = [
+        (Aabb::new(DVec2::new(f64::NAN, 0.0), DVec2::ONE), "domain"),
+        (Aabb::new(DVec2::ONE, DVec2::ZERO), "domain (max - min)"),
+        (
+            Aabb::new(DVec2::ZERO, DVec2::new(1.0, 0.0)),
+            "domain (max - min)",
+        ),
+    ];
+    for (domain, name) in cases {
+        let r = scene(water(), tank()).domain(domain).build();
+        assert!(
+            matches!(r, Err(BuildError::InvalidParameter { field, .. }) if field == name),
+            "{domain:?}: {r:?}"
+        );
+    }
+}
+
+/// A frame interval that is zero, negative or not finite is rejected at `build()` (it
+/// would never move the next frame's time on).
+#[test]
+fn an_invalid_frame_interval_is_rejected() {
+    let dir = std::env::temp_dir().join("mps_errors_frame_interval");
+    for interval in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let r = scene(water(), tank())
+            .output(mps::OutputConfig {
+                dir: dir.clone(),
+                time_series: true,
+                frame_interval: Some(interval),
+            })
+            .build();
+        assert!(
+            matches!(
+                r,
+                Err(BuildError::InvalidParameter {
+                    field: "output.frame_interval",
+                    ..
+                })
+            ),
+            "{interval}: {r:?}"
+        );
+    }
+    assert!(!dir.exists(), "nothing written for a rejected scene");
+}
+
+/// `run_until` with an end time that is not finite returns a typed error and takes no
+/// step.
+#[test]
+fn run_until_a_time_that_is_not_finite_is_an_error() {
+    let mut sim = scene(water(), tank()).build().unwrap();
+    sim.step().unwrap();
+    let (t, steps) = (sim.time(), sim.steps());
+    for t_end in [f64::NAN, f64::INFINITY] {
+        let r = sim.run_until(t_end);
+        assert!(
+            matches!(r, Err(StepError::InvalidEndTime { step: 2, time, .. }) if time == t),
+            "{t_end}: {r:?}"
+        );
+        assert_eq!((sim.time(), sim.steps()), (t, steps));
+    }
+}
+
 #[test]
 fn empty_fluid() {
     let r = Simulation::<DVec2>::builder()

@@ -39,6 +39,25 @@ impl OutputConfig {
             frame_interval: None,
         }
     }
+
+    /// Checks the settings; the error names the field and the value.
+    ///
+    /// # Errors
+    ///
+    /// [`BuildError::InvalidParameter`](crate::BuildError::InvalidParameter) for a frame
+    /// interval that is not finite and positive.
+    pub fn validate(&self) -> Result<(), crate::BuildError> {
+        match self.frame_interval {
+            Some(value) if !(value.is_finite() && value > 0.0) => {
+                Err(crate::BuildError::InvalidParameter {
+                    field: "output.frame_interval",
+                    value,
+                    expected: "finite and > 0 (s)",
+                })
+            }
+            _ => Ok(()),
+        }
+    }
 }
 
 /// A particle snapshot handed to the frame writer.

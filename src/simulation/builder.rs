@@ -274,6 +274,26 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let p = self.params;
         p.validate()?;
         self.solver.validate()?;
+        if let Some(output) = &self.output {
+            output.validate()?;
+        }
+        if let Some(d) = &self.domain {
+            let corners = d.min.to_vec().into_iter().chain(d.max.to_vec());
+            if let Some(value) = corners.into_iter().find(|x| !x.is_finite()) {
+                return Err(BuildError::InvalidParameter {
+                    field: "domain",
+                    value,
+                    expected: "finite corners",
+                });
+            }
+            if let Some(k) = (0..V::DIM).find(|&k| d.max.get(k) <= d.min.get(k)) {
+                return Err(BuildError::InvalidParameter {
+                    field: "domain (max - min)",
+                    value: d.max.get(k) - d.min.get(k),
+                    expected: "> 0 along every axis",
+                });
+            }
+        }
         if !(self.contact_friction.is_finite() && self.contact_friction >= 0.0) {
             return Err(BuildError::InvalidParameter {
                 field: "contact_friction",
@@ -378,6 +398,22 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 expected: "finite",
             });
         }
+        // The neighbour grid the shapes will need, checked before the filling visits
+        // every lattice point of their boxes: a scene too large for the grid fails here
+        // in no time, not after filling billions of points.
+        let rmax = p.max_radius_over_l0() * l0;
+        let early = self.domain.unwrap_or_else(|| {
+            let reach = shapes
+                .iter()
+                .map(|s| s.bounds())
+                .chain(self.solids.iter().map(|s| s.placed().bounds()))
+                .reduce(|a, b| a.union(&b))
+                .map_or(Aabb::new(V::ZERO, V::ZERO), |b| b.grown(owned(l0)));
+            default_domain(&reach, rmax)
+        });
+        if CellGrid::<V>::new(early.min, early.max, rmax).is_none() {
+            return Err(too_large(&early, rmax));
+        }
         let filled = fill(&shapes, &self.solids, lattice, layers, self.overlap)?;
         if filled.fluid == 0 {
             return Err(BuildError::EmptyFluid {
@@ -416,10 +452,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             Aabb::new(filled.positions[0], filled.positions[0]),
             |b, q| Aabb::new(b.min.min(*q), b.max.max(*q)),
         );
-        let domain = self.domain.unwrap_or_else(|| {
-            let extent = bounds.size().max_element();
-            bounds.grown((0.25 * extent).max(4.0 * rmax))
-        });
+        let domain = self.domain.unwrap_or_else(|| default_domain(&bounds, rmax));
         for pr in &self.probes {
             if let Some(pt) = pr.point()
                 && !(pt.is_finite() && domain.contains(pt))
@@ -438,14 +471,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 max: u32::MAX as usize - 1,
             });
         }
-        let mut grid = CellGrid::new(domain.min, domain.max, rmax).ok_or_else(|| {
-            BuildError::DomainTooLarge {
-                lower: domain.min.to_vec(),
-                upper: domain.max.to_vec(),
-                cell: rmax,
-                max_cells: CellGrid::<V>::MAX_CELLS,
-            }
-        })?;
+        let mut grid =
+            CellGrid::new(domain.min, domain.max, rmax).ok_or_else(|| too_large(&domain, rmax))?;
         if let Err(i) = grid.bin(&filled.positions) {
             return Err(BuildError::ParticleOutsideDomain {
                 position: filled.positions[i].to_vec(),
@@ -697,6 +724,24 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             other => unreachable!("writing output fails only with StepError::Output: {other}"),
         })?;
         Ok(sim)
+    }
+}
+
+/// The domain of a scene whose particles span `bounds` and whose widest radius is `rmax`:
+/// the bounds grown by a quarter of their largest extent, and by at least 4 rmax.
+fn default_domain<V: Vector>(bounds: &Aabb<V>, rmax: f64) -> Aabb<V> {
+    let extent = bounds.size().max_element();
+    bounds.grown((0.25 * extent).max(4.0 * rmax))
+}
+
+/// The error of a `domain` that needs more search cells of edge `cell` than the grid can
+/// count.
+fn too_large<V: Vector>(domain: &Aabb<V>, cell: f64) -> BuildError {
+    BuildError::DomainTooLarge {
+        lower: domain.min.to_vec(),
+        upper: domain.max.to_vec(),
+        cell,
+        max_cells: CellGrid::<V>::MAX_CELLS,
     }
 }
 

@@ -1026,7 +1026,19 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
 
     /// Steps until the simulated time reaches `t_end`; returns the last step's info (the
     /// default info if no step was needed).
+    ///
+    /// # Errors
+    ///
+    /// [`StepError::InvalidEndTime`] for a `t_end` that is NaN or infinite, before any
+    /// step; otherwise the first failed step's error (see [`Simulation::step`]).
     pub fn run_until(&mut self, t_end: f64) -> Result<StepInfo, StepError> {
+        if !t_end.is_finite() {
+            return Err(StepError::InvalidEndTime {
+                step: self.state.steps + 1,
+                time: self.state.time,
+                t_end,
+            });
+        }
         let mut last = StepInfo {
             time: self.state.time,
             ..StepInfo::default()
