@@ -638,3 +638,80 @@ fn a_resting_box_loads_the_block_under_it_with_its_weight() {
     assert_eq!(last[column], load.y);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A box resting on a dry floor, reached by a dam break. `SimulationBuilder::contact_gap`
+/// keeps a gap between a floating body's surface and the floor; with one spacing the gap
+/// holds a layer of water particles. The Koshizuka & Oka-like column 0.3 m square in a
+/// tank 1.6 m long; a box 0.1 × 0.06 m of 500 kg/m³ (draft 0.03 m in still water) at
+/// x = 0.8 m, resting l₀ above the floor (l₀ = 0.01 m), its particles a spacing clear of
+/// the floor's. Within 1 s the bore carries it to the far wall, where the water piles up:
+/// water runs in under the box (fluid particles below its lowest particle, within its
+/// width), and the box is lifted by at least three spacings above where it rested, while
+/// no particle of it ever enters the floor. The same box resting on the floor with no
+/// gap (the default contact) is printed beside it: no water gets under it, its bottom
+/// face stays dry, and it is pushed along the floor without being lifted (the Known
+/// problem of the CHANGELOG).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "two 1 s runs: release tier")]
+fn a_box_on_a_dry_floor_is_lifted_by_the_water_that_runs_under_it() {
+    let l0 = 0.01;
+    let (width, height) = (0.1, 0.06);
+    let run = |gap: f64| {
+        let lo = DVec2::new(0.8, gap);
+        let mut sim = mps::Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                collision: Some(Collision::default()),
+                ..Parameters::default()
+            })
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.3, 0.3)))
+            .boundary(mps::scene::geometry::Tank::new(
+                DVec2::ZERO,
+                DVec2::new(1.6, 1.5),
+                4.0 * l0,
+            ))
+            .floating(
+                "box",
+                BoxShape::new(lo, lo + DVec2::new(width, height)),
+                mps::dynamics::Floating::Density(500.0),
+            )
+            .contact_gap(gap)
+            .build()
+            .unwrap();
+        let start = lo.y + 0.5 * height;
+        let (mut highest, mut lowest_particle, mut most_under) = (start, f64::INFINITY, 0);
+        while sim.time() < 1.0 {
+            sim.step().unwrap();
+            let k = sim.body("box").unwrap();
+            let centre = DVec2::new(0.8 + 0.5 * width, start) + k.displacement;
+            highest = highest.max(centre.y);
+            let ids = sim.body_particles("box").unwrap();
+            let bottom = ids
+                .iter()
+                .map(|&i| sim.positions()[i as usize].y)
+                .fold(f64::INFINITY, f64::min);
+            lowest_particle = lowest_particle.min(bottom);
+            let under = sim.positions()[..sim.fluid_count()]
+                .iter()
+                .filter(|q| (q.x - centre.x).abs() < 0.5 * width && q.y < bottom)
+                .count();
+            most_under = most_under.max(under);
+        }
+        println!(
+            "contact gap {gap} m: rested with its centre at {start:.4} m, highest {highest:.4} m; \
+             at most {most_under} fluid particles under it; its lowest particle at {lowest_particle:.4} m"
+        );
+        (start, highest, lowest_particle, most_under)
+    };
+    run(0.0);
+    let (start, highest, lowest, under) = run(l0);
+    assert!(under > 0, "no water got under the box");
+    assert!(
+        highest >= start + 3.0 * l0,
+        "the box was not lifted: highest centre {highest} m, rested at {start} m"
+    );
+    assert!(
+        lowest > 0.0,
+        "a particle of the box entered the floor: {lowest} m"
+    );
+}
