@@ -785,21 +785,3 @@ fn invalid_contact_friction() {
         );
     }
 }
-
-#[test]
-fn invalid_contact_gap() {
-    for gap in [-0.1 * L0, 2.5 * L0, f64::NAN, f64::INFINITY] {
-        let r = scene(water(), tank()).contact_gap(gap).build();
-        assert!(
-            matches!(
-                r,
-                Err(BuildError::InvalidParameter {
-                    field: "contact_gap",
-                    ..
-                })
-            ),
-            "{gap}: {r:?}"
-        );
-    }
-    assert!(scene(water(), tank()).contact_gap(L0).build().is_ok());
-}

@@ -1,7 +1,7 @@
 //! The moving bodies of a run: which particles each one carries, and where they are at
 //! a given time.
 
-use crate::dynamics::contact::{self, ContactLaw};
+use crate::dynamics::contact;
 use crate::dynamics::floating::{FloatingState, VALUES};
 use crate::dynamics::motion::{Kinematics, RigidAcceleration, SharedMotion};
 use crate::scene::obstacle::Obstacle;
@@ -62,8 +62,8 @@ pub(crate) struct Bodies<V: Vector> {
     pub fastest: usize,
     /// How many of the bodies float.
     pub floating: usize,
-    /// How the floating bodies' contacts act (friction and gap).
-    pub contact: ContactLaw,
+    /// The Coulomb friction coefficient μ of the floating bodies' contacts.
+    pub friction: f64,
     /// The obstacle index of each solid that is a named obstacle (`None` for a boundary).
     pub obstacle_of: Vec<Option<usize>>,
 }
@@ -197,7 +197,7 @@ impl<V: Vector> Bodies<V> {
             s.advance(dt, obstacles[o].force, obstacles[o].torque, gravity);
             solids.poses[b.solid] = Some(s.kinematics());
         }
-        let received = contact::resolve(&mut self.list, solids, wall_end, l0, self.contact, dt);
+        let received = contact::resolve(&mut self.list, solids, wall_end, l0, self.friction, dt);
         for (&o, impulse) in self.obstacle_of.iter().zip(received) {
             if let Some(o) = o {
                 obstacles[o].contact = (impulse, dt);

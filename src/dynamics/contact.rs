@@ -2,9 +2,7 @@
 //!
 //! A floating body's surface lies l₀/2 outside its wall particles, so a wall particle
 //! closer than l₀/2 to another solid puts the two surfaces through each other: that
-//! particle is a contact point, with the other solid's outward normal n. With a contact
-//! gap g (`SimulationBuilder::contact_gap`) the reach is l₀/2 + g, so that the surfaces
-//! stay g apart (with g = l₀, room for a layer of water particles between them). Contacts are
+//! particle is a contact point, with the other solid's outward normal n. Contacts are
 //! perfectly inelastic, resolved in two passes after the body's free motion (Catto 2005, sequential impulses; Erleben 2004, ch. 6):
 //!
 //! 1. **Velocity.** At each contact point q, the normal impulse λ ≥ 0 that stops the
@@ -29,17 +27,6 @@ use crate::dynamics::floating::FloatingState;
 use crate::scene::penetration::Solids;
 use crate::space::Vector;
 
-/// How floating bodies' contacts act: the settings of the builder's
-/// `contact_friction` and `contact_gap`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct ContactLaw {
-    /// The Coulomb coefficient μ (0: frictionless).
-    pub friction: f64,
-    /// The gap g the contact keeps between a floating body's surface and another solid's
-    /// (m; 0: the surfaces touch).
-    pub gap: f64,
-}
-
 /// Sweeps of the velocity pass.
 const VELOCITY_SWEEPS: usize = 8;
 /// Corrections of the position pass, per body.
@@ -57,19 +44,17 @@ struct Contact<V: Vector> {
 
 /// Resolves the contacts of every floating body of `list`, whose free motion over the
 /// step `dt` is done and whose poses are in `solids`; the poses follow the corrections.
-/// Particles `..wall_end` are wall particles (the bodies' outer layers); `law` holds the
-/// friction coefficient and the gap. Returns the impulse each solid received from the
-/// contacts (pass 1's; the position pass moves without an impulse).
+/// Particles `..wall_end` are wall particles (the bodies' outer layers); `friction` is
+/// the Coulomb coefficient μ. Returns the impulse each solid received from the contacts
+/// (pass 1's; the position pass moves without an impulse).
 pub(crate) fn resolve<V: Vector>(
     list: &mut [MovingBody<V>],
     solids: &mut Solids<V>,
     wall_end: usize,
     l0: f64,
-    law: ContactLaw,
+    friction: f64,
     dt: f64,
 ) -> Vec<V> {
-    // A wall particle is a contact point within l₀/2 + g of another solid's surface.
-    let reach = 0.5 * l0 + law.gap;
     let mut received = vec![V::ZERO; solids.len()];
     let floating: Vec<usize> = (0..list.len())
         .filter(|&a| matches!(list[a].drive, Drive::Floating(_)))
@@ -83,9 +68,9 @@ pub(crate) fn resolve<V: Vector>(
         })
         .collect();
     for &a in &floating {
-        let contacts = contacts_of(&list[a], solids, wall_end, l0, reach);
+        let contacts = contacts_of(&list[a], solids, wall_end, l0);
         if !contacts.is_empty() {
-            stop_approach(list, a, &contacts, solids, law.friction, &mut received);
+            stop_approach(list, a, &contacts, solids, friction, &mut received);
         }
     }
     // The pose moves with the velocity the contacts left, not with the free one: a body
@@ -97,7 +82,7 @@ pub(crate) fn resolve<V: Vector>(
         }
     }
     for &a in &floating {
-        push_out(list, a, solids, wall_end, l0, reach);
+        push_out(list, a, solids, wall_end, l0);
     }
     received
 }
@@ -185,10 +170,9 @@ fn push_out<V: Vector>(
     solids: &mut Solids<V>,
     wall_end: usize,
     l0: f64,
-    reach: f64,
 ) {
     for _ in 0..POSITION_PASSES {
-        let Some((point, other, depth)) = deepest(&list[a], solids, wall_end, reach) else {
+        let Some((point, other, depth)) = deepest(&list[a], solids, wall_end, l0) else {
             return;
         };
         let normal = solids.normal(other, point, 1e-3 * l0);
@@ -268,12 +252,12 @@ fn pair<V: Vector>(
 }
 
 /// Calls `f(q, k, depth)` for every wall particle of floating body `body`, now at `q`,
-/// within `reach` of another solid `k` (by `depth` > 0), where the body now is.
+/// within l₀/2 of another solid `k` (by `depth` > 0), where the body now is.
 fn for_each_overlap<V: Vector>(
     body: &MovingBody<V>,
     solids: &Solids<V>,
     wall_end: usize,
-    reach: f64,
+    l0: f64,
     mut f: impl FnMut(V, usize, f64),
 ) {
     let kin = state(body).kinematics();
@@ -283,7 +267,7 @@ fn for_each_overlap<V: Vector>(
         }
         let q = kin.place(p);
         for k in (0..solids.len()).filter(|&k| k != body.solid) {
-            let depth = reach - solids.signed_distance_to(k, q);
+            let depth = 0.5 * l0 - solids.signed_distance_to(k, q);
             if depth > 0.0 {
                 f(q, k, depth);
             }
@@ -296,10 +280,10 @@ fn deepest<V: Vector>(
     body: &MovingBody<V>,
     solids: &Solids<V>,
     wall_end: usize,
-    reach: f64,
+    l0: f64,
 ) -> Option<(V, usize, f64)> {
     let mut out: Option<(V, usize, f64)> = None;
-    for_each_overlap(body, solids, wall_end, reach, |q, k, depth| {
+    for_each_overlap(body, solids, wall_end, l0, |q, k, depth| {
         if out.is_none_or(|o| depth > o.2) {
             out = Some((q, k, depth));
         }
@@ -307,18 +291,16 @@ fn deepest<V: Vector>(
     out
 }
 
-/// The contacts of floating body `body`, its wall particles within `reach` of the other
-/// solids, with those solids' normals (an overlap where a solid has no normal is left
-/// out).
+/// The contacts of floating body `body`: its overlaps with the other solids' normals
+/// (an overlap where a solid has no normal is left out).
 fn contacts_of<V: Vector>(
     body: &MovingBody<V>,
     solids: &Solids<V>,
     wall_end: usize,
     l0: f64,
-    reach: f64,
 ) -> Vec<Contact<V>> {
     let mut out = Vec::new();
-    for_each_overlap(body, solids, wall_end, reach, |point, other, depth| {
+    for_each_overlap(body, solids, wall_end, l0, |point, other, depth| {
         let normal = solids.normal(other, point, 1e-3 * l0);
         if normal != V::ZERO {
             out.push(Contact {

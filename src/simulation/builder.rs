@@ -2,7 +2,6 @@
 //! and filled with particles by `build()`.
 
 use crate::dynamics::body::PlaceError;
-use crate::dynamics::contact::ContactLaw;
 use crate::dynamics::floating::{FloatingState, mass_properties};
 use crate::dynamics::motion::RigidAcceleration;
 use crate::dynamics::{Bodies, Drive, Floating, Motion, MovingBody};
@@ -52,7 +51,6 @@ pub struct SimulationBuilder<V: Vector, K: Kernel = StandardKernel> {
     patches: Vec<(String, String, Aabb<V>)>,
     /// Coulomb friction coefficient μ of the floating bodies' contacts.
     contact_friction: f64,
-    contact_gap: f64,
 }
 
 impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
@@ -133,7 +131,6 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             hooks: self.hooks,
             patches: self.patches,
             contact_friction: self.contact_friction,
-            contact_gap: self.contact_gap,
         }
     }
     /// Adds fluid filling `shape`, at rest.
@@ -177,11 +174,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// for the scheme); each named obstacle reports the impulse its contacts took
     /// ([`Obstacle::contact_impulse`](crate::Obstacle::contact_impulse)). Give the
     /// builder a [`domain`](Self::domain) that holds its path.
-    /// With the default contact a body resting on a dry solid has no water under it, and
-    /// water that reaches it later does not get there (its particles stand one spacing
-    /// from the solid's), so that face gives no buoyancy: start a body that should float
-    /// off with water under it, or keep a gap of one spacing under it with
-    /// [`contact_gap`](Self::contact_gap), which lets the water in.
+    /// A body resting on a dry solid has no water under it, and water that reaches it
+    /// later does not get there (its particles stand one spacing from the solid's), so
+    /// that face gives no buoyancy: start a body that should float off with water under
+    /// it.
     pub fn floating(
         self,
         name: impl Into<String>,
@@ -201,21 +197,6 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// value that is negative or not finite.
     pub fn contact_friction(mut self, mu: f64) -> Self {
         self.contact_friction = mu;
-        self
-    }
-    /// The gap g (m) that the floating bodies' contacts keep between a body's surface and
-    /// another solid's (default 0: the surfaces touch). A body resting on a floor sits g
-    /// above it; with g = l₀ the gap holds one layer of fluid particles, so that water
-    /// reaching a body that rests on a dry floor can run in under it and lift it (with
-    /// g = 0 no particle fits between the two walls' particles, the body's bottom stays
-    /// dry and gives no buoyancy). Place such a body g above the floor, or the first
-    /// step's contact lifts it there. `build()` rejects a value that is negative, not
-    /// finite, or above 2 l₀. Measured in `tests/floating.rs`
-    /// (`a_box_on_a_dry_floor_is_lifted_by_the_water_that_runs_under_it`): a 2D box of
-    /// 500 kg/m³ on a dry floor, carried by a dam break to the far wall, is lifted by
-    /// 0.065 m with g = l₀ and not at all with g = 0.
-    pub fn contact_gap(mut self, gap: f64) -> Self {
-        self.contact_gap = gap;
         self
     }
     /// Adds a named patch of obstacle `obstacle`'s surface: the wetted faces of its wall
@@ -293,16 +274,6 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let p = self.params;
         p.validate()?;
         self.solver.validate()?;
-        if !(self.contact_gap.is_finite()
-            && self.contact_gap >= 0.0
-            && self.contact_gap <= 2.0 * p.l0)
-        {
-            return Err(BuildError::InvalidParameter {
-                field: "contact_gap",
-                value: self.contact_gap,
-                expected: "finite, in [0, 2 l0] (m)",
-            });
-        }
         if let Some(output) = &self.output {
             output.validate()?;
         }
@@ -534,10 +505,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             &obstacles,
             lattice,
         )?;
-        bodies.contact = ContactLaw {
-            friction: self.contact_friction,
-            gap: self.contact_gap,
-        };
+        bodies.friction = self.contact_friction;
         bodies.sync_obstacles(&mut obstacles);
         let lattice = self.kernel.lattice_constants::<V>(l0, re);
         let lattice_lap = self.kernel.lattice_constants::<V>(l0, re_lap);
@@ -618,11 +586,6 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 "{fingerprint}\ncontact friction = {:?}",
                 self.contact_friction
             )
-        } else {
-            fingerprint
-        };
-        let fingerprint = if self.contact_gap != 0.0 {
-            format!("{fingerprint}\ncontact gap = {:?}", self.contact_gap)
         } else {
             fingerprint
         };
@@ -863,7 +826,7 @@ fn moving_bodies<V: Vector>(
         max_speed: 0.0,
         fastest: 0,
         floating,
-        contact: ContactLaw::default(),
+        friction: 0.0,
         obstacle_of,
     })
 }
@@ -962,7 +925,6 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             hooks: Box::new(()),
             patches: Vec::new(),
             contact_friction: 0.0,
-            contact_gap: 0.0,
         }
     }
 }
