@@ -4,8 +4,8 @@
 //! the box's contacts, and the box's trajectory, and plots them. Uses only the public
 //! API.
 //!
-//! A box standing on the floor itself (`--clearance 0`) has no water under it, so its
-//! bottom face gives no buoyancy and the bore pushes it along the floor instead.
+//! A box standing on the floor itself (`--clearance 0`) has no water under it when the
+//! bore reaches it; the bore's water runs in under it and lifts it too.
 //!
 //! `cargo run --release --example debris_impact -- --help` lists the options.
 
@@ -47,7 +47,7 @@ struct Options {
     x: f64,
     /// The box's bottom above the floor, in spacings l0: water of the wet bed lies
     /// under a box raised by one (0: the box stands on the floor, with no water under
-    /// it).
+    /// it at the start).
     #[arg(long, default_value_t = 1.0)]
     clearance: f64,
     /// Output folder.

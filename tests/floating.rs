@@ -638,3 +638,72 @@ fn a_resting_box_loads_the_block_under_it_with_its_weight() {
     assert_eq!(last[column], load.y);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A box resting on a dry floor, reached by a dam break: the water that reaches it lifts
+/// it. A 0.3 m square column of water in a tank 1.6 m long; a box 0.1 × 0.06 m of
+/// 500 kg/m³ (draft 0.03 m in still water) standing on the floor at x = 0.8 m
+/// (l₀ = 0.01 m). Within 1 s the bore carries it to the far wall, where the water piles
+/// up: water runs in under the box (fluid particles below its lowest particle, within
+/// its width), the box is lifted by at least three spacings, and no particle of it ever
+/// enters the floor. Its bottom face reads the water that gets in front of it because a
+/// floating body's faces are its own: the face it turns to the floor at t = 0 is a face
+/// (until this release it was not, and such a box was pushed along the floor, never
+/// lifted).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 1 s run: release tier")]
+fn a_box_on_a_dry_floor_is_lifted_by_the_water_that_reaches_it() {
+    let l0 = 0.01;
+    let (x, width, height) = (0.8, 0.1, 0.06);
+    let mut sim = mps::Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            collision: Some(Collision::default()),
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.3, 0.3)))
+        .boundary(mps::scene::geometry::Tank::new(
+            DVec2::ZERO,
+            DVec2::new(1.6, 1.5),
+            4.0 * l0,
+        ))
+        .floating(
+            "box",
+            BoxShape::new(DVec2::new(x, 0.0), DVec2::new(x + width, height)),
+            mps::dynamics::Floating::Density(500.0),
+        )
+        .build()
+        .unwrap();
+    let start = DVec2::new(x + 0.5 * width, 0.5 * height);
+    let (mut highest, mut lowest_particle, mut most_under) = (start.y, f64::INFINITY, 0);
+    while sim.time() < 1.0 {
+        sim.step().unwrap();
+        let centre = start + sim.body("box").unwrap().displacement;
+        highest = highest.max(centre.y);
+        let ids = sim.body_particles("box").unwrap();
+        let bottom = ids
+            .iter()
+            .map(|&i| sim.positions()[i as usize].y)
+            .fold(f64::INFINITY, f64::min);
+        lowest_particle = lowest_particle.min(bottom);
+        let under = sim.positions()[..sim.fluid_count()]
+            .iter()
+            .filter(|q| (q.x - centre.x).abs() < 0.5 * width && q.y < bottom)
+            .count();
+        most_under = most_under.max(under);
+    }
+    println!(
+        "rested with its centre at {:.4} m, highest {highest:.4} m; at most {most_under} fluid \
+         particles under it; its lowest particle at {lowest_particle:.4} m",
+        start.y
+    );
+    assert!(most_under > 0, "no water got under the box");
+    assert!(
+        highest >= start.y + 3.0 * l0,
+        "the box was not lifted: highest centre {highest} m, rested at {} m",
+        start.y
+    );
+    assert!(
+        lowest_particle > 0.0,
+        "a particle of the box entered the floor: {lowest_particle} m"
+    );
+}

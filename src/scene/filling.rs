@@ -443,15 +443,32 @@ pub(crate) fn fill<V: Vector>(
         })
         .collect();
     let face = l0.powi(V::DIM as i32 - 1);
+    // A face opens onto a lattice point that no solid keeping its place relative to the
+    // obstacle owns: for a standing obstacle, no standing solid (a moving one may leave
+    // the point); for a moving or floating one, not the obstacle itself, so that a face
+    // against whatever it touches at t = 0 (a box resting on the floor) reads the water
+    // that reaches it once it moves off. A face with no water in front reads nothing.
+    let sd_standing = |p: V| {
+        solids
+            .iter()
+            .filter(|s| matches!(s.movement, Movement::Fixed))
+            .map(|s| s.placed().signed_distance(p))
+            .fold(f64::INFINITY, f64::min)
+    };
     for (w, &(p, owner)) in walls.iter().enumerate() {
         let Some(slot) = obstacle_slot[owner] else {
             continue;
+        };
+        let solid = &solids[owner];
+        let open = |q: V| match solid.movement {
+            Movement::Fixed => sd_standing(q) >= own,
+            _ => solid.placed().signed_distance(q) >= own,
         };
         let axes = &solid_axes[owner];
         let mut area = V::ZERO;
         for axis in axes.iter().take(V::DIM) {
             for s in [-1.0, 1.0] {
-                if sd_union(p + *axis * (s * l0)) >= own {
+                if open(p + *axis * (s * l0)) {
                     area -= *axis * (s * face);
                 }
             }

@@ -2,7 +2,9 @@
 //!
 //! The force is F = Σ_faces P_face A_face over the obstacle's wetted lattice faces: each
 //! wall particle carries, per axis, the area vector of the faces whose next lattice point
-//! is outside every solid. The face lies l₀/2 out from its wall particle along its
+//! is outside every solid that keeps its place relative to the obstacle (for a standing
+//! obstacle the standing solids, for a moving or floating one itself: a face it turns to
+//! another solid at t = 0 may be wetted once it moves). The face lies l₀/2 out from its wall particle along its
 //! outward normal n (half-way to that next lattice point). Its pressure is read from the
 //! fluid on its side, extrapolated to the wall particle as Adami, Hu & Adams (2012,
 //! eq. 27) do, with the acceleration a of the solid's point there (its centre's, and for

@@ -174,10 +174,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// for the scheme); each named obstacle reports the impulse its contacts took
     /// ([`Obstacle::contact_impulse`](crate::Obstacle::contact_impulse)). Give the
     /// builder a [`domain`](Self::domain) that holds its path.
-    /// A body resting on a dry solid has no water under it, and water that reaches it
-    /// later does not get there (its particles stand one spacing from the solid's), so
-    /// that face gives no buoyancy: start a body that should float off with water under
-    /// it.
+    /// Its faces are its own: a face it turns to another solid when the scene is built
+    /// (a box resting on a dry floor) reads the water that gets in front of it, so the
+    /// water that reaches such a body lifts it (`tests/floating.rs`,
+    /// `a_box_on_a_dry_floor_is_lifted_by_the_water_that_reaches_it`).
     pub fn floating(
         self,
         name: impl Into<String>,
