@@ -4,12 +4,12 @@
 //! wall particle carries, per axis, the area vector of the faces whose next lattice point
 //! is outside every solid that keeps its place relative to the obstacle (for a standing
 //! obstacle the standing solids, for a moving or floating one itself: a face it turns to
-//! another solid at t = 0 may be wetted once it moves). The face lies l₀/2 out from its wall particle along its
-//! outward normal n (half-way to that next lattice point). Its pressure is read from the
-//! fluid on its side, extrapolated to the wall particle as Adami, Hu & Adams (2012,
-//! eq. 27) do, with the acceleration a of the solid's point there (its centre's, and for
-//! a turning solid the tangential and centripetal parts), and from there hydrostatically
-//! over the half spacing to the face:
+//! another solid at t = 0 may be wetted once it moves). The face lies l₀/2 out from its
+//! wall particle along its outward normal n (half-way to that next lattice point). Its
+//! pressure is read from the fluid on its side, extrapolated to the wall particle as
+//! Adami, Hu & Adams (2012, eq. 27) do, with the acceleration a of the solid's point
+//! there (its centre's, and for a turning solid the tangential and centripetal parts),
+//! and from there hydrostatically over the half spacing to the face:
 //!
 //! P_face = Σⱼ wᵢⱼ (Pⱼ + ρ (g − a)·(rᵢ − rⱼ)) / Σⱼ wᵢⱼ + ρ (g − a)·n l₀/2,
 //!

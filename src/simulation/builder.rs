@@ -278,8 +278,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             output.validate()?;
         }
         if let Some(d) = &self.domain {
-            let corners = d.min.to_vec().into_iter().chain(d.max.to_vec());
-            if let Some(value) = corners.into_iter().find(|x| !x.is_finite()) {
+            let mut corners = d.min.to_vec().into_iter().chain(d.max.to_vec());
+            if let Some(value) = corners.find(|x| !x.is_finite()) {
                 return Err(BuildError::InvalidParameter {
                     field: "domain",
                     value,
