@@ -157,20 +157,19 @@ impl Progress {
     }
 }
 
+/// The numbers of each data row of a series written by this example (its header skipped).
+fn rows(csv: &str) -> impl Iterator<Item = Vec<f64>> + '_ {
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').filter_map(|x| x.parse().ok()).collect())
+}
+
 /// The still water's level at the gauge before the wave: the mean and the RMS scatter of
 /// η (the series' second column, sampled every 10 steps) over `from..=to` seconds, and
 /// the number of samples; `None` without a sample there.
 fn still_level(csv: &str, from: f64, to: f64) -> Option<(f64, f64, usize)> {
-    let etas: Vec<f64> = csv
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let mut v = l.split(',').map(|x| x.parse::<f64>());
-            match (v.next(), v.next()) {
-                (Some(Ok(t)), Some(Ok(eta))) if (from..=to).contains(&t) => Some(eta),
-                _ => None,
-            }
-        })
+    let etas: Vec<f64> = rows(csv)
+        .filter_map(|v| (v.len() >= 2 && (from..=to).contains(&v[0])).then(|| v[1]))
         .collect();
     if etas.is_empty() {
         return None;
@@ -203,13 +202,8 @@ fn plot_runs(o: &Options, dirs: &[PathBuf]) -> Result<(), Box<dyn std::error::Er
     let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
     for (dir, name) in dirs.iter().zip(&names) {
         let text = std::fs::read_to_string(dir.join(format!("runup_A{ratio}.csv")))?;
-        let points: Vec<(f64, f64)> = text
-            .lines()
-            .skip(1)
-            .filter_map(|l| {
-                let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
-                (v.len() >= 3).then(|| (v[0], v[2] / o.depth))
-            })
+        let points: Vec<(f64, f64)> = rows(&text)
+            .filter_map(|v| (v.len() >= 3).then(|| (v[0], v[2] / o.depth)))
             .collect();
         for p in &points {
             t0 = t0.min(p.0);

@@ -398,9 +398,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 expected: "finite",
             });
         }
-        // The neighbour grid the shapes will need, checked before the filling visits
-        // every lattice point of their boxes: a scene too large for the grid fails here
-        // in no time, not after filling billions of points.
+        // The neighbour grid the shapes will need (cells of rₑ,max), checked before the
+        // filling visits every lattice point of their boxes: a scene too large for the
+        // grid fails here in no time, not after filling billions of points.
         let rmax = p.max_radius_over_l0() * l0;
         let early = self.domain.unwrap_or_else(|| {
             let reach = shapes
@@ -447,7 +447,6 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         // 3. The domain, the neighbour grid and the lattice constants.
         let re = p.radius_over_l0 * l0;
         let re_lap = p.laplacian_radius_over_l0 * l0;
-        let rmax = re.max(re_lap);
         let bounds = filled.positions.iter().fold(
             Aabb::new(filled.positions[0], filled.positions[0]),
             |b, q| Aabb::new(b.min.min(*q), b.max.max(*q)),
