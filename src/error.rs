@@ -160,6 +160,23 @@ pub enum BuildError {
         /// The body's name.
         name: String,
     },
+    /// A floating body overlaps another solid (or another floating body) where the scene
+    /// is built: a lattice point lies inside both. Its contacts would throw it out in the
+    /// first steps; place it clear of the solid (resting on it, face on face, is fine).
+    #[error(
+        "floating body `{body}` overlaps solid `{solid}` by {depth} m where it is built (the lattice point {position:?} lies inside both); place it clear of it (touching is fine)"
+    )]
+    BodyOverlapsSolid {
+        /// The floating body's name.
+        body: String,
+        /// The solid it overlaps.
+        solid: String,
+        /// How deep the deepest such lattice point lies inside the shallower of the two
+        /// (m).
+        depth: f64,
+        /// That lattice point.
+        position: Vec<f64>,
+    },
     /// An output file or folder cannot be written (or, when resuming, the existing output
     /// does not belong to the checkpoint).
     #[error("cannot write output `{path}`: {source}")]
@@ -219,7 +236,11 @@ pub enum StepError {
         position: Vec<f64>,
     },
     /// A moving body moved more than l₀ in one step: it could pass through fluid
-    /// particles between two neighbour searches. Use a smaller (or a Courant) time step.
+    /// particles between two neighbour searches. Use a smaller (or a Courant) time step,
+    /// or a motion that does not jump. The distance is the larger of the fastest body
+    /// particle's speed times Δt and the farthest any body particle moved between the
+    /// step's two placements (a motion whose position jumps while its velocity says
+    /// little, a drive table with a step in it).
     #[error(
         "moving body '{body}' moves {speed} m/s at step {step}, t = {time} s: {distance} m in one step of {dt} s, more than l0; use a smaller or a Courant time step"
     )]
@@ -230,11 +251,11 @@ pub enum StepError {
         time: f64,
         /// The body's name.
         body: String,
-        /// Its fastest particle's speed (m/s).
+        /// The speed that distance means over the step, distance / Δt (m/s).
         speed: f64,
         /// The step Δt (s).
         dt: f64,
-        /// speed · Δt (m).
+        /// How far the body would move in the step (m).
         distance: f64,
     },
     /// A moving body's motion gave a position or velocity that is not finite.

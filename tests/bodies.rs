@@ -427,3 +427,67 @@ fn a_resumed_run_keeps_an_accelerating_paddle_bit_for_bit() {
     );
     assert_eq!(force(&resumed), force(&straight));
 }
+
+/// A motion whose position jumps while its velocity says the body stands still (a drive
+/// record with a step in it) moves its particles farther in one step than the Courant
+/// limit sees: the step that would carry the plate 0.3 m up fails with `BodyTooFast`
+/// naming the distance, and leaves the state as it was.
+#[test]
+fn a_motion_that_jumps_is_a_typed_error() {
+    let jump = |t: f64| {
+        let up = if t > 0.01 { 0.3 } else { 0.0 };
+        Kinematics::translation(DVec2::new(0.0, up), DVec2::ZERO)
+    };
+    let mut sim = tank(|b, plate| b.moving_obstacle("plate", plate, jump))
+        .build()
+        .unwrap();
+    let err = sim.run_until(0.05).unwrap_err();
+    match &err {
+        StepError::BodyTooFast {
+            body,
+            time,
+            distance,
+            speed,
+            dt,
+            ..
+        } => {
+            assert_eq!(body, "plate");
+            assert!(*time <= 0.01 && *time + dt > 0.01, "{err}");
+            assert_relative_eq!(*distance, 0.3, max_relative = 1e-9);
+            assert_relative_eq!(*speed, distance / dt, max_relative = 1e-12);
+        }
+        other => panic!("expected BodyTooFast, got {other}"),
+    }
+    let before = sim.positions().to_vec();
+    assert!(matches!(sim.step(), Err(StepError::BodyTooFast { .. })));
+    assert_eq!(sim.positions(), &before[..]);
+}
+
+/// A checkpoint made with one motion, resumed into the scene with another, is refused as
+/// a change (the body's particles are not where the new motion puts them at the
+/// checkpoint's time) and accepted by `resume_from_changed`; the same motion resumes.
+#[test]
+fn resuming_with_another_motion_is_refused_unless_accepted() {
+    use mps::BuildError;
+    use mps::measure::checkpoint::CheckpointError;
+    let rising = |v: f64| {
+        move |b: SimulationBuilder<DVec2>, plate| {
+            b.moving_obstacle("plate", plate, move |t: f64| {
+                Kinematics::translation(DVec2::new(0.0, v * t), DVec2::new(0.0, v))
+            })
+        }
+    };
+    let path = std::env::temp_dir().join(format!("mps-motion-{}.ckpt", std::process::id()));
+    let mut sim = tank(rising(0.1)).build().unwrap();
+    sim.run_until(0.01).unwrap();
+    sim.save_checkpoint(&path).unwrap();
+    assert!(tank(rising(0.1)).resume_from(&path).build().is_ok());
+    match tank(rising(0.2)).resume_from(&path).build() {
+        Err(BuildError::Checkpoint(CheckpointError::Changed { item, .. })) => {
+            assert_eq!(item, "the motion of body `plate`")
+        }
+        other => panic!("expected a changed checkpoint, got {:?}", other.err()),
+    }
+    assert!(tank(rising(0.2)).resume_from_changed(&path).build().is_ok());
+    let _ = std::fs::remove_file(&path);
+}

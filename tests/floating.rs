@@ -707,3 +707,153 @@ fn a_box_on_a_dry_floor_is_lifted_by_the_water_that_reaches_it() {
         "a particle of the box entered the floor: {lowest_particle} m"
     );
 }
+
+/// A small 3D tank (l₀ = 0.04 m) with still water and one floating box in the dry part,
+/// for the build-time checks below.
+fn tank_with_box(
+    floating: mps::dynamics::Floating<DVec3>,
+    lower: DVec3,
+) -> SimulationBuilder<DVec3> {
+    use mps::scene::geometry::{Aabb, Tank};
+    let l0 = 0.04;
+    mps::Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec3::ZERO, DVec3::new(0.2, 0.2, 0.1)))
+        .boundary(Tank::new(DVec3::ZERO, DVec3::new(0.4, 0.2, 0.3), 3.0 * l0))
+        .floating(
+            "box",
+            BoxShape::new(lower, lower + DVec3::splat(0.08)),
+            floating,
+        )
+        .domain(Aabb::new(DVec3::splat(-0.5), DVec3::splat(1.5)))
+}
+
+/// What no rigid body weighs is rejected by `build()`, naming the field and the value:
+/// an inertia tensor that is not symmetric, not positive definite, or whose principal
+/// moments break the triangle inequality (I₁ ≤ I₂ + I₃, which every mass distribution
+/// obeys), and a centre of mass outside the body's box. A box's own tensor
+/// (m s²/6 on the diagonal for a cube) is accepted.
+#[test]
+fn a_weight_no_rigid_body_has_is_rejected() {
+    use mps::dynamics::Floating;
+    use mps::{BuildError, scene::geometry::ShapeError};
+    let lower = DVec3::new(0.25, 0.06, 0.14);
+    let center = lower + DVec3::splat(0.04);
+    let (mass, i) = (0.256, 0.256 * 0.08 * 0.08 / 6.0);
+    let given = |center: DVec3, inertia: [[f64; 3]; 3]| Floating::Given {
+        mass,
+        center,
+        inertia,
+    };
+    let diag = |a: f64, b: f64, c: f64| [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]];
+    assert!(
+        tank_with_box(given(center, diag(i, i, i)), lower)
+            .build()
+            .is_ok()
+    );
+    let rejected =
+        |floating, expect_field: &str, expect_value: f64| match tank_with_box(floating, lower)
+            .build()
+        {
+            Err(BuildError::InvalidShape {
+                name,
+                reason: ShapeError::InvalidField { field, value, .. },
+            }) => {
+                assert_eq!(name, "box");
+                assert_eq!(field, expect_field);
+                if expect_value.is_nan() {
+                    assert!(value.is_nan(), "{field} = {value}");
+                } else {
+                    approx::assert_relative_eq!(value, expect_value, max_relative = 1e-12);
+                }
+            }
+            Err(e) => panic!("expected an invalid {expect_field}, got {e}"),
+            Ok(_) => panic!("expected an invalid {expect_field}, the scene was built"),
+        };
+    let mut skew = diag(i, i, i);
+    skew[0][1] = 0.5 * i;
+    rejected(given(center, skew), "inertia", 0.5 * i);
+    // Two negative moments: the determinant is positive, the tensor is not definite.
+    rejected(given(center, diag(-i, -i, i)), "inertia", -i);
+    // 5 I > I + I: no mass distribution has these moments (S = ½ tr I − I has −1.5 I).
+    rejected(given(center, diag(i, i, 5.0 * i)), "inertia", -1.5 * i);
+    rejected(given(center, diag(f64::NAN, i, i)), "inertia", f64::NAN);
+    let far = center + DVec3::new(1.0, 0.0, 0.0);
+    rejected(given(far, diag(i, i, i)), "center of mass", far.x);
+}
+
+/// A floating body built into another solid is rejected by `build()`, naming both and
+/// the depth of the overlap (its contacts would throw it out in the first steps): a box
+/// pushed 0.05 m into the tank's end wall, and a second box overlapping the first by
+/// half of it. A box resting on the tank's floor, face on face, is accepted.
+#[test]
+fn a_floating_body_built_into_another_solid_is_rejected() {
+    use mps::BuildError;
+    use mps::dynamics::Floating;
+    let light = Floating::Density(500.0);
+    let on_floor = tank_with_box(light, DVec3::new(0.26, 0.06, 0.0));
+    assert!(on_floor.build().is_ok());
+    match tank_with_box(light, DVec3::new(0.37, 0.06, 0.14)).build() {
+        Err(BuildError::BodyOverlapsSolid {
+            body, solid, depth, ..
+        }) => {
+            assert_eq!((body.as_str(), solid.as_str()), ("box", "boundary 0"));
+            // The deepest lattice point inside both: 0.02 m inside the wall (its face at
+            // x = 0.40) and 0.03 m inside the box (its face at x = 0.45).
+            approx::assert_relative_eq!(depth, 0.02, epsilon = 1e-9);
+        }
+        other => panic!("expected BodyOverlapsSolid, got {:?}", other.err()),
+    }
+    let two = tank_with_box(light, DVec3::new(0.25, 0.06, 0.14)).floating(
+        "second",
+        BoxShape::new(DVec3::new(0.29, 0.06, 0.14), DVec3::new(0.37, 0.14, 0.22)),
+        light,
+    );
+    match two.build() {
+        Err(BuildError::BodyOverlapsSolid { body, solid, .. }) => {
+            let mut pair = [body, solid];
+            pair.sort();
+            assert_eq!(pair, ["box", "second"]);
+        }
+        other => panic!("expected BodyOverlapsSolid, got {:?}", other.err()),
+    }
+}
+
+/// A checkpoint records what each floating body weighs: resuming it into the scene with
+/// another density is refused as a change (the body's mass would jump), and accepted by
+/// `resume_from_changed`.
+#[test]
+fn resuming_a_floating_body_with_another_weight_is_refused_unless_accepted() {
+    use mps::BuildError;
+    use mps::measure::checkpoint::CheckpointError;
+    let (l0, width, depth) = (0.02, 0.6, 0.3);
+    let path = std::env::temp_dir().join(format!("mps-weight-{}.ckpt", std::process::id()));
+    let mut sim = scene::<DVec2>(l0, width, depth, 700.0).build().unwrap();
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    sim.save_checkpoint(&path).unwrap();
+    assert!(
+        scene::<DVec2>(l0, width, depth, 700.0)
+            .resume_from(&path)
+            .build()
+            .is_ok()
+    );
+    match scene::<DVec2>(l0, width, depth, 800.0)
+        .resume_from(&path)
+        .build()
+    {
+        Err(BuildError::Checkpoint(CheckpointError::Changed { item, .. })) => {
+            assert_eq!(item, "floating bodies")
+        }
+        other => panic!("expected a changed checkpoint, got {:?}", other.err()),
+    }
+    let changed = scene::<DVec2>(l0, width, depth, 800.0)
+        .resume_from_changed(&path)
+        .build();
+    assert!(changed.is_ok());
+    let _ = std::fs::remove_file(&path);
+}

@@ -259,20 +259,29 @@ fn patch_forces_split_the_obstacle_force() {
     for (b, what) in [
         (
             builder().patch("column", "p", region(0.0, 1.0)),
-            "unknown obstacle",
+            "no obstacle of that name",
         ),
         (
             builder()
                 .patch("block", "p", region(0.0, 1.0))
                 .patch("block", "p", region(0.0, 1.0)),
-            "repeated name",
+            "already has a patch of that name",
         ),
-        (builder().patch("block", "p", region(0.3, 0.4)), "no face"),
+        (
+            builder().patch("block", "p", region(0.3, 0.4)),
+            "none of the obstacle's wetted faces",
+        ),
+        (
+            builder().patch("block", "p", region(f64::NAN, 0.4)),
+            "corners are not finite",
+        ),
     ] {
-        assert!(
-            matches!(b.build(), Err(BuildError::InvalidPatch { .. })),
-            "{what}"
-        );
+        match b.build() {
+            Err(BuildError::InvalidPatch { reason, .. }) => {
+                assert!(reason.contains(what), "expected {what}, got {reason}")
+            }
+            other => panic!("{what}: expected InvalidPatch, got {:?}", other.err()),
+        }
     }
 }
 

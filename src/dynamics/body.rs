@@ -60,6 +60,12 @@ pub(crate) struct Bodies<V: Vector> {
     pub max_speed: f64,
     /// Which body that was.
     pub fastest: usize,
+    /// The farthest a body particle moved from where the placement before put it (m): a
+    /// motion that jumps between two placements moves its particles farther than its
+    /// velocity says.
+    pub max_jump: f64,
+    /// Which body that was.
+    pub farthest: usize,
     /// How many of the bodies float.
     pub floating: usize,
     /// The Coulomb friction coefficient μ of the floating bodies' contacts.
@@ -86,8 +92,8 @@ impl<V: Vector> Bodies<V> {
         obstacles: &mut [Obstacle<V>],
         inside: impl Fn(V) -> bool,
     ) -> Result<(), PlaceError> {
-        let mut vmax: f64 = 0.0;
-        self.fastest = 0;
+        let (mut vmax, mut jump): (f64, f64) = (0.0, 0.0);
+        (self.fastest, self.farthest) = (0, 0);
         for (k, b) in self.list.iter_mut().enumerate() {
             let kin: Kinematics<V> = b.drive.kinematics(t);
             if kin.first_non_finite().is_some() {
@@ -95,7 +101,7 @@ impl<V: Vector> Bodies<V> {
                     body: b.name.clone(),
                 });
             }
-            let mut speed: f64 = 0.0;
+            let (mut speed, mut moved): (f64, f64) = (0.0, 0.0);
             for (&i, &p) in b.particles.iter().zip(&b.reference) {
                 let q = kin.place(p);
                 if !inside(q) {
@@ -106,12 +112,17 @@ impl<V: Vector> Bodies<V> {
                 }
                 let u = kin.velocity_at(q);
                 speed = speed.max(u.length());
+                moved = moved.max((q - positions[i as usize]).length());
                 positions[i as usize] = q;
                 velocities[i as usize] = u;
             }
             if speed > vmax {
                 vmax = speed;
                 self.fastest = k;
+            }
+            if moved > jump {
+                jump = moved;
+                self.farthest = k;
             }
             solids.poses[b.solid] = Some(kin);
             // Its faces turn with it (unchanged, to the bit, by a pure translation).
@@ -142,7 +153,7 @@ impl<V: Vector> Bodies<V> {
                 }
             }
         }
-        self.max_speed = vmax;
+        (self.max_speed, self.max_jump) = (vmax, jump);
         Ok(())
     }
 

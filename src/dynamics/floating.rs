@@ -37,7 +37,10 @@ pub enum Floating<V: Vector> {
     Density(f64),
     /// A body of `mass` (kg; per metre of depth in 2D), centre of mass `center` (where it
     /// is as built) and inertia tensor `inertia` about that centre (kg m², row-major; in
-    /// 2D only the third diagonal entry, about the plane's normal, is read).
+    /// 2D only the third diagonal entry, about the plane's normal, is read). `build()`
+    /// rejects what no body weighs: a centre outside the shape's box (grown by l₀/2), and
+    /// in 3D a tensor that is not symmetric, not positive definite, or whose principal
+    /// moments break the triangle inequality.
     Given {
         /// Mass (kg).
         mass: f64,

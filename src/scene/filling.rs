@@ -290,6 +290,43 @@ pub(crate) fn owned(l0: f64) -> f64 {
     0.5 * l0 * (1.0 - 1e-6)
 }
 
+/// An error when a floating solid overlaps another solid where the scene is built: a
+/// lattice point (of the floating solid's fill frame) inside both, deeper than round-off;
+/// the deepest such point is reported. Prescribed solids may overlap standing ones (a
+/// gate sliding in a slot of the walls).
+fn reject_floating_overlaps<V: Vector>(
+    solids: &[Solid<V>],
+    lattice: &Lattice<V>,
+) -> Result<(), BuildError> {
+    let inside = -1e-6 * lattice.spacing;
+    let mut deepest: Option<(f64, usize, usize, V)> = None;
+    for (k, s) in solids.iter().enumerate() {
+        if !matches!(s.movement, Movement::Floating(_)) {
+            continue;
+        }
+        let placed = s.placed();
+        let (points, _) = boundary_candidates(s, s.shape.fill_frame(), lattice, inside);
+        for p in points {
+            let own = placed.signed_distance(p);
+            for (j, o) in solids.iter().enumerate().filter(|&(j, _)| j != k) {
+                let depth = own.max(o.placed().signed_distance(p));
+                if depth < inside && deepest.is_none_or(|d| -depth > d.0) {
+                    deepest = Some((-depth, k, j, p));
+                }
+            }
+        }
+    }
+    match deepest {
+        None => Ok(()),
+        Some((depth, k, j, p)) => Err(BuildError::BodyOverlapsSolid {
+            body: solids[k].name.clone(),
+            solid: solids[j].name.clone(),
+            depth,
+            position: p.to_vec(),
+        }),
+    }
+}
+
 pub(crate) fn fill<V: Vector>(
     fluids: &[&dyn Shape<V>],
     solids: &[Solid<V>],
@@ -330,6 +367,7 @@ pub(crate) fn fill<V: Vector>(
             sd_union(p + step) >= own && wet_union(p + step) > wet
         })
     };
+    reject_floating_overlaps(solids, &lattice)?;
     let mut seen = HashSet::new();
     let (mut walls, mut dummies) = (Vec::new(), Vec::new());
     let mut solid_axes = Vec::with_capacity(solids.len());

@@ -68,7 +68,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// checkpoint and appends after them, the frames keep their numbering and collection.
     /// `build()` fails with [`CheckpointError::Changed`]
     /// when the checkpoint was made with other parameters, another kernel, solver, domain,
-    /// obstacles or probes.
+    /// obstacles or probes, another weight of a floating body, or another motion of a
+    /// prescribed one (its particles in the checkpoint are not where the scene's motion
+    /// puts them at the checkpoint's time).
     pub fn resume_from(mut self, path: impl Into<std::path::PathBuf>) -> Self {
         self.resume = Some(Resume {
             path: path.into(),
@@ -157,7 +159,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// The scene is filled with the solid at its place at t = 0. Give the builder a
     /// [`domain`](Self::domain) that holds the solid's whole path: a solid particle that
     /// leaves the domain is [`StepError::BodyLeftDomain`]. The body's speed enters the
-    /// Courant limit of Δt.
+    /// Courant limit of Δt; a body that would move more than l₀ in one step, by its
+    /// speed or by a jump of its motion's position, is [`StepError::BodyTooFast`].
     pub fn moving_boundary(
         self,
         shape: impl Shape<V> + 'static,
@@ -177,7 +180,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
     /// Its faces are its own: a face it turns to another solid when the scene is built
     /// (a box resting on a dry floor) reads the water that gets in front of it, so the
     /// water that reaches such a body lifts it (`tests/floating.rs`,
-    /// `a_box_on_a_dry_floor_is_lifted_by_the_water_that_reaches_it`).
+    /// `a_box_on_a_dry_floor_is_lifted_by_the_water_that_reaches_it`). A body built
+    /// into another solid (a lattice point inside both) is
+    /// [`BuildError::BodyOverlapsSolid`].
     pub fn floating(
         self,
         name: impl Into<String>,
@@ -588,6 +593,28 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         } else {
             fingerprint
         };
+        // What each floating body weighs (only in scenes with one, so that the others'
+        // fingerprints are as before): a checkpoint resumed with another density or mass
+        // is a change.
+        let weights: Vec<String> = bodies
+            .list
+            .iter()
+            .filter_map(|b| match &b.drive {
+                Drive::Floating(f) => Some(format!(
+                    "{}: mass {:?}, centre {:?}, inertia {:?}",
+                    b.name,
+                    f.mass,
+                    f.center.to_vec(),
+                    f.inertia
+                )),
+                Drive::Prescribed(_) => None,
+            })
+            .collect();
+        let fingerprint = if weights.is_empty() {
+            fingerprint
+        } else {
+            format!("{fingerprint}\nfloating bodies = {}", weights.join("; "))
+        };
         let (mut positions, mut pressure, mut time, mut steps) =
             (filled.positions, vec![0.0; n], 0.0, 0);
         let mut max_speed = initial_speed;
@@ -599,6 +626,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             if !resume.accept_changes {
                 checkpoint::compare(&s.fingerprint, &fingerprint)?;
             }
+            let gone = fluid - s.fluid;
+            if !resume.accept_changes {
+                unchanged_motions(&bodies, &s.positions, gone, s.time, l0)?;
+            }
             (positions, velocities, pressure) = (
                 s.positions.into_owned(),
                 s.velocities.into_owned(),
@@ -606,7 +637,6 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             );
             (time, steps, max_speed) = (s.time, s.steps, s.max_speed);
             ids = s.ids.into_owned();
-            let gone = fluid - s.fluid;
             fluid = s.fluid;
             for o in &mut obstacles {
                 o.particles.shift(gone);
@@ -824,6 +854,8 @@ fn moving_bodies<V: Vector>(
         list,
         max_speed: 0.0,
         fastest: 0,
+        max_jump: 0.0,
+        farthest: 0,
         floating,
         friction: 0.0,
         obstacle_of,
@@ -872,11 +904,82 @@ fn floating_state<V: Vector>(
             if let Some(&v) = center.to_vec().iter().find(|x| !x.is_finite()) {
                 return Err(invalid("center of mass", v, "finite"));
             }
+            // The mass lies in the body, a cell of l₀ᵈ around each of its lattice points,
+            // so its centre lies in the shape's box grown by l₀/2.
+            let cells = s.shape.bounds().grown(0.5 * lattice.spacing);
+            if !cells.contains(center) {
+                let k = (0..V::DIM)
+                    .find(|&k| !(cells.min.get(k)..=cells.max.get(k)).contains(&center.get(k)))
+                    .unwrap_or(0);
+                return Err(invalid(
+                    "center of mass",
+                    center.get(k),
+                    "inside the body's bounding box (grown by l0/2)",
+                ));
+            }
+            if let Some((value, expected)) = invalid_inertia(&inertia, V::DIM) {
+                return Err(invalid("inertia", value, expected));
+            }
             (mass, center, inertia)
         }
     };
     FloatingState::new(mass, center, inertia)
         .ok_or_else(|| invalid("inertia", inertia[2][2], "a positive definite tensor"))
+}
+
+/// Why a given inertia tensor I (about the centre of mass) is not that of a body, with
+/// the entry or quantity that shows it; `None` when it is. In 2D only I₃₃, the moment
+/// about the plane's normal, is read: it must be positive. In 3D I must be finite,
+/// symmetric, positive definite, and each principal moment at most the sum of the other
+/// two: the second moment of the mass, S = ½ tr(I) 1 − I = Σ m r rᵀ, is positive
+/// semi-definite (a body's moments obey the triangle inequality).
+fn invalid_inertia(inertia: &[[f64; 3]; 3], dim: usize) -> Option<(f64, &'static str)> {
+    if dim == 2 {
+        let i = inertia[2][2];
+        return (!(i.is_finite() && i > 0.0)).then_some((i, "inertia[2][2] finite and > 0"));
+    }
+    let entries = inertia.iter().flatten();
+    if let Some(&v) = entries.clone().find(|v| !v.is_finite()) {
+        return Some((v, "finite"));
+    }
+    let scale = entries.fold(0.0_f64, |m, v| m.max(v.abs()));
+    let tolerance = 1e-9 * scale;
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        if (inertia[i][j] - inertia[j][i]).abs() > tolerance {
+            return Some((inertia[i][j], "a symmetric tensor"));
+        }
+    }
+    let m = |i: usize, j: usize| inertia[i][j];
+    let minor2 = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+    let det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1))
+        - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0))
+        + m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
+    if let Some(&v) = [m(0, 0), minor2, det].iter().find(|&&v| v <= 0.0) {
+        return Some((v, "a positive definite tensor (its leading minors > 0)"));
+    }
+    // S = ½ tr(I) 1 − I must be positive semi-definite: its principal minors ≥ 0, to
+    // round-off.
+    let half = 0.5 * (m(0, 0) + m(1, 1) + m(2, 2));
+    let s = |i: usize, j: usize| if i == j { half - m(i, j) } else { -m(i, j) };
+    let minor = |i: usize, j: usize| s(i, i) * s(j, j) - s(i, j) * s(j, i);
+    let det_s = s(0, 0) * minor(1, 2) - s(0, 1) * (s(1, 0) * s(2, 2) - s(1, 2) * s(2, 0))
+        + s(0, 2) * (s(1, 0) * s(2, 1) - s(1, 1) * s(2, 0));
+    let checks = [
+        (s(0, 0), tolerance),
+        (s(1, 1), tolerance),
+        (s(2, 2), tolerance),
+        (minor(0, 1), tolerance * scale),
+        (minor(0, 2), tolerance * scale),
+        (minor(1, 2), tolerance * scale),
+        (det_s, tolerance * scale * scale),
+    ];
+    checks.iter().find(|(v, tol)| *v < -tol).map(|&(v, _)| {
+        (
+            v,
+            "the inertia of a mass distribution: each principal moment at most the sum \
+             of the other two",
+        )
+    })
 }
 
 /// The runaway limit of [`SpeedLimit`] for a scene in `domain` whose fastest initial
@@ -928,6 +1031,41 @@ impl<V: Vector> Simulation<V, StandardKernel> {
     }
 }
 
+/// An error when a prescribed body's particles in the checkpoint (`positions`, made at
+/// `time` with `gone` fluid particles fewer than the scene built) are not where the
+/// scene's motion puts them then: the checkpoint was made with another motion. The
+/// motion is a function, so this is how a resumed run sees that it changed; the same
+/// motion places them to the bit, and the test allows l₀ × 1e-9.
+fn unchanged_motions<V: Vector>(
+    bodies: &Bodies<V>,
+    positions: &[V],
+    gone: usize,
+    time: f64,
+    l0: f64,
+) -> Result<(), BuildError> {
+    for b in &bodies.list {
+        let Drive::Prescribed(motion) = &b.drive else {
+            continue;
+        };
+        let kin = motion.kinematics(time);
+        let off = b
+            .particles
+            .iter()
+            .zip(&b.reference)
+            .map(|(&i, &p)| (kin.place(p) - positions[i as usize - gone]).length())
+            .fold(0.0, f64::max);
+        if off > 1e-9 * l0 {
+            return Err(CheckpointError::Changed {
+                item: format!("the motion of body `{}`", b.name),
+                checkpoint: format!("the body where the checkpoint has it at t = {time} s"),
+                scene: format!("a motion that places it up to {off} m away at that time"),
+            }
+            .into());
+        }
+    }
+    Ok(())
+}
+
 /// Gives each obstacle its patches: the faces whose wall particle (at its built position)
 /// lies in the patch's region.
 fn add_patches<V: Vector>(
@@ -941,6 +1079,10 @@ fn add_patches<V: Vector>(
             obstacle: obstacle.clone(),
             reason,
         };
+        let corners = region.min.to_vec().into_iter().chain(region.max.to_vec());
+        if corners.into_iter().any(|c| !c.is_finite()) {
+            return Err(bad("the region's corners are not finite"));
+        }
         let o = obstacles
             .iter_mut()
             .find(|o| &o.name == obstacle)

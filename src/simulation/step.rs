@@ -346,7 +346,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let (step, time) = (self.state.steps + 1, self.state.time);
         let mut clock = StageClock::start();
         // 0. Moving bodies to tⁿ⁺¹ (prescribed motion), so that the pressure sees the
-        // walls where they will be; none may cross more than l₀ in the step.
+        // walls where they will be; none may cross more than l₀ in the step, by its speed
+        // times Δt or by the distance its particles moved (a motion that jumps).
         if !self.scene.bodies.is_empty() {
             self.place_bodies(time + dt).map_err(|e| match e {
                 PlaceError::NonFinite { body } => StepError::InvalidMotion {
@@ -361,18 +362,22 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                     position,
                 },
             })?;
-            let (speed, l0) = (self.scene.bodies.max_speed, self.config.params.l0);
-            if speed * dt > l0 {
-                let body = self.scene.bodies.list[self.scene.bodies.fastest]
-                    .name
-                    .clone();
+            let bodies = &self.scene.bodies;
+            let l0 = self.config.params.l0;
+            let (speed, jump) = (bodies.max_speed, bodies.max_jump);
+            if speed * dt > l0 || jump > l0 {
+                let (k, distance) = if speed * dt >= jump {
+                    (bodies.fastest, speed * dt)
+                } else {
+                    (bodies.farthest, jump)
+                };
                 return Err(StepError::BodyTooFast {
                     step,
                     time,
-                    body,
-                    speed,
+                    body: bodies.list[k].name.clone(),
+                    speed: distance / dt,
                     dt,
-                    distance: speed * dt,
+                    distance,
                 });
             }
         }
