@@ -539,6 +539,48 @@ fn degenerate_shapes() {
     assert!(source.to_string().contains("thickness"), "{source}");
 }
 
+/// A user's shape whose signed distance is NaN somewhere in its bounds (here in the
+/// upper half of a block) would lose those points silently; `build()` names the shape
+/// and the first such point instead, for an obstacle, a fluid and a floating body alike.
+#[test]
+fn a_shape_whose_signed_distance_is_nan_is_rejected() {
+    use mps::dynamics::Floating;
+    use mps::scene::geometry::ShapeError;
+    struct HalfNan(BoxShape<DVec2>);
+    impl Shape<DVec2> for HalfNan {
+        fn signed_distance(&self, p: DVec2) -> f64 {
+            if p.y > 0.05 {
+                f64::NAN
+            } else {
+                self.0.signed_distance(p)
+            }
+        }
+        fn bounds(&self) -> Aabb<DVec2> {
+            self.0.bounds()
+        }
+    }
+    let block = || HalfNan(BoxShape::new(DVec2::new(0.3, 0.0), DVec2::new(0.36, 0.1)));
+    let expect = |r: Result<Simulation<DVec2>, BuildError>, who: &str| match r {
+        Err(BuildError::InvalidShape {
+            name,
+            reason: ShapeError::NanDistance { position },
+        }) => {
+            assert_eq!(name, who);
+            assert!(position[1] > 0.05, "{position:?}");
+        }
+        other => panic!("{who}: expected NanDistance, got {:?}", other.err()),
+    };
+    expect(
+        scene(water(), tank()).obstacle("block", block()).build(),
+        "block",
+    );
+    expect(scene(water(), tank()).fluid(block()).build(), "fluid 1");
+    let floating = scene(water(), tank())
+        .floating("box", block(), Floating::Density(500.0))
+        .domain(Aabb::new(DVec2::splat(-0.5), DVec2::splat(1.5)));
+    expect(floating.build(), "box");
+}
+
 #[test]
 fn fluid_overlapping_walls_is_rejected_or_removed() {
     let through_wall = BoxShape::new(DVec2::new(-0.06, 0.0), DVec2::new(0.2, 0.1));

@@ -22,7 +22,7 @@
 use crate::dynamics::motion::SharedMotion;
 use crate::dynamics::{Floating, Kinematics};
 use crate::error::BuildError;
-use crate::scene::geometry::{Aabb, FillFrame, Lattice, Shape};
+use crate::scene::geometry::{Aabb, FillFrame, Lattice, Shape, ShapeError};
 use crate::space::{Vector, stencil};
 use std::collections::HashSet;
 
@@ -106,22 +106,35 @@ impl<V: Vector> Shape<V> for Framed<'_, V> {
     }
 }
 
+/// The error for a shape named `name` whose signed distance is NaN at `position`.
+fn nan_distance<V: Vector>(name: &str, position: V) -> BuildError {
+    BuildError::InvalidShape {
+        name: name.to_string(),
+        reason: ShapeError::NanDistance {
+            position: position.to_vec(),
+        },
+    }
+}
+
 /// Where a solid's boundary particles may sit (lattice points with sd < `below`, in
 /// the scene at t = 0), and the scene directions of the lattice's axes eₐ: the scene's
-/// lattice, or the lattice turned with the solid's fill `frame`.
+/// lattice, or the lattice turned with the solid's fill `frame`. An error where the
+/// solid's signed distance is NaN at a lattice point of its bounds.
 fn boundary_candidates<V: Vector>(
     solid: &Solid<V>,
     frame: Option<FillFrame<V>>,
     lattice: &Lattice<V>,
     below: f64,
-) -> (Vec<V>, [V; 3]) {
+) -> Result<(Vec<V>, [V; 3]), BuildError> {
     let l0 = lattice.spacing;
     let placed = solid.placed();
     match frame {
-        None => (
-            lattice.points_where(&placed, l0, below),
+        None => Ok((
+            lattice
+                .points_where_finite(&placed, l0, below)
+                .map_err(|p| nan_distance(&solid.name, p))?,
             [0, 1, 2].map(|a| if a < V::DIM { V::unit(a) } else { V::ZERO }),
-        ),
+        )),
         Some(frame) => {
             let to_scene = |q: V| placed.place(frame.to_scene(q));
             let local = Framed {
@@ -129,7 +142,8 @@ fn boundary_candidates<V: Vector>(
                 frame,
             };
             let points = lattice
-                .points_where(&local, l0, below)
+                .points_where_finite(&local, l0, below)
+                .map_err(|q| nan_distance(&solid.name, to_scene(q)))?
                 .into_iter()
                 .map(to_scene)
                 .collect();
@@ -141,7 +155,7 @@ fn boundary_candidates<V: Vector>(
                     V::ZERO
                 }
             });
-            (points, axes)
+            Ok((points, axes))
         }
     }
 }
@@ -305,7 +319,7 @@ fn reject_floating_overlaps<V: Vector>(
             continue;
         }
         let placed = s.placed();
-        let (points, _) = boundary_candidates(s, s.shape.fill_frame(), lattice, inside);
+        let (points, _) = boundary_candidates(s, s.shape.fill_frame(), lattice, inside)?;
         for p in points {
             let own = placed.signed_distance(p);
             for (j, o) in solids.iter().enumerate().filter(|&(j, _)| j != k) {
@@ -374,7 +388,7 @@ pub(crate) fn fill<V: Vector>(
     for (owner, s) in solids.iter().enumerate() {
         let frame = s.shape.fill_frame();
         let turned = frame.is_some();
-        let (points, axes) = boundary_candidates(s, frame, &lattice, own);
+        let (points, axes) = boundary_candidates(s, frame, &lattice, own)?;
         solid_axes.push(axes);
         for p in points {
             let wet = wet_union(p);
@@ -410,7 +424,10 @@ pub(crate) fn fill<V: Vector>(
     let mut fluid_reports = Vec::with_capacity(fluids.len());
     for (k, f) in fluids.iter().enumerate() {
         let first = fluid.len();
-        for p in lattice.points_where(*f, 0.0, 0.0) {
+        let points = lattice
+            .points_where_finite(*f, 0.0, 0.0)
+            .map_err(|p| nan_distance(&format!("fluid {k}"), p))?;
+        for p in points {
             if !fluid_keys.insert(lattice.index(p)) {
                 continue;
             }

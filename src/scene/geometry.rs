@@ -76,7 +76,9 @@ impl<V: Vector> Aabb<V> {
 ///
 /// Required: [`signed_distance`](Shape::signed_distance) and [`bounds`](Shape::bounds).
 /// The signed distance need only be exact near the surface (within a few l₀); far from it
-/// a bound of the right sign suffices.
+/// a bound of the right sign suffices. The scene is filled only within the bounds (a
+/// half-space clipped to a box is a shape, as below); `build()` rejects a shape whose
+/// signed distance is NaN at a lattice point there ([`ShapeError::NanDistance`]).
 ///
 /// ```
 /// use mps::scene::geometry::{Aabb, Shape};
@@ -189,6 +191,13 @@ pub enum ShapeError {
         /// Upper corner.
         max: Vec<f64>,
     },
+    /// The signed distance is NaN at a point of the shape's bounds (a lattice point the
+    /// filling visited).
+    #[error("the signed distance is NaN at {position:?}")]
+    NanDistance {
+        /// The point.
+        position: Vec<f64>,
+    },
     /// A parameter of the shape is out of range.
     #[error("`{field}` = {value}: {expected}")]
     InvalidField {
@@ -226,8 +235,29 @@ impl<V: Vector> Lattice<V> {
     }
 
     /// Every lattice point p within `shape`'s bounds (grown by `margin`) with
-    /// sd(p) < `below`, in a fixed order.
+    /// sd(p) < `below`, in a fixed order. A point where the signed distance is NaN is
+    /// left out (`build()` rejects such a shape).
     pub fn points_where(&self, shape: &dyn Shape<V>, margin: f64, below: f64) -> Vec<V> {
+        self.scan(shape, margin, below).0
+    }
+
+    /// [`points_where`](Self::points_where), or the first lattice point (in the same
+    /// order) where the signed distance is NaN.
+    pub(crate) fn points_where_finite(
+        &self,
+        shape: &dyn Shape<V>,
+        margin: f64,
+        below: f64,
+    ) -> Result<Vec<V>, V> {
+        match self.scan(shape, margin, below) {
+            (_, Some(p)) => Err(p),
+            (points, None) => Ok(points),
+        }
+    }
+
+    /// The points of [`points_where`](Self::points_where) and the first point whose
+    /// signed distance is NaN.
+    fn scan(&self, shape: &dyn Shape<V>, margin: f64, below: f64) -> (Vec<V>, Option<V>) {
         let b = shape.bounds();
         let l0 = self.spacing;
         let range = |k: usize| -> (i64, i64) {
@@ -243,22 +273,26 @@ impl<V: Vector> Lattice<V> {
         let (r0, r1, r2) = (range(0), range(1), range(2));
         // Slabs of constant first index in parallel, joined in order: the same points in
         // the same order for any thread count.
-        let slabs: Vec<Vec<V>> = (r0.0..=r0.1)
+        let slabs: Vec<(Vec<V>, Option<V>)> = (r0.0..=r0.1)
             .into_par_iter()
             .map(|a| {
-                let mut slab = Vec::new();
+                let (mut slab, mut nan) = (Vec::new(), None);
                 for c in r1.0..=r1.1 {
                     for e in r2.0..=r2.1 {
                         let p = self.point([a, c, e]);
-                        if shape.signed_distance(p) < below {
+                        let sd = shape.signed_distance(p);
+                        if sd < below {
                             slab.push(p);
+                        } else if sd.is_nan() && nan.is_none() {
+                            nan = Some(p);
                         }
                     }
                 }
-                slab
+                (slab, nan)
             })
             .collect();
-        slabs.concat()
+        let nan = slabs.iter().find_map(|s| s.1);
+        (slabs.into_iter().flat_map(|s| s.0).collect(), nan)
     }
 }
 

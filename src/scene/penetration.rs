@@ -21,7 +21,7 @@
 //! run) skip the test.
 
 use crate::dynamics::Kinematics;
-use crate::scene::geometry::Shape;
+use crate::scene::geometry::{Aabb, Shape};
 use crate::space::Vector;
 use rayon::prelude::*;
 
@@ -31,13 +31,20 @@ pub(crate) struct Solids<V: Vector> {
     /// Where each moving solid is now (`None` for a fixed one): its shape is evaluated at
     /// the point of the body as built that is now at p.
     pub poses: Vec<Option<Kinematics<V>>>,
+    /// The scene's domain, when known: a path longer than its diagonal (a particle thrown
+    /// out at an absurd speed) is sampled only where it crosses the domain.
+    pub domain: Option<Aabb<V>>,
 }
 
 impl<V: Vector> Solids<V> {
     /// Fixed solids.
     pub fn fixed(shapes: Vec<Box<dyn Shape<V>>>) -> Self {
         let poses = vec![None; shapes.len()];
-        Self { shapes, poses }
+        Self {
+            shapes,
+            poses,
+            domain: None,
+        }
     }
 
     /// The point of solid `k` as built that is now at `p`.
@@ -88,14 +95,24 @@ impl<V: Vector> Solids<V> {
     }
 
     /// The first point every l₀/2 along the path from `from` to `to` that lies inside a
-    /// solid, if the path is longer than l₀ and has one.
+    /// solid, if the path is longer than l₀ and has one. A path longer than the domain's
+    /// diagonal is first cut to the part inside the domain (beyond it the particle has
+    /// left anyway), so that a particle thrown out at an absurd speed costs at most a
+    /// domain's length of samples.
     fn first_hit(&self, from: V, to: V, l0: f64) -> Option<V> {
-        let d = to - from;
-        let length = d.length();
+        let (mut from, mut d) = (from, to - from);
+        let mut length = d.length();
         if length.is_nan() || length <= l0 {
             return None;
         }
-        let samples = (length / (0.5 * l0)).ceil() as usize;
+        if let Some(domain) = &self.domain
+            && length > (domain.max - domain.min).length()
+        {
+            let (lo, hi) = clip(domain, from, d)?;
+            (from, d) = (from + d * lo, d * (hi - lo));
+            length = d.length();
+        }
+        let samples = (length / (0.5 * l0)).ceil().max(1.0) as usize;
         (1..=samples)
             .map(|k| from + d * (k as f64 / samples as f64))
             .find(|&p| (0..self.shapes.len()).any(|k| self.signed_distance_to(k, p) < 0.0))
@@ -158,10 +175,30 @@ impl<V: Vector> Solids<V> {
     }
 }
 
+/// The parameters [lo, hi] ⊂ [0, 1] of the part of the segment `from` + s `d` inside
+/// `domain` (slab by slab), or `None` when it misses the domain.
+fn clip<V: Vector>(domain: &Aabb<V>, from: V, d: V) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+    for a in 0..V::DIM {
+        let (p, v) = (from.get(a), d.get(a));
+        let (min, max) = (domain.min.get(a), domain.max.get(a));
+        if v == 0.0 {
+            if p < min || p > max {
+                return None;
+            }
+            continue;
+        }
+        let (t1, t2) = ((min - p) / v, (max - p) / v);
+        lo = lo.max(t1.min(t2));
+        hi = hi.min(t1.max(t2));
+    }
+    (lo <= hi).then_some((lo, hi))
+}
+
 #[cfg(test)]
 mod tests {
     use super::Solids;
-    use crate::scene::geometry::{BoxShape, Tank};
+    use crate::scene::geometry::{Aabb, BoxShape, Tank};
     use glam::DVec2;
 
     /// A floor y < 0 (a box below the line), l₀ = 0.01 m.
@@ -222,5 +259,28 @@ mod tests {
         // Back on the wetted side of the wall, the velocity into it removed.
         assert!(r[0].x < 0.3 && r[0].x > 0.3 - l0, "{:?}", r[0]);
         assert!(u[0].length() < 1e-9, "{:?}", u[0]);
+    }
+
+    #[test]
+    fn a_path_far_beyond_the_domain_is_sampled_only_inside_it() {
+        // A particle thrown down through the floor at an absurd speed: 1e300 m in one
+        // step. Its path is cut to the domain (2 m across, some 400 samples of l₀/2; the
+        // whole path would be 2e302), so it stops on the floor at its first hit.
+        let l0 = 0.01;
+        let mut solids = floor();
+        solids.domain = Some(Aabb::new(DVec2::splat(-1.0), DVec2::splat(1.0)));
+        let start = [DVec2::new(0.3, 0.05)];
+        let mut r = [DVec2::new(0.3, -1e300)];
+        let mut u = [DVec2::new(0.0, -1e303)];
+        assert_eq!(solids.guard(&mut r, &mut u, &start, l0), 1);
+        assert!(
+            (r[0] - DVec2::new(0.3, 1e-3 * l0)).length() < 1e-12,
+            "{:?}",
+            r[0]
+        );
+        assert_eq!(u[0], DVec2::ZERO);
+        // A path that misses the domain altogether has no hit to stop at.
+        let (from, d) = (DVec2::new(5.0, 5.0), DVec2::new(1e300, 0.0));
+        assert_eq!(super::clip(solids.domain.as_ref().unwrap(), from, d), None);
     }
 }

@@ -663,7 +663,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 },
             )?),
         };
-        let solids = Solids::fixed(self.solids.into_iter().map(|s| s.shape).collect());
+        let mut solids = Solids::fixed(self.solids.into_iter().map(|s| s.shape).collect());
+        solids.domain = Some(domain);
         let boundary_depth = positions[fluid..]
             .iter()
             .map(|&q| -solids.wet_distance(q))
