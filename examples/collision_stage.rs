@@ -10,6 +10,14 @@
 //! Each run prints the largest fluid pressure and its time, the largest speed, the
 //! number of steps above 30 kPa, and how the run ended; the summary counts the runs per
 //! stage that failed or exceeded the stability suite's bound, 20 ρ g (2L).
+//!
+//! `cargo run --release --example collision_stage -- --open-tank [--out DIR]` runs
+//! instead the open-tank dam break whose runaway `StepError::Runaway` was made for
+//! (water 0.6 × 0.3 m in a tank 1.61 × 0.6 m, water thrown over the walls removed) for
+//! 3 s at l₀ = 0.02, 0.01, 0.0075 and 0.005 m, without the collision correction and with
+//! it (δ = 0.5 l₀, e = 0.2) at each stage, and at l₀ = 0.01 m each stage again under the
+//! solve's round-off perturbations (α = 1.2, 1.4; tolerance 5e-9); it writes
+//! `open_tank.txt`.
 
 use glam::DVec2;
 use mps::operators::gradient::GradientForm;
@@ -44,16 +52,7 @@ fn run(stage: CollisionStage, gradient: GradientForm, alpha: f64, tol: f64) -> O
         })
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, h), 4.0 * l0))
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(l, 2.0 * l)))
-        .solver(ConjugateGradient::new(
-            CgParams {
-                tolerance: tol,
-                ..CgParams::default()
-            },
-            Multigrid::new(MultigridParams {
-                coarse_scaling: alpha,
-                ..MultigridParams::default()
-            }),
-        ))
+        .solver(solver(alpha, tol))
         .build()
         .expect("the dam break is a valid scene");
     let nf = sim.fluid_count();
@@ -86,6 +85,102 @@ fn run(stage: CollisionStage, gradient: GradientForm, alpha: f64, tol: f64) -> O
     o
 }
 
+/// The multigrid CG with over-correction `alpha` and tolerance `tol`.
+fn solver(alpha: f64, tol: f64) -> ConjugateGradient<Multigrid> {
+    ConjugateGradient::new(
+        CgParams {
+            tolerance: tol,
+            ..CgParams::default()
+        },
+        Multigrid::new(MultigridParams {
+            coarse_scaling: alpha,
+            ..MultigridParams::default()
+        }),
+    )
+}
+
+/// The open-tank dam break at spacing `l0` for 3 s, with the collision correction at
+/// `stage` (none for `None`): one line of the table.
+fn open_tank(l0: f64, stage: Option<CollisionStage>, alpha: f64, tol: f64) -> String {
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            collision: stage.map(|stage| Collision {
+                stage,
+                ..Collision::default()
+            }),
+            outflow: mps::Outflow::Remove,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.6, 0.3)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(1.61, 0.6), 4.0 * l0))
+        .solver(solver(alpha, tol))
+        .build()
+        .expect("the open-tank dam break is a valid scene");
+    let clock = std::time::Instant::now();
+    let (mut pmax, mut at, mut vmax, mut end) = (0.0f64, 0.0, 0.0f64, "3 s".to_string());
+    while sim.time() < 3.0 {
+        match sim.step() {
+            Ok(info) => vmax = vmax.max(info.max_speed),
+            Err(e) => {
+                end = format!("failed: {e}");
+                break;
+            }
+        }
+        let p = sim.pressures()[..sim.fluid_count()]
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        if p > pmax {
+            (pmax, at) = (p, sim.time());
+        }
+    }
+    let stage = stage.map_or("none".to_string(), |s| format!("{s:?}"));
+    format!(
+        "{l0:<7} {stage:<10} {alpha:>5} {tol:>7.0e} {:>6} {:>8} {:>10.1} {at:>7.3} {vmax:>8.2} {:>6.0}  {end}\n",
+        sim.steps(),
+        sim.left_domain(),
+        pmax / 1e3,
+        clock.elapsed().as_secs_f64()
+    )
+}
+
+/// The `--open-tank` table.
+fn open_tank_table() -> String {
+    let mut text = format!(
+        "collision_stage --open-tank: water 0.6 x 0.3 m in a tank 1.61 x 0.6 m, 3 s, outflow removed\n{:<7} {:<10} {:>5} {:>7} {:>6} {:>8} {:>10} {:>7} {:>8} {:>6}  end\n",
+        "l0 m",
+        "collision",
+        "alpha",
+        "tol",
+        "steps",
+        "thrown",
+        "pmax kPa",
+        "at s",
+        "vmax m/s",
+        "wall s"
+    );
+    let stages = [
+        None,
+        Some(CollisionStage::Corrected),
+        Some(CollisionStage::Predicted),
+    ];
+    print!("{text}");
+    let tol = CgParams::default().tolerance;
+    let mut runs: Vec<(f64, Option<CollisionStage>, f64, f64)> = Vec::new();
+    for l0 in [0.02, 0.01, 0.0075, 0.005] {
+        runs.extend(stages.iter().map(|&s| (l0, s, 1.0, tol)));
+    }
+    for (alpha, t) in [(1.2, tol), (1.4, tol), (1.0, 5e-9)] {
+        runs.extend(stages[1..].iter().map(|&s| (0.01, s, alpha, t)));
+    }
+    for (l0, stage, alpha, t) in runs {
+        let line = open_tank(l0, stage, alpha, t);
+        print!("{line}");
+        text.push_str(&line);
+    }
+    text
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let out = args
@@ -93,6 +188,14 @@ fn main() {
         .position(|a| a == "--out")
         .and_then(|i| args.get(i + 1))
         .cloned();
+    if args.iter().any(|a| a == "--open-tank") {
+        let text = open_tank_table();
+        if let Some(dir) = out {
+            std::fs::create_dir_all(&dir).expect("output directory");
+            std::fs::write(format!("{dir}/open_tank.txt"), text).expect("table written");
+        }
+        return;
+    }
     let bound = 20.0 * 1000.0 * 9.81 * 2.0 * mps::cases::KO_COLUMN;
     let mut text = String::new();
     let _ = writeln!(

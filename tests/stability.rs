@@ -248,6 +248,40 @@ fn dam_break_2d_at(name: &str, gradient: GradientForm, stage: CollisionStage) {
     );
 }
 
+/// The open-tank dam break whose runaway `StepError::Runaway` was made for: water
+/// 0.6 × 0.3 m in a tank 1.61 m long and only 0.6 m high, l₀ = 0.01 m, the collision
+/// correction on the predicted state (`CollisionStage::Predicted`, δ = 0.5 l₀, e = 0.2),
+/// run for 3 s through the impact on the far wall, the run-up and the wave's return,
+/// under the suite's checks; pressure bound 20 ρ g (0.3 m), twenty times the initial
+/// bottom pressure. Without the collision correction it runs away at 0.57 s, with it on
+/// the corrected velocities (the default stage) at 1.36 s (`cargo run --release
+/// --example collision_stage -- --open-tank`, docs/stability.md).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn open_tank_dam_break_holds_with_collisions_before_the_pressure() {
+    let (l0, w, h) = (0.01, 1.61, 0.6);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            collision: Some(Collision {
+                stage: CollisionStage::Predicted,
+                ..Collision::default()
+            }),
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.6, 0.3)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, h), 4.0 * l0))
+        .build()
+        .unwrap();
+    run_checked(
+        "open-tank dam break, 3 s, collisions on the predicted state",
+        &mut sim,
+        3.0,
+        &cavity_2d(w, h),
+        20.0 * RHO * G * 0.3,
+    );
+}
+
 /// `builder` with the pressure gradient `gradient`.
 fn with_gradient(
     builder: mps::SimulationBuilder<DVec2>,
