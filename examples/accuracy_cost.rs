@@ -8,6 +8,8 @@
 //! cheapest run for each target error) and one Pareto plot per case (error against wall
 //! time, log scales) into the output folder.
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/plot.rs"]
 mod plot;
 
@@ -544,7 +546,7 @@ fn order(rows: &[&Row]) -> Option<f64> {
     observed_order(&points, 2)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     let (out, quick, from, only, append) = (o.out, o.quick, o.from, o.configs, o.append);
     if let Some(bad) = o.column_l0.iter().find(|&&l0| !(l0 > 0.0 && l0 <= 0.05)) {
@@ -636,7 +638,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .copied()
         .filter(|k| rows.iter().any(|r| r.config == k.name()))
         .collect();
-    analyse(&out, &cases, &present, &rows, threads)
+    Ok(analyse(&out, &cases, &present, &rows, threads)?)
 }
 
 /// Writes `accuracy_cost.csv` (header from the field names, fields quoted where they

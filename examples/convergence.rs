@@ -14,6 +14,8 @@
 //! the runs that state the error, at least three (error ∝ l₀ᵖ; p > 0 means the error
 //! falls with l₀, p ≤ 0 that it does not converge over the range).
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/plot.rs"]
 mod plot;
 #[path = "common/series.rs"]
@@ -99,7 +101,7 @@ fn parse(dir: &std::path::Path) -> Result<Run, Box<dyn std::error::Error>> {
     })
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
     let mut runs = o

@@ -5,6 +5,8 @@
 //! `cargo run --release --example dam_break_2d [-- --l0 <m>] [--piezometric-gradient]`
 //! (default l0 = L/40).
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/series.rs"]
 mod series;
 use mps::cases::{KO_COLUMN as L, dam_break_2d};
@@ -23,7 +25,7 @@ struct Options {
     piezometric_gradient: bool,
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     let mut builder = dam_break_2d(o.l0);
     if o.piezometric_gradient {

@@ -9,6 +9,10 @@
 //!
 //! `cargo run --release --example debris_impact -- --help` lists the options.
 
+#[path = "common/failure.rs"]
+mod failure;
+#[path = "common/options.rs"]
+mod options;
 #[path = "common/plot.rs"]
 mod plot;
 
@@ -31,7 +35,7 @@ struct Options {
     #[arg(long, default_value_t = 0.015)]
     l0: f64,
     /// Simulated end time (s).
-    #[arg(long, default_value_t = 1.2)]
+    #[arg(long, default_value_t = 1.2, value_parser = options::positive)]
     end: f64,
     /// The box's side (m).
     #[arg(long, default_value_t = 0.06)]
@@ -63,7 +67,7 @@ fn highest(series: &[(f64, f64)]) -> (f64, f64) {
     )
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     if !(o.clearance.is_finite() && o.clearance >= 0.0) {
         return Err(format!(

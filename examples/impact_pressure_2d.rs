@@ -17,6 +17,10 @@
 //! `cargo run --release --example impact_pressure_2d -- [--l0 M] [--out DIR]`
 //! (default l₀ = L/40 = 0.00365 m, out = out/impact_pressure_2d)
 
+#[path = "common/failure.rs"]
+mod failure;
+#[path = "common/options.rs"]
+mod options;
 #[path = "common/plot.rs"]
 mod plot;
 
@@ -37,7 +41,7 @@ struct Options {
     #[arg(long, default_value = "out/impact_pressure_2d")]
     out: PathBuf,
     /// End time (s).
-    #[arg(long, default_value_t = 0.6)]
+    #[arg(long, default_value_t = 0.6, value_parser = options::positive)]
     end: f64,
 }
 
@@ -62,7 +66,7 @@ fn windowed_peak(t: &[f64], p: &[f64], rate: f64) -> f64 {
     best
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
     // (name, shifting's speed if shifting, asymmetry test, compressibility α)

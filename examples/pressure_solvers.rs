@@ -14,6 +14,9 @@
 //! The incomplete Cholesky factorisation IC(0) comes from the faer-precond crate, plugged
 //! in through the [`Preconditioner`] trait as any user's own preconditioner would be.
 
+#[path = "common/failure.rs"]
+mod failure;
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::matrix_free::LinOp;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
@@ -274,7 +277,7 @@ struct Options {
     only: Vec<String>,
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let Options {
         sizes,
         repeat,

@@ -17,6 +17,8 @@
 //!
 //! `cargo run --release --example solitary_runup -- --help` lists the options.
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/options.rs"]
 mod options;
 #[path = "common/plot.rs"]
@@ -49,7 +51,7 @@ struct Options {
     #[arg(long, value_delimiter = ',', default_value = "0.05,0.1")]
     ratios: Vec<f64>,
     /// The beach's slope as cot β (horizontal over vertical).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, value_parser = options::positive)]
     cot: f64,
     /// Particle spacing as a fraction of h (l0 = h / layers).
     #[arg(long, default_value_t = 40.0)]
@@ -240,10 +242,10 @@ fn synolakis(ratio: f64, cot: f64) -> f64 {
     2.831 * cot.sqrt() * ratio.powf(1.25)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     if let Some(dirs) = &o.plot_from {
-        return plot_runs(&o, dirs);
+        return Ok(plot_runs(&o, dirs)?);
     }
     std::fs::create_dir_all(&o.out)?;
     let h = o.depth;

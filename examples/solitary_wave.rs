@@ -4,6 +4,8 @@
 //!
 //! `cargo run --release --example solitary_wave -- --help` lists the options.
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/options.rs"]
 mod options;
 #[path = "common/series.rs"]
@@ -183,7 +185,7 @@ fn on_off(on: bool) -> &'static str {
     if on { "on" } else { "off" }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     std::fs::create_dir_all(&o.out)?;
     let h = o.depth;

@@ -4,6 +4,8 @@
 //!
 //! `cargo run --release --example tsunami_column -- --help` lists the options.
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/options.rs"]
 mod options;
 #[path = "common/plot.rs"]
@@ -38,7 +40,7 @@ struct Options {
     l0: f64,
     /// Simulated end time (s): 2.5 covers the impact, the quasi-steady load and the
     /// reflected wave's negative force at about 1.5 s.
-    #[arg(long, default_value_t = 2.5)]
+    #[arg(long, default_value_t = 2.5, value_parser = options::positive)]
     end: f64,
     /// Output folder.
     #[arg(long, default_value = "out/tsunami_column")]
@@ -79,7 +81,7 @@ struct Options {
     /// Lift the reservoir's gate at this speed (m/s) instead of removing it at t = 0: a
     /// plate 4 l0 thick across the tank just downstream of the water (x = 0.4 m), raised
     /// from the floor until its bottom clears 0.35 m, then held.
-    #[arg(long)]
+    #[arg(long, value_parser = options::positive)]
     gate_speed: Option<f64>,
     /// Switch on particle shifting (`Parameters::shifting`, its defaults).
     #[arg(long)]
@@ -156,7 +158,7 @@ impl Options {
     }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     if let Some(n) = o.threads {
         rayon::ThreadPoolBuilder::new()

@@ -1,5 +1,6 @@
 //! Command-line values shared by the examples (through `#[path]`, not library API): the
-//! solitary wave a paddle follows, and particle shifting by either speed.
+//! solitary wave a paddle follows, particle shifting by either speed, and a parser for
+//! values that must be positive.
 #![allow(dead_code)]
 
 use mps::dynamics::SolitaryTheory;
@@ -52,5 +53,15 @@ impl From<Theory> for SolitaryTheory {
             Theory::Boussinesq => SolitaryTheory::Boussinesq,
             Theory::Rayleigh => SolitaryTheory::Rayleigh,
         }
+    }
+}
+
+/// Parses a number that must be finite and positive (an end time, a speed), for clap's
+/// `value_parser`: NaN, infinity, zero and negative values are refused with the value.
+pub fn positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number > 0")),
+        Err(e) => Err(format!("{text:?} is not a number: {e}")),
     }
 }
