@@ -8,6 +8,11 @@
 //! `cargo run --release --example deep_still_water [-- --l0 0.0025 --width 0.6 --depth
 //! 0.15 --dt-max 1e-3 --wave-courant 0.3 --end 1.0 --only defaults]`
 
+#[path = "common/failure.rs"]
+mod failure;
+#[path = "common/options.rs"]
+mod options;
+
 use glam::DVec2;
 use mps::operators::gradient::GradientForm;
 use mps::scene::geometry::{BoxShape, Tank};
@@ -35,14 +40,14 @@ struct Options {
     #[arg(long, default_value_t = 0.3)]
     wave_courant: f64,
     /// Simulated time of each run (s).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = options::positive)]
     end: f64,
     /// Run only the configurations whose name contains this text.
     #[arg(long)]
     only: Option<String>,
 }
 
-fn main() {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     let width = o.width;
     println!(
@@ -126,8 +131,7 @@ fn main() {
                 DVec2::new(width, 2.0 * o.depth),
                 4.0 * o.l0,
             ))
-            .build()
-            .expect("a valid tank");
+            .build()?;
         let (mut vmax, mut end) = (0.0f64, None);
         let mut at_half = 0.0f64;
         while sim.time() < o.end {
@@ -161,4 +165,5 @@ fn main() {
             end.map_or("held".to_string(), |e| format!("failed: {e}"))
         );
     }
+    Ok(())
 }

@@ -7,6 +7,10 @@
 
 #[path = "common/buoyancy.rs"]
 mod buoyancy;
+#[path = "common/failure.rs"]
+mod failure;
+#[path = "common/options.rs"]
+mod options;
 
 use buoyancy::{mean, record, represented};
 use mps::cases::{BuoyancyTank, floating_box};
@@ -26,7 +30,7 @@ struct Options {
     #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "0.02,0.0125")]
     l0_3d: Vec<f64>,
     /// Simulated time of each run (s).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0, value_parser = options::positive)]
     end: f64,
     /// Switch on the free-surface asymmetry test (`FreeSurfaceCriterion::asymmetry`).
     #[arg(long)]
@@ -48,7 +52,7 @@ struct Options {
 }
 
 /// One run; the level gauge reads the water within `margin` of the walls.
-fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
+fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) -> Result<(), failure::Failure> {
     let mut builder = floating_box::<V>(tank);
     let mut p = *builder.parameters_ref();
     if o.asymmetry {
@@ -71,7 +75,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
         };
         builder = builder.parameters(p);
     }
-    let sim: Simulation<V> = builder.build().expect("scene");
+    let sim: Simulation<V> = builder.build()?;
     // The body as filled: at some spacings a face does not lie half-way between lattice
     // planes and moves out (a 0.1 m box at l0 = 0.0125 m is 9 cells tall, not 8), and
     // its mass with it; Archimedes' draft is that of the body as filled, measured from
@@ -89,7 +93,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
                 tank.density,
                 clock.elapsed().as_secs_f64()
             );
-            return;
+            return Ok(());
         }
     };
     let (draft, head_draft, surface_draft) = (
@@ -123,6 +127,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) {
         },
         clock.elapsed().as_secs_f64()
     );
+    Ok(())
 }
 
 /// "on" or "off", for the heading.
@@ -143,7 +148,7 @@ fn light_box(l0: f64, width: f64, depth: f64) -> BuoyancyTank {
     }
 }
 
-fn main() {
+fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     println!(
         "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2); water's packing = the strip's particles x l0^d over the volume of its slab from 3 l0 above the floor to 5 l0 below the volume gauge's level (1: the lattice as filled), mean over the same second(s); largest tilt = the largest angle the box turned through, its turn about the vertical included, heel = the largest angle of its vertical axis from the vertical",
@@ -164,16 +169,17 @@ fn main() {
     );
     for &l0 in &o.l0_2d {
         let light = light_box(l0, 0.6, 0.3);
-        run::<DVec2>(light, 0.08, &o);
+        run::<DVec2>(light, 0.08, &o)?;
         let heavy = BuoyancyTank {
             side: o.heavy_side,
             height: o.heavy_side,
             density: 2000.0,
             ..light
         };
-        run::<DVec2>(heavy, 0.08, &o);
+        run::<DVec2>(heavy, 0.08, &o)?;
     }
     for &l0 in &o.l0_3d {
-        run::<DVec3>(light_box(l0, 0.4, 0.15), 0.06, &o);
+        run::<DVec3>(light_box(l0, 0.4, 0.15), 0.06, &o)?;
     }
+    Ok(())
 }
