@@ -277,3 +277,32 @@ fn bit_identical_with(stage: CollisionStage) {
     assert!(one == two, "1 and 2 threads differ ({stage:?})");
     assert!(two == again, "two runs on 2 threads differ ({stage:?})");
 }
+
+/// A fluid particle the user puts inside a wall (`fluid_positions_mut`), at rest, beside
+/// the water's second layer, goes back onto the wall's wetted surface before the
+/// next step's pressure sees it: the steps run and the particle is in the tank's cavity
+/// within a spacing of the wall. Left in the wall until the step's end, where the
+/// no-penetration guard runs, its pressure row read the wall's number density, far
+/// above n⁰, and the first step ran away (a neighbour at 449 m/s). Put back half a
+/// spacing from a fluid particle it makes the pressure that crowding makes (the water
+/// around it moves at up to some 6 m/s in the next steps; `fluid_positions_mut`).
+#[test]
+fn a_particle_put_inside_a_wall_goes_back_onto_its_surface() {
+    let l0 = 0.02;
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.2, 0.2)))
+        .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.6, 0.4), 3.0 * l0))
+        .build()
+        .unwrap();
+    // Inside the left wall (x from -0.06 to 0).
+    sim.fluid_positions_mut()[3] = DVec2::new(-0.03, 0.05);
+    for _ in 0..5 {
+        sim.step().expect("the particle was put back");
+    }
+    let p = sim.positions()[3];
+    assert!(p.x >= 0.0 && p.x < l0, "{p:?}");
+}

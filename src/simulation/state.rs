@@ -340,10 +340,12 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
     }
     /// The fluid particles' positions, to set initial conditions (a displaced free
     /// surface). Keep the particles inside the domain (or they leave it at the next step,
-    /// see [`Parameters::outflow`]), out of the solids (the no-penetration guard puts them
-    /// back) and about l₀ apart (the number density of the lattice, n⁰, is the
-    /// incompressibility target): moving them closer makes pressure, farther makes free
-    /// surface. The next step checks that every value is finite.
+    /// see [`Parameters::outflow`]), out of the solids (the next step first puts a
+    /// particle found inside one back on its wetted surface, without its velocity into
+    /// it, as the no-penetration guard does) and about l₀ apart (the number density of
+    /// the lattice, n⁰, is the incompressibility target): moving them closer makes
+    /// pressure, farther makes free surface. The next step checks that every value is
+    /// finite.
     pub fn fluid_positions_mut(&mut self) -> &mut [V] {
         self.state.refresh = true;
         &mut self.state.positions[..self.state.fluid]

@@ -236,8 +236,8 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         Ok(info)
     }
 
-    /// After the user changed the fluid state: every value finite, |u|max recomputed
-    /// for the next Δt.
+    /// After the user changed the fluid state: every value finite, a particle inside a
+    /// solid put back on its surface, |u|max recomputed for the next Δt.
     fn refresh_fluid_state(&mut self) -> Result<(), StepError> {
         let nf = self.state.fluid;
         self.work.neighbors_current = false;
@@ -256,6 +256,16 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 });
             }
         }
+        // A particle put inside a solid goes back onto its wetted surface, without its
+        // velocity into it, before the pressure sees it (the no-penetration guard, with
+        // no path to follow).
+        let start = self.state.positions[..nf].to_vec();
+        self.scene.solids.guard(
+            &mut self.state.positions[..nf],
+            &mut self.state.velocities[..nf],
+            &start,
+            self.config.params.l0,
+        );
         self.state.max_speed = self.state.velocities[..nf]
             .iter()
             .map(|u| u.length())
