@@ -157,6 +157,34 @@ impl<V: Vector> Bodies<V> {
         Ok(())
     }
 
+    /// The first prescribed body whose particles in a checkpoint (`positions`, made at
+    /// `time` with `gone` fluid particles fewer than the scene built) are not where its
+    /// motion puts them then, with how far off the farthest is: the checkpoint was made
+    /// with another motion. A motion is a function, so this is how a resumed run sees
+    /// that it changed; the same motion places them to the bit, and l₀ × 1e-9 is
+    /// allowed.
+    pub fn misplaced(
+        &self,
+        positions: &[V],
+        gone: usize,
+        time: f64,
+        l0: f64,
+    ) -> Option<(String, f64)> {
+        self.list.iter().find_map(|b| {
+            let Drive::Prescribed(motion) = &b.drive else {
+                return None;
+            };
+            let kin = motion.kinematics(time);
+            let off = b
+                .particles
+                .iter()
+                .zip(&b.reference)
+                .map(|(&i, &p)| (kin.place(p) - positions[i as usize - gone]).length())
+                .fold(0.0, f64::max);
+            (off > 1e-9 * l0).then(|| (b.name.clone(), off))
+        })
+    }
+
     /// The floating bodies' states, one after the other (for checkpoints).
     pub fn floating_values(&self) -> Vec<f64> {
         self.list

@@ -269,6 +269,61 @@ impl<V: Vector> FloatingState<V> {
     }
 }
 
+/// Why a given inertia tensor I (about the centre of mass) is not that of a body, with
+/// the entry or quantity that shows it; `None` when it is. In 2D only I₃₃, the moment
+/// about the plane's normal, is read: it must be positive. In 3D I must be finite,
+/// symmetric, positive definite, and each principal moment at most the sum of the other
+/// two: the second moment of the mass, S = ½ tr(I) 1 − I = Σ m r rᵀ, is positive
+/// semi-definite (a body's moments obey the triangle inequality).
+pub(crate) fn invalid_inertia(inertia: &[[f64; 3]; 3], dim: usize) -> Option<(f64, &'static str)> {
+    if dim == 2 {
+        let i = inertia[2][2];
+        return (!(i.is_finite() && i > 0.0)).then_some((i, "inertia[2][2] finite and > 0"));
+    }
+    let entries = inertia.iter().flatten();
+    if let Some(&v) = entries.clone().find(|v| !v.is_finite()) {
+        return Some((v, "finite"));
+    }
+    let scale = entries.fold(0.0_f64, |m, v| m.max(v.abs()));
+    let tolerance = 1e-9 * scale;
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        if (inertia[i][j] - inertia[j][i]).abs() > tolerance {
+            return Some((inertia[i][j], "a symmetric tensor"));
+        }
+    }
+    let m = |i: usize, j: usize| inertia[i][j];
+    let minor2 = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+    let det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1))
+        - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0))
+        + m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
+    if let Some(&v) = [m(0, 0), minor2, det].iter().find(|&&v| v <= 0.0) {
+        return Some((v, "a positive definite tensor (its leading minors > 0)"));
+    }
+    // S = ½ tr(I) 1 − I must be positive semi-definite: its principal minors ≥ 0, to
+    // round-off.
+    let half = 0.5 * (m(0, 0) + m(1, 1) + m(2, 2));
+    let s = |i: usize, j: usize| if i == j { half - m(i, j) } else { -m(i, j) };
+    let minor = |i: usize, j: usize| s(i, i) * s(j, j) - s(i, j) * s(j, i);
+    let det_s = s(0, 0) * minor(1, 2) - s(0, 1) * (s(1, 0) * s(2, 2) - s(1, 2) * s(2, 0))
+        + s(0, 2) * (s(1, 0) * s(2, 1) - s(1, 1) * s(2, 0));
+    let checks = [
+        (s(0, 0), tolerance),
+        (s(1, 1), tolerance),
+        (s(2, 2), tolerance),
+        (minor(0, 1), tolerance * scale),
+        (minor(0, 2), tolerance * scale),
+        (minor(1, 2), tolerance * scale),
+        (det_s, tolerance * scale * scale),
+    ];
+    checks.iter().find(|(v, tol)| *v < -tol).map(|&(v, _)| {
+        (
+            v,
+            "the inertia of a mass distribution: each principal moment at most the sum \
+             of the other two",
+        )
+    })
+}
+
 /// Mass, centre of mass and inertia tensor (about that centre) of particles `points` of
 /// volume `cell` each (l₀ᵈ) and density `density`: each particle a small cube (square in
 /// 2D) of side l₀, whose own inertia m l₀²/6 about each axis is added.

@@ -623,12 +623,20 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let resuming = self.resume.is_some();
         if let Some(resume) = &self.resume {
             let s = checkpoint::load::<V>(&resume.path, filled.fluid, filled.wall, n)?;
-            if !resume.accept_changes {
-                checkpoint::compare(&s.fingerprint, &fingerprint)?;
-            }
             let gone = fluid - s.fluid;
             if !resume.accept_changes {
-                unchanged_motions(&bodies, &s.positions, gone, s.time, l0)?;
+                checkpoint::compare(&s.fingerprint, &fingerprint)?;
+                if let Some((body, off)) = bodies.misplaced(&s.positions, gone, s.time, l0) {
+                    return Err(CheckpointError::Changed {
+                        item: format!("the motion of body `{body}`"),
+                        checkpoint: format!(
+                            "the body where the checkpoint has it at t = {} s",
+                            s.time
+                        ),
+                        scene: format!("a motion that places it up to {off} m away at that time"),
+                    }
+                    .into());
+                }
             }
             (positions, velocities, pressure) = (
                 s.positions.into_owned(),
@@ -918,7 +926,9 @@ fn floating_state<V: Vector>(
                     "inside the body's bounding box (grown by l0/2)",
                 ));
             }
-            if let Some((value, expected)) = invalid_inertia(&inertia, V::DIM) {
+            if let Some((value, expected)) =
+                crate::dynamics::floating::invalid_inertia(&inertia, V::DIM)
+            {
                 return Err(invalid("inertia", value, expected));
             }
             (mass, center, inertia)
@@ -926,61 +936,6 @@ fn floating_state<V: Vector>(
     };
     FloatingState::new(mass, center, inertia)
         .ok_or_else(|| invalid("inertia", inertia[2][2], "a positive definite tensor"))
-}
-
-/// Why a given inertia tensor I (about the centre of mass) is not that of a body, with
-/// the entry or quantity that shows it; `None` when it is. In 2D only I₃₃, the moment
-/// about the plane's normal, is read: it must be positive. In 3D I must be finite,
-/// symmetric, positive definite, and each principal moment at most the sum of the other
-/// two: the second moment of the mass, S = ½ tr(I) 1 − I = Σ m r rᵀ, is positive
-/// semi-definite (a body's moments obey the triangle inequality).
-fn invalid_inertia(inertia: &[[f64; 3]; 3], dim: usize) -> Option<(f64, &'static str)> {
-    if dim == 2 {
-        let i = inertia[2][2];
-        return (!(i.is_finite() && i > 0.0)).then_some((i, "inertia[2][2] finite and > 0"));
-    }
-    let entries = inertia.iter().flatten();
-    if let Some(&v) = entries.clone().find(|v| !v.is_finite()) {
-        return Some((v, "finite"));
-    }
-    let scale = entries.fold(0.0_f64, |m, v| m.max(v.abs()));
-    let tolerance = 1e-9 * scale;
-    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
-        if (inertia[i][j] - inertia[j][i]).abs() > tolerance {
-            return Some((inertia[i][j], "a symmetric tensor"));
-        }
-    }
-    let m = |i: usize, j: usize| inertia[i][j];
-    let minor2 = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-    let det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1))
-        - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0))
-        + m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
-    if let Some(&v) = [m(0, 0), minor2, det].iter().find(|&&v| v <= 0.0) {
-        return Some((v, "a positive definite tensor (its leading minors > 0)"));
-    }
-    // S = ½ tr(I) 1 − I must be positive semi-definite: its principal minors ≥ 0, to
-    // round-off.
-    let half = 0.5 * (m(0, 0) + m(1, 1) + m(2, 2));
-    let s = |i: usize, j: usize| if i == j { half - m(i, j) } else { -m(i, j) };
-    let minor = |i: usize, j: usize| s(i, i) * s(j, j) - s(i, j) * s(j, i);
-    let det_s = s(0, 0) * minor(1, 2) - s(0, 1) * (s(1, 0) * s(2, 2) - s(1, 2) * s(2, 0))
-        + s(0, 2) * (s(1, 0) * s(2, 1) - s(1, 1) * s(2, 0));
-    let checks = [
-        (s(0, 0), tolerance),
-        (s(1, 1), tolerance),
-        (s(2, 2), tolerance),
-        (minor(0, 1), tolerance * scale),
-        (minor(0, 2), tolerance * scale),
-        (minor(1, 2), tolerance * scale),
-        (det_s, tolerance * scale * scale),
-    ];
-    checks.iter().find(|(v, tol)| *v < -tol).map(|&(v, _)| {
-        (
-            v,
-            "the inertia of a mass distribution: each principal moment at most the sum \
-             of the other two",
-        )
-    })
 }
 
 /// The runaway limit of [`SpeedLimit`] for a scene in `domain` whose fastest initial
@@ -1030,41 +985,6 @@ impl<V: Vector> Simulation<V, StandardKernel> {
             contact_friction: 0.0,
         }
     }
-}
-
-/// An error when a prescribed body's particles in the checkpoint (`positions`, made at
-/// `time` with `gone` fluid particles fewer than the scene built) are not where the
-/// scene's motion puts them then: the checkpoint was made with another motion. The
-/// motion is a function, so this is how a resumed run sees that it changed; the same
-/// motion places them to the bit, and the test allows l₀ × 1e-9.
-fn unchanged_motions<V: Vector>(
-    bodies: &Bodies<V>,
-    positions: &[V],
-    gone: usize,
-    time: f64,
-    l0: f64,
-) -> Result<(), BuildError> {
-    for b in &bodies.list {
-        let Drive::Prescribed(motion) = &b.drive else {
-            continue;
-        };
-        let kin = motion.kinematics(time);
-        let off = b
-            .particles
-            .iter()
-            .zip(&b.reference)
-            .map(|(&i, &p)| (kin.place(p) - positions[i as usize - gone]).length())
-            .fold(0.0, f64::max);
-        if off > 1e-9 * l0 {
-            return Err(CheckpointError::Changed {
-                item: format!("the motion of body `{}`", b.name),
-                checkpoint: format!("the body where the checkpoint has it at t = {time} s"),
-                scene: format!("a motion that places it up to {off} m away at that time"),
-            }
-            .into());
-        }
-    }
-    Ok(())
 }
 
 /// Gives each obstacle its patches: the faces whose wall particle (at its built position)
