@@ -16,6 +16,8 @@
 //! [--profile]` (`--profile` prints the still tank's RMS speed and mean pressure, and the
 //! closed box's mean pressure, layer by layer).
 
+#[path = "common/failure.rs"]
+mod failure;
 #[path = "common/options.rs"]
 mod options;
 
@@ -221,14 +223,17 @@ fn sealed(c: &Config, profile: bool) -> Result<(f64, f64), mps::StepError> {
     Ok((vmax, worst))
 }
 
-fn main() {
+fn main() -> Result<(), failure::Failure> {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| {
         args.iter()
             .position(|a| a == name)
             .and_then(|i| args.get(i + 1))
     };
-    let t_end: f64 = arg("--time").map_or(10.0, |v| v.parse().expect("--time is a number"));
+    let t_end: f64 = match arg("--time") {
+        None => 10.0,
+        Some(v) => options::positive(v).map_err(|e| format!("--time: {e}"))?,
+    };
     let out = arg("--out").cloned();
     let configs = [
         STANDARD,
@@ -383,9 +388,10 @@ fn main() {
         ));
     }
     if let Some(path) = out {
-        let mut f = std::fs::File::create(&path).expect("create --out");
+        let mut f = std::fs::File::create(&path).map_err(|e| format!("--out {path}: {e}"))?;
         for r in rows {
-            writeln!(f, "{r}").expect("write --out");
+            writeln!(f, "{r}")?;
         }
     }
+    Ok(())
 }
