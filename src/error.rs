@@ -312,7 +312,7 @@ pub enum StepError {
     /// in still water deeper than about 120 layers, the pressure source's jitter,
     /// docs/stability.md).
     #[error(
-        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; enable the collision correction on the predicted state (Parameters::collision with CollisionStage::Predicted, which held violent dam breaks and water 240 layers deep where the corrected stage did not), or lower the source's relaxation, lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
+        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; enable the collision correction on the predicted state (Parameters::collision with CollisionStage::Predicted, which held the open-tank dam break where the corrected stage did not, and still water 240 layers deep), or lower the source's relaxation, lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
     )]
     Runaway {
         /// Step number.

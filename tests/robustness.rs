@@ -300,9 +300,12 @@ fn a_particle_put_inside_a_wall_goes_back_onto_its_surface() {
         .unwrap();
     // Inside the left wall (x from -0.06 to 0).
     sim.fluid_positions_mut()[3] = DVec2::new(-0.03, 0.05);
+    let mut fastest = 0.0f64;
     for _ in 0..5 {
-        sim.step().expect("the particle was put back");
+        let info = sim.step().expect("the particle was put back");
+        fastest = fastest.max(info.max_speed);
     }
     let p = sim.positions()[3];
+    println!("put back at {p:?}; largest speed over the 5 steps {fastest:.2} m/s");
     assert!(p.x >= 0.0 && p.x < l0, "{p:?}");
 }
