@@ -285,7 +285,8 @@ fn bit_identical_with(stage: CollisionStage) {
 /// no-penetration guard runs, its pressure row read the wall's number density, far
 /// above n⁰, and the first step ran away (a neighbour at 449 m/s). Put back half a
 /// spacing from a fluid particle it makes the pressure that crowding makes (the water
-/// around it moves at up to some 6 m/s in the next steps; `fluid_positions_mut`).
+/// around it moves at up to 6.3 m/s in the five steps, which `-- --nocapture` prints;
+/// `fluid_positions_mut`).
 #[test]
 fn a_particle_put_inside_a_wall_goes_back_onto_its_surface() {
     let l0 = 0.02;
