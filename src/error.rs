@@ -208,6 +208,21 @@ pub enum StepError {
         /// The end time asked for (s).
         t_end: f64,
     },
+    /// The step Δt is too small to advance the simulated time: t + Δt rounds to t, so no
+    /// end time could be reached. It comes from a fixed step this small, or from the
+    /// Courant limits (the viscous limit 0.2 l₀²/ν of a very large viscosity) or the
+    /// retries' factor. No step was taken.
+    #[error(
+        "the time step {dt} s at step {step}, t = {time} s does not advance the time (t + dt rounds to t); check the fixed time step, the viscosity (the viscous limit 0.2 l0^2/nu) and the retries' factor"
+    )]
+    TimeStepTooSmall {
+        /// The number the step would have had.
+        step: u64,
+        /// Simulated time (s).
+        time: f64,
+        /// The step Δt (s).
+        dt: f64,
+    },
     /// A particle's position, velocity or pressure became NaN or infinite.
     #[error("non-finite {quantity} of particle {particle} at step {step}, t = {time} s")]
     NonFinite {
@@ -381,6 +396,7 @@ impl StepError {
             | Self::InvalidMotion { step, .. }
             | Self::BodyTooFast { step, .. }
             | Self::InvalidEndTime { step, .. }
+            | Self::TimeStepTooSmall { step, .. }
             | Self::Output { step, .. } => *step,
         }
     }

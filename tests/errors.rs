@@ -487,6 +487,36 @@ fn run_until_a_time_that_is_not_finite_is_an_error() {
     }
 }
 
+/// A step Δt that t + Δt rounds to t (here a fixed step of 1e-30 s resumed at t = 1e-3 s)
+/// is a typed error, not a `run_until` that never ends; no step is taken.
+#[test]
+fn a_time_step_that_does_not_advance_the_time_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("mps-test-tiny-dt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("state.mpsc");
+    let mut sim = scene(water(), tank()).build().unwrap();
+    sim.step().unwrap();
+    sim.save_checkpoint(&file).unwrap();
+    let t = sim.time();
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            time_step: TimeStep::Fixed(1e-30),
+            ..params()
+        })
+        .fluid(water())
+        .boundary(tank())
+        .resume_from_changed(&file)
+        .build()
+        .unwrap();
+    let r = sim.run_until(2.0 * t);
+    assert!(
+        matches!(r, Err(StepError::TimeStepTooSmall { step: 2, time, dt }) if time == t && dt == 1e-30),
+        "{r:?}"
+    );
+    assert_eq!((sim.time(), sim.steps()), (t, 1));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn empty_fluid() {
     let r = Simulation::<DVec2>::builder()

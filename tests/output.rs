@@ -207,3 +207,25 @@ fn split_csv(line: &str) -> Vec<String> {
     fields.push(field);
     fields
 }
+
+/// A frame interval far below the time's rounding writes one frame a step and does not
+/// stall: the next frame's time was counted up in steps of the interval, which at 1e-300
+/// s never passed t = 1e-3 s (the step hung in its first frame after t = 0).
+#[test]
+fn a_frame_interval_below_the_times_rounding_writes_one_frame_a_step() {
+    let dir = scratch("tiny-interval");
+    let config = OutputConfig {
+        dir: dir.clone(),
+        time_series: false,
+        frame_interval: Some(1e-300),
+    };
+    let mut sim = builder(0.02).output(config).build().expect("valid");
+    for _ in 0..3 {
+        sim.step().expect("step");
+    }
+    let frames = (0..5)
+        .filter(|k| dir.join(format!("frame_{k:06}.vtu")).exists())
+        .count();
+    assert_eq!(frames, 4, "the frame at t = 0 and one a step");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -197,9 +197,11 @@ impl Output {
             .map_err(|e| (path.clone(), e))?;
         self.frames.push((f.time, name));
         self.frame_index += 1;
-        while self.next_frame <= f.time + 1e-12 {
-            self.next_frame += interval;
-        }
+        // The first multiple of the interval after this frame, computed rather than
+        // counted up to: an interval below the time's rounding would never get there.
+        let now = f.time + 1e-12;
+        let next = ((now / interval).floor() + 1.0) * interval;
+        self.next_frame = if next > now { next } else { now.next_up() };
         self.write_collection()
     }
 

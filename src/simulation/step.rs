@@ -213,6 +213,14 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let mut dt = self.next_dt();
         let mut retries = 0;
         let mut info = loop {
+            let time = self.state.time;
+            if time + dt <= time {
+                return Err(StepError::TimeStepTooSmall {
+                    step: self.state.steps + 1,
+                    time,
+                    dt,
+                });
+            }
             match self.advance(dt) {
                 Ok(info) => break info,
                 Err(e) => {
