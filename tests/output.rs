@@ -143,6 +143,14 @@ fn unwritable_output_is_a_build_error() {
         .build();
     assert!(matches!(r, Err(BuildError::Output { .. })), "{r:?}");
     let _ = std::fs::remove_dir_all(&dir);
+    // An empty path would have written `series.csv` into the working folder.
+    let r = builder(0.02).output(OutputConfig::time_series("")).build();
+    match r {
+        Err(e @ BuildError::Output { .. }) => {
+            assert!(e.to_string().contains("path is empty"), "{e}")
+        }
+        other => panic!("{:?}", other.err()),
+    }
 }
 
 #[test]

@@ -60,7 +60,8 @@ fn probes_read_still_water() {
 
 /// The surge front along any direction: along +x it is the x-probe's reading, along −x
 /// the water's left edge (negated), along the diagonal the largest (x + y)/√2, each plus
-/// l₀/2; a zero direction or an axis beyond the dimension is refused at `build()`.
+/// l₀/2; below the floor, where no particle is, it reads −∞; a zero direction or an
+/// axis beyond the dimension is refused at `build()`.
 #[test]
 fn surge_front_runs_along_any_direction() {
     let l0 = 0.02;
@@ -83,6 +84,7 @@ fn surge_front_runs_along_any_direction() {
             DVec2::new(1.0, 1.0),
             1.0,
         ))
+        .probe(Probe::surge_front("dry", 0, -0.1))
         .build()
         .expect("valid");
     sim.run_until(0.05).expect("runs");
@@ -93,6 +95,7 @@ fn surge_front_runs_along_any_direction() {
     assert_abs_diff_eq!(v[0], max(&|p| p.x) + 0.5 * l0, epsilon = 1e-12);
     assert_abs_diff_eq!(v[2], max(&|p| -p.x) + 0.5 * l0, epsilon = 1e-12);
     assert_abs_diff_eq!(v[3], max(&|p| s * (p.x + p.y)) + 0.5 * l0, epsilon = 1e-12);
+    assert_eq!(v[4], f64::NEG_INFINITY);
     for bad in [
         Probe::surge_front("z", 2, 1.0),
         Probe::surge_front_along("still", DVec2::ZERO, 1.0),

@@ -108,6 +108,15 @@ impl Output {
         header: &[String],
         progress: Option<&OutputProgress>,
     ) -> Result<Self, (PathBuf, io::Error)> {
+        if config.dir.as_os_str().is_empty() {
+            // An empty path would write into the working folder unasked (an unset
+            // variable, a missing argument).
+            let e = io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "the output folder's path is empty (\".\" names the working folder)",
+            );
+            return Err((config.dir.clone(), e));
+        }
         fs::create_dir_all(&config.dir).map_err(|e| (config.dir.clone(), e))?;
         // Probe that the folder is writable even when only frames are asked for.
         let probe = config.dir.join(".mps-write-test");

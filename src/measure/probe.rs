@@ -62,7 +62,7 @@ pub enum ProbeKind<V: Vector> {
     },
     /// The surge front: the largest distance along `direction` (rⱼ · n̂, n̂ the unit
     /// vector of `direction`) among fluid particles lower than `max_height`, plus l₀/2
-    /// (m).
+    /// (m); −∞ when no fluid particle is lower (`-inf` in `series.csv`).
     SurgeFront {
         /// The direction the front runs in (any non-zero length).
         direction: V,
