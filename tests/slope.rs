@@ -121,26 +121,31 @@ fn conforming_beach_particles_lie_parallel_to_the_slope_and_keep_l0_apart() {
     );
 }
 
-/// A conforming shape whose frame is not a rotation (here a stretch) is rejected at
-/// `build()` with the shape's error, naming the field.
+/// A turned shape whose frame is not a rotation (here a stretch) is rejected at `build()`
+/// with the shape's error, naming the field, conforming or not: its signed distance would
+/// not be a distance (a plain `Rotated` was accepted before).
 #[test]
-fn conforming_shape_with_a_stretched_frame_is_rejected() {
+fn a_turned_shape_with_a_stretched_frame_is_rejected() {
     let mut turned = Rotated::planar(
         BoxShape::new(DVec2::new(0.0, -0.04), DVec2::new(1.0, 0.0)),
         DVec2::ZERO,
         0.2,
     );
     turned.rotation[0][0] *= 1.5;
-    let err = Simulation::<DVec2>::builder()
-        .boundary(Conforming(turned))
-        .fluid(BoxShape::new(DVec2::new(0.2, 0.1), DVec2::new(0.4, 0.2)))
-        .domain(Aabb::new(DVec2::new(-0.5, -0.5), DVec2::new(1.5, 1.0)))
-        .build()
-        .map(|_| ())
-        .expect_err("a stretched frame is not a rotation");
-    let text = err.to_string();
-    assert!(
-        matches!(err, mps::BuildError::InvalidShape { .. }) && text.contains("rotation"),
-        "{text}"
-    );
+    let build = |solid: Box<dyn Shape<DVec2>>| {
+        Simulation::<DVec2>::builder()
+            .boundary(solid)
+            .fluid(BoxShape::new(DVec2::new(0.2, 0.1), DVec2::new(0.4, 0.2)))
+            .domain(Aabb::new(DVec2::new(-0.5, -0.5), DVec2::new(1.5, 1.0)))
+            .build()
+            .map(|_| ())
+            .expect_err("a stretched frame is not a rotation")
+    };
+    for err in [build(Box::new(Conforming(turned))), build(Box::new(turned))] {
+        let text = err.to_string();
+        assert!(
+            matches!(err, mps::BuildError::InvalidShape { .. }) && text.contains("rotation"),
+            "{text}"
+        );
+    }
 }

@@ -699,6 +699,22 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Rotated<S, V> {
                 expected: "finite",
             });
         }
+        let m = &self.rotation;
+        // RᵀR = I within round-off: only a rotation (or a reflection) keeps the
+        // shape's distances; a matrix that scales or shears would not.
+        for i in 0..V::DIM {
+            for j in 0..V::DIM {
+                let dot: f64 = (0..V::DIM).map(|k| m[k][i] * m[k][j]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                if (dot - want).abs() > 1e-9 {
+                    return Err(ShapeError::InvalidField {
+                        field: "rotation",
+                        value: dot,
+                        expected: "an orthonormal matrix (a rotation)",
+                    });
+                }
+            }
+        }
         self.shape.validate()
     }
 }
@@ -771,23 +787,7 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Conforming<S, V> {
         self.0.thickness()
     }
     fn validate(&self) -> Result<(), ShapeError> {
-        self.0.validate()?;
-        let m = &self.0.rotation;
-        // RᵀR = I within round-off: the frame must be a rotation.
-        for i in 0..V::DIM {
-            for j in 0..V::DIM {
-                let dot: f64 = (0..V::DIM).map(|k| m[k][i] * m[k][j]).sum();
-                let want = if i == j { 1.0 } else { 0.0 };
-                if (dot - want).abs() > 1e-9 {
-                    return Err(ShapeError::InvalidField {
-                        field: "rotation",
-                        value: dot,
-                        expected: "an orthonormal matrix (a rotation)",
-                    });
-                }
-            }
-        }
-        Ok(())
+        self.0.validate()
     }
     fn fill_frame(&self) -> Option<FillFrame<V>> {
         Some(self.0.frame())
