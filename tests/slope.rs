@@ -122,8 +122,9 @@ fn conforming_beach_particles_lie_parallel_to_the_slope_and_keep_l0_apart() {
 }
 
 /// A turned shape whose frame is not a rotation (here a stretch) is rejected at `build()`
-/// with the shape's error, naming the field, conforming or not: its signed distance would
-/// not be a distance (a plain `Rotated` was accepted before).
+/// with the shape's error, naming the field, conforming or not, and so is a user's shape
+/// whose fill frame stretches: its signed distance would not be a distance, its lattice
+/// not of spacing l₀ (a plain `Rotated` and a user's frame were accepted before).
 #[test]
 fn a_turned_shape_with_a_stretched_frame_is_rejected() {
     let mut turned = Rotated::planar(
@@ -141,7 +142,27 @@ fn a_turned_shape_with_a_stretched_frame_is_rejected() {
             .map(|_| ())
             .expect_err("a stretched frame is not a rotation")
     };
-    for err in [build(Box::new(Conforming(turned))), build(Box::new(turned))] {
+    // A user's shape that names a fill frame of its own, the same stretch.
+    struct Stretched(Rotated<BoxShape<DVec2>, DVec2>);
+    impl Shape<DVec2> for Stretched {
+        fn signed_distance(&self, p: DVec2) -> f64 {
+            self.0.shape.signed_distance(p)
+        }
+        fn bounds(&self) -> Aabb<DVec2> {
+            self.0.shape.bounds()
+        }
+        fn fill_frame(&self) -> Option<mps::scene::geometry::FillFrame<DVec2>> {
+            Some(mps::scene::geometry::FillFrame {
+                center: self.0.center,
+                rotation: self.0.rotation,
+            })
+        }
+    }
+    for err in [
+        build(Box::new(Conforming(turned))),
+        build(Box::new(turned)),
+        build(Box::new(Stretched(turned))),
+    ] {
         let text = err.to_string();
         assert!(
             matches!(err, mps::BuildError::InvalidShape { .. }) && text.contains("rotation"),

@@ -136,6 +136,13 @@ fn boundary_candidates<V: Vector>(
             [0, 1, 2].map(|a| if a < V::DIM { V::unit(a) } else { V::ZERO }),
         )),
         Some(frame) => {
+            // A user's shape may give any frame; only a rigid one keeps the spacing.
+            frame
+                .validate()
+                .map_err(|reason| BuildError::InvalidShape {
+                    name: solid.name.clone(),
+                    reason,
+                })?;
             let to_scene = |q: V| placed.place(frame.to_scene(q));
             let local = Framed {
                 shape: solid.shape.as_ref(),

@@ -686,35 +686,7 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Rotated<S, V> {
         self.shape.thickness()
     }
     fn validate(&self) -> Result<(), ShapeError> {
-        if let Some(&value) = self
-            .rotation
-            .iter()
-            .flatten()
-            .chain(&self.center.to_vec())
-            .find(|x| !x.is_finite())
-        {
-            return Err(ShapeError::InvalidField {
-                field: "rotation",
-                value,
-                expected: "finite",
-            });
-        }
-        let m = &self.rotation;
-        // RᵀR = I within round-off: only a rotation (or a reflection) keeps the
-        // shape's distances; a matrix that scales or shears would not.
-        for i in 0..V::DIM {
-            for j in 0..V::DIM {
-                let dot: f64 = (0..V::DIM).map(|k| m[k][i] * m[k][j]).sum();
-                let want = if i == j { 1.0 } else { 0.0 };
-                if (dot - want).abs() > 1e-9 {
-                    return Err(ShapeError::InvalidField {
-                        field: "rotation",
-                        value: dot,
-                        expected: "an orthonormal matrix (a rotation)",
-                    });
-                }
-            }
-        }
+        self.frame().validate()?;
         self.shape.validate()
     }
 }
@@ -737,6 +709,44 @@ impl<V: Vector> FillFrame<V> {
                 .map(|j| self.rotation[i][j] * d.get(j))
                 .sum::<f64>()
         }) + self.center
+    }
+
+    /// Checks that the frame is rigid: c and R finite, and RᵀR = I within round-off
+    /// (1e-9), as only a rotation (or a reflection) keeps distances; a matrix that
+    /// scales or shears would not.
+    ///
+    /// # Errors
+    ///
+    /// [`ShapeError::InvalidField`] with the field `rotation` and the offending value.
+    pub fn validate(&self) -> Result<(), ShapeError> {
+        if let Some(&value) = self
+            .rotation
+            .iter()
+            .flatten()
+            .chain(&self.center.to_vec())
+            .find(|x| !x.is_finite())
+        {
+            return Err(ShapeError::InvalidField {
+                field: "rotation",
+                value,
+                expected: "finite",
+            });
+        }
+        let m = &self.rotation;
+        for i in 0..V::DIM {
+            for j in 0..V::DIM {
+                let dot: f64 = (0..V::DIM).map(|k| m[k][i] * m[k][j]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                if (dot - want).abs() > 1e-9 {
+                    return Err(ShapeError::InvalidField {
+                        field: "rotation",
+                        value: dot,
+                        expected: "an orthonormal matrix (a rotation)",
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// c + Rᵀ (p − c): the frame's point of the scene point `p` (R is a rotation).
