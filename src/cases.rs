@@ -113,10 +113,14 @@ pub fn tsunami_column_around(
         ))
         .obstacle("column", column)
         .fluid_overlap(FluidOverlap::Remove)
-        .domain(Aabb::new(
-            DVec3::new(-0.5, -0.5, -0.5),
-            DVec3::new(length + 0.5, width + 0.5, 5.0),
-        ))
+        .domain({
+            // 0.5 m around the tank, more where its walls (4 l₀) and a spacing need it.
+            let margin = 0.5f64.max(5.0 * l0);
+            Aabb::new(
+                DVec3::splat(-margin),
+                DVec3::new(length + margin, width + margin, 5.0f64.max(height + margin)),
+            )
+        })
         .probe(Probe::velocity("ldv", TSUNAMI_PROBE, probe_radius))
         .solver(ConjugateGradient::multigrid().tolerance(TSUNAMI_TOLERANCE))
 }
@@ -308,5 +312,12 @@ pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V
             crate::dynamics::Floating::Density(density),
         )
         .fluid_overlap(FluidOverlap::Remove)
-        .domain(Aabb::new(V::splat(-0.2), corner(width + 0.2, 3.0 * depth)))
+        .domain({
+            // 0.2 m around the tank, more where its walls (4 l₀) and a spacing need it.
+            let margin = 0.2f64.max(5.0 * l0);
+            Aabb::new(
+                V::splat(-margin),
+                corner(width + margin, (3.0 * depth).max(2.0 * depth + 5.0 * l0)),
+            )
+        })
 }

@@ -262,3 +262,30 @@ fn a_lattice_origin_moves_the_particles_and_the_report_says_where_the_water_land
         "{text}"
     );
 }
+
+/// The validation cases build and step at spacings too coarse for accuracy (a quick
+/// look at a scene): their domains grow with their walls (4 l₀), where a fixed margin
+/// left the walls outside the domain at l₀ = 0.15 m (the column) and 0.06 m (the
+/// floating box), an error that named a particle and not the spacing.
+#[test]
+fn the_cases_build_at_coarse_spacings() {
+    use mps::cases::{BuoyancyTank, floating_box, tsunami_column};
+    for l0 in [0.15, 0.3] {
+        let mut sim = tsunami_column(l0, 0.05)
+            .build()
+            .expect("the column case builds");
+        sim.step().expect("and steps");
+        assert!(sim.fluid_count() > 0);
+    }
+    let tank = BuoyancyTank {
+        l0: 0.06,
+        width: 1.0,
+        depth: 0.5,
+        side: 0.3,
+        height: 0.3,
+        density: 500.0,
+    };
+    let mut sim = floating_box::<DVec2>(tank).build().expect("the box builds");
+    sim.step().expect("and steps");
+    assert!(sim.fluid_count() > 0);
+}
