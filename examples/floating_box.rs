@@ -38,6 +38,14 @@ struct Options {
     /// Switch on particle shifting (`Parameters::shifting`, its defaults).
     #[arg(long)]
     shifting: bool,
+    /// Densities of the floating box (kg/m³), comma-separated, each a run (below about
+    /// a third of the water's, the explicit coupling's added-mass limit: see the
+    /// floating bodies' docs).
+    #[arg(long, value_delimiter = ',', default_value = "500", value_parser = options::positive)]
+    densities: Vec<f64>,
+    /// Leave out the sinking (2000 kg/m³) box.
+    #[arg(long)]
+    no_sinking: bool,
     /// The side of the sinking (2000 kg/m³) box, a square (cube in 3D) (m).
     #[arg(long, default_value_t = 0.1)]
     heavy_side: f64,
@@ -130,6 +138,15 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) -> Result<(), fa
     Ok(())
 }
 
+/// The densities' values, each formatted by `f`, comma-separated.
+fn list(densities: &[f64], f: impl Fn(f64) -> String) -> String {
+    densities
+        .iter()
+        .map(|&d| f(d))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// "on" or "off", for the heading.
 fn on_off(on: bool) -> &'static str {
     if on { "on" } else { "off" }
@@ -151,8 +168,16 @@ fn light_box(l0: f64, width: f64, depth: f64) -> BuoyancyTank {
 fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
     println!(
-        "floating_box: the 500 kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {:.4} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2); water's packing = the strip's particles x l0^d over the volume of its slab from 3 l0 above the floor to 5 l0 below the volume gauge's level (1: the lattice as filled), mean over the same second(s); largest tilt = the largest angle the box turned through, its turn about the vertical included, heel = the largest angle of its vertical axis from the vertical",
-        light_box(0.01, 0.6, 0.3).metacentric_height(),
+        "floating_box: the {} kg/m3 box 0.2 m wide (and long in 3D), 0.1 m tall, its centre at the still-water level (metacentric height GM = {} m > 0: it floats upright); the 2000 kg/m3 box a square (2D) {} m on a side; draft = level far from the box (volume gauge) less its bottom, also below the pressure field's level and below the particles' surface (highest particle of each column + l0/2), mean over 1 s to the end ({} s); heave rms about its mean over 0.5-1.5 s and over the last second; the 2000 kg/m3 box sinks to the floor (its 'draft' is the water above its bottom) and runs with the collision correction (delta 0.5 l0, e 0.2); water's packing = the strip's particles x l0^d over the volume of its slab from 3 l0 above the floor to 5 l0 below the volume gauge's level (1: the lattice as filled), mean over the same second(s); largest tilt = the largest angle the box turned through, its turn about the vertical included, heel = the largest angle of its vertical axis from the vertical",
+        list(&o.densities, |d| format!("{d}")),
+        list(&o.densities, |density| format!(
+            "{:.4}",
+            BuoyancyTank {
+                density,
+                ..light_box(0.01, 0.6, 0.3)
+            }
+            .metacentric_height()
+        )),
         o.heavy_side,
         o.end
     );
@@ -169,7 +194,12 @@ fn main() -> Result<(), failure::Failure> {
     );
     for &l0 in &o.l0_2d {
         let light = light_box(l0, 0.6, 0.3);
-        run::<DVec2>(light, 0.08, &o)?;
+        for &density in &o.densities {
+            run::<DVec2>(BuoyancyTank { density, ..light }, 0.08, &o)?;
+        }
+        if o.no_sinking {
+            continue;
+        }
         let heavy = BuoyancyTank {
             side: o.heavy_side,
             height: o.heavy_side,
@@ -179,7 +209,16 @@ fn main() -> Result<(), failure::Failure> {
         run::<DVec2>(heavy, 0.08, &o)?;
     }
     for &l0 in &o.l0_3d {
-        run::<DVec3>(light_box(l0, 0.4, 0.15), 0.06, &o)?;
+        for &density in &o.densities {
+            run::<DVec3>(
+                BuoyancyTank {
+                    density,
+                    ..light_box(l0, 0.4, 0.15)
+                },
+                0.06,
+                &o,
+            )?;
+        }
     }
     Ok(())
 }
