@@ -38,9 +38,9 @@ struct Options {
     /// Switch on particle shifting (`Parameters::shifting`, its defaults).
     #[arg(long)]
     shifting: bool,
-    /// Densities of the floating box (kg/m³), comma-separated, each a run (below about
-    /// a third of the water's, the explicit coupling's added-mass limit: see the
-    /// floating bodies' docs).
+    /// Densities of the floating box (kg/m³), comma-separated, each a run (in 2D at
+    /// l0 = 0.01 m it floats from 500 down to 20; at 10 and below the coupling's
+    /// added-mass limit throws it out: docs/validation.md, Buoyancy).
     #[arg(long, value_delimiter = ',', default_value = "500", value_parser = options::positive)]
     densities: Vec<f64>,
     /// Leave out the sinking (2000 kg/m³) box.

@@ -12,8 +12,11 @@
 //! Vⁿ⁺¹ = Vⁿ + Δt (F/m + g), ωⁿ⁺¹ = ωⁿ + Δt I⁻¹ (τ − ω × I ω), and then its pose,
 //! xⁿ⁺¹ = xⁿ + Δt Vⁿ⁺¹, Rⁿ⁺¹ = exp(Δt ωⁿ⁺¹) Rⁿ. It is explicit in the coupling (the body
 //! moves with the pressure of the step just solved, the fluid sees the body where it has
-//! moved at the next step), which is stable for bodies not much lighter than the fluid
-//! (the added-mass limit of partitioned schemes); it needs no second pressure solve.
+//! moved at the next step); it needs no second pressure solve. Such a partitioned
+//! scheme is unstable for bodies much lighter than the water they push (the added-mass
+//! limit): the buoyancy case's 2D box, released half submerged, floated upright from 500
+//! down to 20 kg/m³ and was thrown out, as a typed error, at 10 kg/m³ and below
+//! (docs/validation.md, Buoyancy, "Lighter bodies").
 //!
 //! Contact: after each update the body's wall particles must stay l₀/2 or more outside
 //! every other solid (its surface on or outside theirs). Where they do not, impulses at
