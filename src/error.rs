@@ -255,9 +255,11 @@ pub enum StepError {
     /// or a motion that does not jump. The distance is the larger of the fastest body
     /// particle's speed times Δt and the farthest any body particle moved between the
     /// step's two placements (a motion whose position jumps while its velocity says
-    /// little, a drive table with a step in it).
+    /// little, a drive table with a step in it). A floating body much lighter than water
+    /// ends here too: the explicit coupling's added-mass limit (docs/validation.md,
+    /// Buoyancy, "Lighter bodies").
     #[error(
-        "moving body '{body}' moves {speed} m/s at step {step}, t = {time} s: {distance} m in one step of {dt} s, more than l0; use a smaller or a Courant time step"
+        "moving body '{body}' moves {speed} m/s at step {step}, t = {time} s: {distance} m in one step of {dt} s, more than l0; use a smaller or a Courant time step, or, for a floating body, a heavier one (the coupling throws out bodies much lighter than water: 10 kg/m3 and below in the buoyancy case)"
     )]
     BodyTooFast {
         /// Step number.
