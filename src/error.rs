@@ -275,8 +275,9 @@ pub enum StepError {
         /// How far the body would move in the step (m).
         distance: f64,
     },
-    /// A moving body's motion gave a position or velocity that is not finite.
-    #[error("the motion of body '{body}' is not finite at t = {time} s (step {step})")]
+    /// A moving body's motion gave a position, rotation or velocity that is not finite,
+    /// or a rotation that is not orthonormal (one that would scale or shear the body).
+    #[error("the motion of body '{body}' is invalid at t = {time} s (step {step}): {reason}")]
     InvalidMotion {
         /// Step number.
         step: u64,
@@ -284,6 +285,8 @@ pub enum StepError {
         time: f64,
         /// The body's name.
         body: String,
+        /// What is wrong with it.
+        reason: String,
     },
     /// The conjugate gradient reached its iteration cap.
     #[error(

@@ -463,6 +463,68 @@ fn a_motion_that_jumps_is_a_typed_error() {
     assert_eq!(sim.positions(), &before[..]);
 }
 
+/// A motion that gives a value that is not finite, or a rotation that is not one (here a
+/// plate turned by a matrix scaled by 1.1 from t = 0.01 s, as an unnormalised
+/// quaternion gives), fails with `InvalidMotion` naming the body and what is wrong,
+/// and leaves the state as it was; from t = 0 the scaled one is refused at `build()`.
+/// The scaled rotation was accepted before and grew the plate by 10%.
+#[test]
+fn a_motion_that_is_not_finite_or_not_rigid_is_a_typed_error() {
+    use mps::BuildError;
+    let scaled = |from: f64| {
+        move |t: f64| {
+            let s = if t >= from { 1.1 } else { 1.0 };
+            let mut k = Kinematics::translation(DVec2::ZERO, DVec2::ZERO);
+            for (i, row) in k.rotation.iter_mut().enumerate().take(2) {
+                row[i] = s;
+            }
+            k
+        }
+    };
+    let nan = |t: f64| {
+        let y = if t > 0.01 { f64::NAN } else { 0.0 };
+        Kinematics::translation(DVec2::new(0.0, y), DVec2::ZERO)
+    };
+    for (name, mut sim, says) in [
+        (
+            "scaled",
+            tank(|b, plate| b.moving_obstacle("plate", plate, scaled(0.01)))
+                .build()
+                .unwrap(),
+            "not orthonormal",
+        ),
+        (
+            "nan",
+            tank(|b, plate| b.moving_obstacle("plate", plate, nan))
+                .build()
+                .unwrap(),
+            "not finite",
+        ),
+    ] {
+        let err = sim.run_until(0.05).unwrap_err();
+        match &err {
+            StepError::InvalidMotion {
+                body, time, reason, ..
+            } => {
+                assert_eq!(body, "plate", "{name}");
+                assert!(*time > 0.01 && *time < 0.013, "{name}: {err}");
+                assert!(reason.contains(says), "{name}: {err}");
+            }
+            other => panic!("{name}: expected InvalidMotion, got {other}"),
+        }
+        let before = sim.positions().to_vec();
+        assert!(matches!(sim.step(), Err(StepError::InvalidMotion { .. })));
+        assert_eq!(sim.positions(), &before[..], "{name}");
+    }
+    let r = tank(|b, plate| b.moving_obstacle("plate", plate, scaled(0.0))).build();
+    match r {
+        Err(e @ BuildError::InvalidShape { .. }) => {
+            assert!(e.to_string().contains("rigid"), "{e}")
+        }
+        other => panic!("expected InvalidShape, got {:?}", other.err()),
+    }
+}
+
 /// A checkpoint made with one motion, resumed into the scene with another, is refused as
 /// a change (the body's particles are not where the new motion puts them at the
 /// checkpoint's time) and accepted by `resume_from_changed`; the same motion resumes.

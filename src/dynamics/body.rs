@@ -44,10 +44,18 @@ impl<V: Vector> Drive<V> {
     }
 }
 
+/// How far from orthonormal a motion's rotation may be (|RᵀR − I|, entry by entry):
+/// round-off and a rotation integrated over many steps stay far below it, a scaling by
+/// 1.001 does not.
+pub(crate) const RIGID: f64 = 1e-6;
+
 /// Why the bodies could not be placed at a time: the body's name and what went wrong.
 pub(crate) enum PlaceError {
     /// The motion gave a value that is not finite.
     NonFinite { body: String },
+    /// The motion's rotation is not orthonormal (to [`RIGID`]): it would scale or shear
+    /// the body; `error` is the largest entry of |RᵀR − I|.
+    NotRigid { body: String, error: f64 },
     /// A particle of the body left the domain.
     LeftDomain { body: String, position: Vec<f64> },
 }
@@ -99,6 +107,13 @@ impl<V: Vector> Bodies<V> {
             if kin.first_non_finite().is_some() {
                 return Err(PlaceError::NonFinite {
                     body: b.name.clone(),
+                });
+            }
+            let error = kin.rotation_error();
+            if error > RIGID {
+                return Err(PlaceError::NotRigid {
+                    body: b.name.clone(),
+                    error,
                 });
             }
             let (mut speed, mut moved): (f64, f64) = (0.0, 0.0);

@@ -1,7 +1,7 @@
 //! The simulation builder: parameters, shapes, obstacles, probes and output, validated
 //! and filled with particles by `build()`.
 
-use crate::dynamics::body::PlaceError;
+use crate::dynamics::body::{PlaceError, RIGID};
 use crate::dynamics::floating::{FloatingState, mass_properties};
 use crate::dynamics::motion::RigidAcceleration;
 use crate::dynamics::{Bodies, Drive, Floating, Motion, MovingBody};
@@ -343,6 +343,18 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                         field: "motion at t = 0",
                         value,
                         expected: "finite",
+                    },
+                });
+            }
+            if let Movement::Prescribed { start, .. } = &s.movement
+                && start.rotation_error() > RIGID
+            {
+                return Err(BuildError::InvalidShape {
+                    name: s.name.clone(),
+                    reason: ShapeError::InvalidField {
+                        field: "motion at t = 0: the largest entry of |R^T R - I|",
+                        value: start.rotation_error(),
+                        expected: "at most 1e-6 (rigid: a rotation, not a scaling or shear)",
                     },
                 });
             }
@@ -743,6 +755,9 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 let (name, expected) = match e {
                     PlaceError::LeftDomain { body, .. } => (body, "inside the domain"),
                     PlaceError::NonFinite { body } => (body, "finite"),
+                    PlaceError::NotRigid { body, .. } => {
+                        (body, "rigid: a rotation orthonormal to 1e-6")
+                    }
                 };
                 BuildError::InvalidShape {
                     name,

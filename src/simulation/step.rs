@@ -372,6 +372,15 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                     step,
                     time: time + dt,
                     body,
+                    reason: "a position, rotation or velocity is not finite".into(),
+                },
+                PlaceError::NotRigid { body, error } => StepError::InvalidMotion {
+                    step,
+                    time: time + dt,
+                    body,
+                    reason: format!(
+                        "its rotation is not orthonormal (|R^T R - I| reaches {error:e}, above 1e-6): it would scale or shear the body"
+                    ),
                 },
                 PlaceError::LeftDomain { body, position } => StepError::BodyLeftDomain {
                     step,
