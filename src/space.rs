@@ -154,6 +154,20 @@ pub(crate) fn to3<V: Vector>(v: V) -> [f64; 3] {
     std::array::from_fn(|k| if k < V::DIM { v.get(k) } else { 0.0 })
 }
 
+/// The largest entry of |RᵀR − I| over the first `dim` axes of the row-major `m`: zero,
+/// to round-off, for a rotation (or a reflection); more for a matrix that scales or
+/// shears.
+pub(crate) fn orthonormality_error(m: &[[f64; 3]; 3], dim: usize) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..dim {
+        for j in 0..dim {
+            let dot: f64 = (0..dim).map(|k| m[k][i] * m[k][j]).sum();
+            worst = worst.max((dot - if i == j { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    worst
+}
+
 /// The cross product a × b.
 #[inline]
 pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

@@ -93,15 +93,7 @@ impl<V: Vector> Kinematics<V> {
     /// rotation; a motion that scales or shears its body (an unnormalised quaternion
     /// turned into R) has more.
     pub(crate) fn rotation_error(&self) -> f64 {
-        let m = &self.rotation;
-        let mut worst: f64 = 0.0;
-        for i in 0..V::DIM {
-            for j in 0..V::DIM {
-                let dot: f64 = (0..V::DIM).map(|k| m[k][i] * m[k][j]).sum();
-                worst = worst.max((dot - if i == j { 1.0 } else { 0.0 }).abs());
-            }
-        }
-        worst
+        crate::space::orthonormality_error(&self.rotation, V::DIM)
     }
 
     pub(crate) fn first_non_finite(&self) -> Option<f64> {

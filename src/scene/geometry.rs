@@ -732,19 +732,13 @@ impl<V: Vector> FillFrame<V> {
                 expected: "finite",
             });
         }
-        let m = &self.rotation;
-        for i in 0..V::DIM {
-            for j in 0..V::DIM {
-                let dot: f64 = (0..V::DIM).map(|k| m[k][i] * m[k][j]).sum();
-                let want = if i == j { 1.0 } else { 0.0 };
-                if (dot - want).abs() > 1e-9 {
-                    return Err(ShapeError::InvalidField {
-                        field: "rotation",
-                        value: dot,
-                        expected: "an orthonormal matrix (a rotation)",
-                    });
-                }
-            }
+        let error = crate::space::orthonormality_error(&self.rotation, V::DIM);
+        if error > 1e-9 {
+            return Err(ShapeError::InvalidField {
+                field: "rotation: the largest entry of |R^T R - I|",
+                value: error,
+                expected: "at most 1e-9 (an orthonormal matrix, a rotation)",
+            });
         }
         Ok(())
     }
