@@ -210,10 +210,11 @@ pub enum StepError {
     },
     /// The step Δt is too small to advance the simulated time: t + Δt rounds to t, so no
     /// end time could be reached. It comes from a fixed step this small, or from the
-    /// Courant limits (the viscous limit 0.2 l₀²/ν of a very large viscosity) or the
-    /// retries' factor. No step was taken.
+    /// Courant limits (the viscous limit 0.2 l₀²/ν of a very large viscosity). No step
+    /// was taken. (A retry that would not advance the time is not taken: the failure it
+    /// would have retried is returned.)
     #[error(
-        "the time step {dt} s at step {step}, t = {time} s does not advance the time (t + dt rounds to t); check the fixed time step, the viscosity (the viscous limit 0.2 l0^2/nu) and the retries' factor"
+        "the time step {dt} s at step {step}, t = {time} s does not advance the time (t + dt rounds to t); check the fixed time step and the viscosity (the viscous limit 0.2 l0^2/nu)"
     )]
     TimeStepTooSmall {
         /// The number the step would have had.

@@ -517,6 +517,39 @@ fn a_time_step_that_does_not_advance_the_time_is_an_error() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Retries that halve Δt until it no longer advances the time (here a solver that always
+/// fails, 5000 retries allowed) stop there and report the failure they were retrying,
+/// not `TimeStepTooSmall` and not what a Δt of zero makes of the step.
+#[test]
+fn retries_stop_where_the_step_would_not_advance_the_time() {
+    use mps::pressure::incompressibility::PressureSystem;
+    use mps::pressure::solver::{SolveFailure, SolveReport};
+    struct Failing;
+    impl LinearSolver for Failing {
+        fn solve(
+            &mut self,
+            _: &PressureSystem,
+            _: &mut [f64],
+        ) -> Result<SolveReport, SolveFailure> {
+            Err(SolveFailure::NotPositiveDefinite)
+        }
+    }
+    let p = Parameters {
+        retry: Some(mps::Retry {
+            attempts: 5000,
+            factor: 0.5,
+        }),
+        ..params()
+    };
+    let mut sim = build_solved_with(p, Failing).expect("valid");
+    let err = sim.step().expect_err("the solver always fails");
+    assert!(
+        matches!(err, StepError::PressureSolveFailed { step: 1, .. }),
+        "{err}"
+    );
+    assert_eq!((sim.time(), sim.steps()), (0.0, 0));
+}
+
 #[test]
 fn empty_fluid() {
     let r = Simulation::<DVec2>::builder()

@@ -209,24 +209,30 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         if self.state.refresh {
             self.refresh_fluid_state()?;
         }
-        self.save_start();
         let mut dt = self.next_dt();
+        let time = self.state.time;
+        if time + dt <= time {
+            return Err(StepError::TimeStepTooSmall {
+                step: self.state.steps + 1,
+                time,
+                dt,
+            });
+        }
+        self.save_start();
         let mut retries = 0;
         let mut info = loop {
-            let time = self.state.time;
-            if time + dt <= time {
-                return Err(StepError::TimeStepTooSmall {
-                    step: self.state.steps + 1,
-                    time,
-                    dt,
-                });
-            }
             match self.advance(dt) {
                 Ok(info) => break info,
                 Err(e) => {
                     self.restore_start();
                     match self.config.params.retry {
-                        Some(r) if e.is_numerical() && retries < r.attempts => {
+                        // A retry whose step would not advance the time cannot help: the
+                        // failure it would retry is the one to report.
+                        Some(r)
+                            if e.is_numerical()
+                                && retries < r.attempts
+                                && time + dt * r.factor > time =>
+                        {
                             retries += 1;
                             dt *= r.factor;
                         }
