@@ -88,7 +88,6 @@ impl<V: Vector> Kinematics<V> {
         self.rotation != IDENTITY
     }
 
-    /// The first non-finite value, if any, for error messages.
     /// The largest entry of |RᵀR − I| over the first d axes: zero, to round-off, for a
     /// rotation; a motion that scales or shears its body (an unnormalised quaternion
     /// turned into R) has more.
@@ -96,6 +95,7 @@ impl<V: Vector> Kinematics<V> {
         crate::space::orthonormality_error(&self.rotation, V::DIM)
     }
 
+    /// The first non-finite value, if any, for error messages.
     pub(crate) fn first_non_finite(&self) -> Option<f64> {
         self.center
             .to_vec()
