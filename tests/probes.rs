@@ -356,3 +356,46 @@ fn mean_abs_readings<V: mps::Vector>(sim: &mut Simulation<V>, from: f64, until: 
     }
     sums.iter().map(|s| s / n as f64).collect()
 }
+
+/// A wall sensor must sit on a solid's surface and face the fluid: `build()` refuses one
+/// whose normal points into the wall (it read 0 in water 0.2 m deep), one in mid-water
+/// and one buried in the wall (more than l₀ from every surface), and takes the same
+/// sensor facing the water.
+#[test]
+fn a_wall_sensor_off_the_wall_or_facing_into_it_is_refused() {
+    let l0 = 0.02;
+    let scene = |sensor: Probe<DVec2>| {
+        Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                ..Parameters::default()
+            })
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.6, 0.4), 3.0 * l0))
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.2, 0.2)))
+            .probe(sensor)
+            .build()
+    };
+    let on_wall = DVec2::new(0.0, 0.05);
+    assert!(scene(Probe::wall_pressure("s", on_wall, DVec2::X, 0.02)).is_ok());
+    for (sensor, says) in [
+        (
+            Probe::wall_pressure("s", on_wall, -DVec2::X, 0.02),
+            "into the solid",
+        ),
+        (
+            Probe::wall_pressure("s", DVec2::new(0.1, 0.05), DVec2::X, 0.02),
+            "not on a solid's surface",
+        ),
+        (
+            Probe::wall_pressure("s", DVec2::new(-0.03, 0.05), DVec2::X, 0.02),
+            "not on a solid's surface",
+        ),
+    ] {
+        match scene(sensor) {
+            Err(mps::BuildError::InvalidProbe { reason, .. }) => {
+                assert!(reason.contains(says), "{reason}")
+            }
+            other => panic!("expected InvalidProbe, got {:?}", other.err()),
+        }
+    }
+}

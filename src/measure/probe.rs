@@ -45,7 +45,9 @@ pub enum ProbeKind<V: Vector> {
     /// obstacle force does (Adami, Hu & Adams 2012, eq. 27):
     /// P(yₖ) = Σⱼ wⱼ (Pⱼ + ρ g·(yₖ − rⱼ)) / Σⱼ wⱼ over the fluid particles with
     /// (rⱼ − yₖ)·n > 0 within rₑ of yₖ, wⱼ = (1 − |rⱼ − yₖ| / rₑ)², cut at zero; the
-    /// sensor reads the mean over the disc (a dry point reads 0).
+    /// sensor reads the mean over the disc (a dry point reads 0). `build()` refuses a
+    /// point farther than l₀ from every solid's surface and a normal that points into
+    /// the solid.
     WallPressure {
         /// The sensor's centre, on the solid's surface.
         point: V,

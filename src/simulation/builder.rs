@@ -8,7 +8,7 @@ use crate::dynamics::{Bodies, Drive, Floating, Motion, MovingBody};
 use crate::error::{BuildError, StepError};
 use crate::measure::checkpoint::{self, CheckpointError};
 use crate::measure::output::{Output, OutputConfig};
-use crate::measure::probe::Probe;
+use crate::measure::probe::{Probe, ProbeKind};
 use crate::operators::free_surface;
 use crate::operators::kernel::{Kernel, LatticeConstants, StandardKernel};
 use crate::operators::laplacian::{HigherOrderLaplacian, PressureLaplacian};
@@ -479,6 +479,36 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                     lower: domain.min.to_vec(),
                     upper: domain.max.to_vec(),
                 });
+            }
+        }
+        // A wall sensor sits on a solid's surface and faces the fluid: one off every
+        // surface, or facing into its solid, would read zero or other water unasked.
+        let solid_distance = |q: V| {
+            self.solids
+                .iter()
+                .map(|s| s.placed().signed_distance(q))
+                .fold(f64::INFINITY, f64::min)
+        };
+        for pr in &self.probes {
+            if let ProbeKind::WallPressure { point, normal, .. } = pr.kind {
+                let n = normal * (1.0 / normal.length());
+                let reason = if !(solid_distance(point).abs() <= l0) {
+                    Some(
+                        "the sensor's point is not on a solid's surface (farther than l0 from every one)",
+                    )
+                } else if solid_distance(point + n * l0) <= solid_distance(point - n * l0) {
+                    Some(
+                        "the normal points into the solid; it must point out of it, into the fluid",
+                    )
+                } else {
+                    None
+                };
+                if let Some(reason) = reason {
+                    return Err(BuildError::InvalidProbe {
+                        name: pr.name.clone(),
+                        reason,
+                    });
+                }
             }
         }
         if filled.positions.len() >= u32::MAX as usize {
