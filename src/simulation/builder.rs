@@ -492,7 +492,8 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         for pr in &self.probes {
             if let ProbeKind::WallPressure { point, normal, .. } = pr.kind {
                 let n = normal * (1.0 / normal.length());
-                let reason = if !(solid_distance(point).abs() <= l0) {
+                let off = solid_distance(point).abs();
+                let reason = if off.is_nan() || off > l0 {
                     Some(
                         "the sensor's point is not on a solid's surface (farther than l0 from every one)",
                     )
