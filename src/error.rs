@@ -149,12 +149,14 @@ pub enum BuildError {
         /// Number of fluid particles inside.
         count: usize,
     },
-    /// A moving or floating body received no boundary particle, so it would move nothing
-    /// and touch nothing: it lies outside the domain, inside another solid, or outside the
-    /// cavity of a [`Tank`](crate::scene::geometry::Tank), whose outside is dry (carries
-    /// no particles for any solid).
+    /// A named obstacle, or a moving or floating body, received no boundary particle, so
+    /// it would read no force, move nothing and touch nothing: it lies outside the
+    /// domain, inside another solid added before it (the first solid keeps the lattice
+    /// points they share: add the obstacle first to measure the force on that wall), or
+    /// outside the cavity of a [`Tank`](crate::scene::geometry::Tank), whose outside is
+    /// dry (carries no particles for any solid).
     #[error(
-        "body `{name}` has no boundary particle: it lies outside the domain, inside another solid, or outside a tank's cavity (a tank's outside carries no particles)"
+        "body `{name}` has no boundary particle: it lies outside the domain, inside another solid added before it (which keeps the particles they share: add this one first), or outside a tank's cavity (a tank's outside carries no particles)"
     )]
     BodyWithoutParticles {
         /// The body's name.

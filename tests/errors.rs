@@ -550,6 +550,34 @@ fn retries_stop_where_the_step_would_not_advance_the_time() {
     assert_eq!((sim.time(), sim.steps()), (0.0, 0));
 }
 
+/// A named obstacle that owns no boundary particle (the tank's left wall named as an
+/// obstacle after the tank, which keeps the particles they share) would read a force of
+/// zero for ever: `build()` refuses it; named before the tank, the same obstacle owns
+/// the wall and carries its wetted faces.
+#[test]
+fn an_obstacle_without_particles_of_its_own_is_rejected() {
+    let wall = || BoxShape::new(DVec2::new(-3.0 * L0, 0.0), DVec2::new(0.0, 0.3));
+    let after = scene(water(), tank()).obstacle("left", wall()).build();
+    match after {
+        Err(e @ BuildError::BodyWithoutParticles { .. }) => {
+            let text = e.to_string();
+            assert!(
+                text.contains("`left`") && text.contains("add this one first"),
+                "{text}"
+            );
+        }
+        other => panic!("expected BodyWithoutParticles, got {:?}", other.err()),
+    }
+    let before = Simulation::<DVec2>::builder()
+        .parameters(params())
+        .fluid(water())
+        .obstacle("left", wall())
+        .boundary(tank())
+        .build()
+        .expect("the obstacle owns the wall");
+    assert!(before.obstacle("left").unwrap().face_particles() > 0);
+}
+
 #[test]
 fn empty_fluid() {
     let r = Simulation::<DVec2>::builder()

@@ -432,6 +432,24 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             return Err(too_large(&early, rmax));
         }
         let filled = fill(&shapes, &self.solids, lattice, layers, self.overlap)?;
+        // A named obstacle with no boundary particle of its own would read a force of
+        // zero for ever (one inside a wall added before it, which keeps the particles
+        // they share); moving bodies are checked with their particles below.
+        let mut owns = vec![false; self.solids.len()];
+        for &k in &filled.owners {
+            owns[k] = true;
+        }
+        if let Some(s) = self
+            .solids
+            .iter()
+            .zip(&owns)
+            .find(|(s, owns)| s.obstacle && !**owns)
+            .map(|(s, _)| s)
+        {
+            return Err(BuildError::BodyWithoutParticles {
+                name: s.name.clone(),
+            });
+        }
         if filled.fluid == 0 {
             return Err(BuildError::EmptyFluid {
                 shapes: self.fluids.len(),
