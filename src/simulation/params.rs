@@ -189,7 +189,8 @@ impl Default for SpeedLimit {
 
 /// A bounded retry of a step that failed numerically (the pressure solve did not converge,
 /// a value became non-finite, the flow ran away): the state is restored and the step is
-/// taken again with Δt multiplied by `factor`, at most `attempts` times. The step's
+/// taken again with Δt multiplied by `factor`, at most `attempts` times, and never with a
+/// Δt too small to advance the time (the failure is returned instead). The step's
 /// [`StepInfo::retries`](crate::StepInfo::retries) reports how many were needed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Retry {
