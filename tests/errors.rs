@@ -518,19 +518,23 @@ fn a_time_step_that_does_not_advance_the_time_is_an_error() {
 }
 
 /// Retries that halve Δt until it no longer advances the time (here a solver that always
-/// fails, 5000 retries allowed) stop there and report the failure they were retrying,
-/// not `TimeStepTooSmall` and not what a Δt of zero makes of the step.
+/// fails, 5000 retries allowed) stop there, well before the attempts run out, and report
+/// the failure they were retrying, not `TimeStepTooSmall`; before, they went on at
+/// Δt = 0 until the 5000 were spent. Prints how many solves were tried.
 #[test]
 fn retries_stop_where_the_step_would_not_advance_the_time() {
     use mps::pressure::incompressibility::PressureSystem;
     use mps::pressure::solver::{SolveFailure, SolveReport};
-    struct Failing;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    struct Failing(Arc<AtomicUsize>);
     impl LinearSolver for Failing {
         fn solve(
             &mut self,
             _: &PressureSystem,
             _: &mut [f64],
         ) -> Result<SolveReport, SolveFailure> {
+            self.0.fetch_add(1, Ordering::Relaxed);
             Err(SolveFailure::NotPositiveDefinite)
         }
     }
@@ -541,13 +545,17 @@ fn retries_stop_where_the_step_would_not_advance_the_time() {
         }),
         ..params()
     };
-    let mut sim = build_solved_with(p, Failing).expect("valid");
+    let calls = Arc::new(AtomicUsize::new(0));
+    let mut sim = build_solved_with(p, Failing(calls.clone())).expect("valid");
     let err = sim.step().expect_err("the solver always fails");
     assert!(
         matches!(err, StepError::PressureSolveFailed { step: 1, .. }),
         "{err}"
     );
     assert_eq!((sim.time(), sim.steps()), (0.0, 0));
+    let tried = calls.load(Ordering::Relaxed);
+    println!("solves tried: {tried} (the first and its retries)");
+    assert!(tried < 5001, "{tried} solves: the retries ran out");
 }
 
 /// A named obstacle that owns no boundary particle (the tank's left wall named as an

@@ -136,13 +136,6 @@ fn boundary_candidates<V: Vector>(
             [0, 1, 2].map(|a| if a < V::DIM { V::unit(a) } else { V::ZERO }),
         )),
         Some(frame) => {
-            // A user's shape may give any frame; only a rigid one keeps the spacing.
-            frame
-                .validate()
-                .map_err(|reason| BuildError::InvalidShape {
-                    name: solid.name.clone(),
-                    reason,
-                })?;
             let to_scene = |q: V| placed.place(frame.to_scene(q));
             let local = Framed {
                 shape: solid.shape.as_ref(),
@@ -304,6 +297,15 @@ impl<V: Vector> std::fmt::Display for SceneReport<V> {
     }
 }
 
+/// The signed distance from `p` to the nearest solid, each where it stands at t = 0
+/// (negative inside one).
+pub(crate) fn solid_distance<V: Vector>(solids: &[Solid<V>], p: V) -> f64 {
+    solids
+        .iter()
+        .map(|s| s.placed().signed_distance(p))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Half a spacing, less a round-off margin: a lattice point with sd < `owned(l0)` belongs
 /// to the solid (see the module documentation). A surface exactly half-way between two
 /// lattice planes leaves the outer point to the fluid.
@@ -358,12 +360,7 @@ pub(crate) fn fill<V: Vector>(
     let l0 = lattice.spacing;
     let own = owned(l0);
     let depth = layers as f64 * l0;
-    let sd_union = |p: V| {
-        solids
-            .iter()
-            .map(|s| s.placed().signed_distance(p))
-            .fold(f64::INFINITY, f64::min)
-    };
+    let sd_union = |p: V| solid_distance(solids, p);
     let wet_union = |p: V| {
         solids
             .iter()

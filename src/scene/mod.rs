@@ -8,4 +8,4 @@ pub mod obstacle;
 pub(crate) mod penetration;
 
 pub use filling::{FluidOverlap, FluidReport, SceneReport, SolidReport};
-pub(crate) use filling::{Movement, ObstacleParticles, Solid, fill, owned};
+pub(crate) use filling::{Movement, ObstacleParticles, Solid, fill, owned, solid_distance};

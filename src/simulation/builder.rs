@@ -18,7 +18,7 @@ use crate::pressure::solver::{ConjugateGradient, LinearSolver};
 use crate::scene::geometry::{Aabb, Lattice, Shape, ShapeError};
 use crate::scene::obstacle::{Obstacle, Patch};
 use crate::scene::penetration::Solids;
-use crate::scene::{FluidOverlap, Movement, Solid, fill, owned};
+use crate::scene::{FluidOverlap, Movement, Solid, fill, owned, solid_distance};
 use crate::simulation::hooks::StepHooks;
 use crate::simulation::params::{Parameters, SpeedLimit};
 use crate::simulation::state::{Config, Particles, Scene, Simulation, Workspace};
@@ -328,8 +328,10 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         let layers = p.boundary_layers.unwrap_or(p.required_layers());
         let mut names = std::collections::HashSet::new();
         for s in &self.solids {
+            // A user's shape may name any fill frame; only a rigid one keeps the spacing.
             s.shape
                 .validate()
+                .and_then(|()| s.shape.fill_frame().map_or(Ok(()), |f| f.validate()))
                 .map_err(|reason| BuildError::InvalidShape {
                     name: s.name.clone(),
                     reason,
@@ -347,13 +349,14 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 });
             }
             if let Movement::Prescribed { start, .. } = &s.movement
-                && start.rotation_error() > RIGID
+                && let error = start.rotation_error()
+                && error > RIGID
             {
                 return Err(BuildError::InvalidShape {
                     name: s.name.clone(),
                     reason: ShapeError::InvalidField {
                         field: "motion at t = 0: the largest entry of |R^T R - I|",
-                        value: start.rotation_error(),
+                        value: error,
                         expected: "at most 1e-6 (rigid: a rotation, not a scaling or shear)",
                     },
                 });
@@ -432,19 +435,17 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
             return Err(too_large(&early, rmax));
         }
         let filled = fill(&shapes, &self.solids, lattice, layers, self.overlap)?;
-        // A named obstacle with no boundary particle of its own would read a force of
-        // zero for ever (one inside a wall added before it, which keeps the particles
-        // they share); moving bodies are checked with their particles below.
+        // A named obstacle (standing, moving or floating) with no boundary particle of its
+        // own would read a force of zero for ever (one inside a wall added before it,
+        // which keeps the particles they share); moving boundaries are checked with
+        // their particles below.
         let mut owns = vec![false; self.solids.len()];
         for &k in &filled.owners {
             owns[k] = true;
         }
-        if let Some(s) = self
-            .solids
-            .iter()
-            .zip(&owns)
-            .find(|(s, owns)| s.obstacle && !**owns)
-            .map(|(s, _)| s)
+        if let Some(s) = (0..self.solids.len())
+            .find(|&k| self.solids[k].obstacle && !owns[k])
+            .map(|k| &self.solids[k])
         {
             return Err(BuildError::BodyWithoutParticles {
                 name: s.name.clone(),
@@ -501,12 +502,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         }
         // A wall sensor sits on a solid's surface and faces the fluid: one off every
         // surface, or facing into its solid, would read zero or other water unasked.
-        let solid_distance = |q: V| {
-            self.solids
-                .iter()
-                .map(|s| s.placed().signed_distance(q))
-                .fold(f64::INFINITY, f64::min)
-        };
+        let solid_distance = |q: V| solid_distance(&self.solids, q);
         for pr in &self.probes {
             if let ProbeKind::WallPressure { point, normal, .. } = pr.kind {
                 let n = normal * (1.0 / normal.length());
