@@ -205,6 +205,97 @@ fn meshes_without_an_inside_are_typed_errors() {
     ));
 }
 
+/// The surfaces joined into one mesh, the second and later ones' corners renumbered;
+/// `turned[k]` reverses surface k's triangles.
+fn joined(parts: &[(DVec3, DVec3)], turned: &[bool]) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let (mut v, mut t) = (Vec::new(), Vec::new());
+    for (k, &(lo, hi)) in parts.iter().enumerate() {
+        let (pv, pt) = cube(lo, hi);
+        let base = v.len() as u32;
+        v.extend(pv);
+        t.extend(pt.into_iter().map(|[a, b, c]| {
+            let [a, b, c] = [a + base, b + base, c + base];
+            if turned[k] { [a, c, b] } else { [a, b, c] }
+        }));
+    }
+    (v, t)
+}
+
+#[test]
+fn surfaces_that_overlap_unite_and_nested_ones_alternate_solid_and_cavity() {
+    let cloud =
+        |lo: DVec3, hi: DVec3| points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 20_000);
+    let boxed = |lo: DVec3, hi: DVec3| BoxShape::new(lo, hi);
+    // Two overlapping boxes (a CAD export of two bodies), one of them inside out: the
+    // union, exact outside it, of the right sign everywhere. The nearest triangle alone
+    // put points of either box beside the other's hidden face outside.
+    let (a, b) = (
+        (DVec3::ZERO, DVec3::ONE),
+        (DVec3::new(0.5, 0.25, 0.0), DVec3::new(1.5, 0.75, 0.5)),
+    );
+    for turned in [[false, false], [false, true], [true, false]] {
+        let (v, t) = joined(&[a, b], &turned);
+        let mesh = TriangleMesh::new(v, t).unwrap();
+        assert_eq!(mesh.surface_count(), 2);
+        for p in cloud(a.0, b.1) {
+            let union = boxed(a.0, a.1)
+                .signed_distance(p)
+                .min(boxed(b.0, b.1).signed_distance(p));
+            let d = mesh.signed_distance(p);
+            assert_eq!(d < 0.0, union < 0.0, "{p} {turned:?}: {d} against {union}");
+            if union > 0.0 {
+                assert_relative_eq!(d, union, epsilon = 1e-12);
+            }
+        }
+        let point = DVec3::new(1.05, 0.5, 0.25);
+        assert_relative_eq!(mesh.signed_distance(point), -0.25, epsilon = 1e-12);
+    }
+    // A hollow box, its cavity's surface either way round, and a box in the cavity: the
+    // solid is the outer box less the cavity, plus the island, to round-off everywhere.
+    let (outer, cavity, island) = (
+        (DVec3::ZERO, DVec3::ONE),
+        (DVec3::splat(0.2), DVec3::splat(0.8)),
+        (DVec3::splat(0.4), DVec3::splat(0.6)),
+    );
+    for turned in [
+        [false, true, false],
+        [false, false, false],
+        [true, true, true],
+    ] {
+        let (v, t) = joined(&[cavity, island, outer], &turned);
+        let mesh = TriangleMesh::new(v, t).unwrap();
+        assert_eq!(mesh.surface_count(), 3);
+        assert_relative_eq!(
+            mesh.volume(),
+            1.0 - 0.6f64.powi(3) + 0.2f64.powi(3),
+            max_relative = 1e-12
+        );
+        assert_eq!(mesh.bounds(), boxed(outer.0, outer.1).bounds());
+        for p in cloud(outer.0, outer.1) {
+            let hollow = boxed(outer.0, outer.1)
+                .signed_distance(p)
+                .max(-boxed(cavity.0, cavity.1).signed_distance(p));
+            let exact = hollow.min(boxed(island.0, island.1).signed_distance(p));
+            assert_relative_eq!(mesh.signed_distance(p), exact, epsilon = 1e-12);
+        }
+    }
+    // Two boxes apart, the smaller inside out: both solid.
+    let apart = (DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.5, 0.5, 0.5));
+    let (v, t) = joined(&[a, apart], &[false, true]);
+    let mesh = TriangleMesh::new(v, t).unwrap();
+    assert_relative_eq!(mesh.volume(), 1.125, max_relative = 1e-12);
+    assert_relative_eq!(
+        mesh.signed_distance(DVec3::new(2.25, 0.25, 0.25)),
+        -0.25,
+        epsilon = 1e-12
+    );
+    assert_relative_eq!(
+        mesh.signed_distance(DVec3::new(3.0, 0.25, 0.25)),
+        0.5,
+        epsilon = 1e-12
+    );
+}
+
 /// The tsunami column case at a coarse l₀ = 0.04 m with its column as `column`.
 fn column_case(column: impl Shape<DVec3> + 'static) -> mps::Simulation<DVec3> {
     mps::cases::tsunami_column_around(0.04, 0.06, column)

@@ -6,8 +6,11 @@
 //! feature (face, edge or vertex) of that triangle (Bærentzen & Aanæs 2005): robust at
 //! edges and corners, where the face normal alone gives the wrong sign. The mesh must be
 //! closed and consistently oriented (every edge shared by exactly two triangles, which
-//! run it in opposite directions) and have no degenerate triangle; an inside-out mesh
-//! (negative volume) is turned outside-out.
+//! run it in opposite directions) and have no degenerate triangle. A mesh of several
+//! closed surfaces is split into them, each with its own hierarchy: their nesting, not
+//! their orientation in the file, decides what is solid (a surface inside no other
+//! bounds a solid, one inside that a cavity, and so on), and solids that overlap are
+//! united, as the scene unites its solids (the smaller signed distance).
 
 use crate::scene::geometry::{Aabb, Shape};
 use glam::DVec3;
@@ -118,6 +121,12 @@ struct Node {
 
 /// A closed triangle mesh as a [`Shape`] (3D).
 ///
+/// A mesh may hold several closed surfaces (its connected components). Their nesting
+/// decides what is solid, whatever way each is oriented in the file: a surface that no
+/// other encloses bounds a solid, one inside it a cavity of that solid, one inside the
+/// cavity a solid again, and so on; solids that overlap are united. (A CAD export of
+/// several bodies often overlaps them, and often turns one inside out.)
+///
 /// ```
 /// use mps::glam::DVec3;
 /// use mps::scene::geometry::Shape;
@@ -132,6 +141,24 @@ struct Node {
 /// ```
 #[derive(Clone, Debug)]
 pub struct TriangleMesh {
+    /// The closed surfaces, each oriented outward (negative signed distance on the side
+    /// it encloses).
+    surfaces: Vec<Surface>,
+    /// The solids: a surface that bounds one, and the surfaces of its cavities.
+    solids: Vec<Solid>,
+}
+
+/// A solid of a mesh: the inside of surface `outer` less the insides of `cavities`.
+#[derive(Clone, Debug)]
+struct Solid {
+    outer: usize,
+    cavities: Vec<usize>,
+}
+
+/// One closed, consistently oriented surface (a connected component of a mesh), with
+/// its pseudo-normals and its bounding volume hierarchy.
+#[derive(Clone, Debug)]
+struct Surface {
     vertices: Vec<DVec3>,
     triangles: Vec<[u32; 3]>,
     /// Unit face normals, outward.
@@ -143,17 +170,19 @@ pub struct TriangleMesh {
     nodes: Vec<Node>,
     /// Triangle indices in the order of the hierarchy's leaves.
     order: Vec<u32>,
+    /// The enclosed volume (m³, positive).
+    volume: f64,
 }
 
 impl TriangleMesh {
-    /// A mesh from its vertices and triangles (corner indices, counter-clockwise seen from
-    /// outside; an inside-out mesh is turned).
+    /// A mesh from its vertices and triangles (corner indices; each closed surface
+    /// consistently oriented, either way: see [`TriangleMesh`] for what is solid).
     ///
     /// # Errors
     ///
     /// A [`MeshError`] naming the problem: no triangle, a missing or non-finite vertex, a
     /// degenerate triangle, an open edge, or an edge run the same way twice.
-    pub fn new(vertices: Vec<DVec3>, mut triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
+    pub fn new(vertices: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
         if triangles.is_empty() {
             return Err(MeshError::Empty);
         }
@@ -192,83 +221,138 @@ impl TriangleMesh {
         }
         // Closed and consistently oriented: each directed edge once, its reverse once.
         let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
-        for t in &triangles {
+        for (i, t) in triangles.iter().enumerate() {
             for k in 0..3 {
-                *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+                let e = directed.entry((t[k], t[(k + 1) % 3]));
+                match e {
+                    std::collections::hash_map::Entry::Occupied(_) => {
+                        let (a, b) = (t[k], t[(k + 1) % 3]);
+                        let count = triangles
+                            .iter()
+                            .filter(|s| (0..3).any(|m| (s[m], s[(m + 1) % 3]) == (a, b)))
+                            .count();
+                        let at = |v: u32| vertices[v as usize].to_array();
+                        return Err(MeshError::NotManifold {
+                            from: at(a),
+                            to: at(b),
+                            count,
+                        });
+                    }
+                    std::collections::hash_map::Entry::Vacant(slot) => {
+                        slot.insert(i);
+                    }
+                }
             }
         }
         let at = |v: u32| vertices[v as usize].to_array();
-        let mut edges: Vec<_> = directed.iter().map(|(&e, &n)| (e, n)).collect();
-        edges.sort_unstable();
-        if let Some(&((a, b), count)) = edges.iter().find(|(_, n)| *n > 1) {
-            return Err(MeshError::NotManifold {
-                from: at(a),
-                to: at(b),
-                count,
-            });
-        }
-        let open: Vec<_> = edges
-            .iter()
-            .filter(|((a, b), _)| !directed.contains_key(&(*b, *a)))
+        let mut open: Vec<(u32, u32)> = directed
+            .keys()
+            .filter(|(a, b)| !directed.contains_key(&(*b, *a)))
+            .copied()
             .collect();
-        if let Some(&&((a, b), _)) = open.first() {
+        if !open.is_empty() {
+            open.sort_unstable();
+            let (a, b) = open[0];
             return Err(MeshError::Open {
                 open: open.len(),
                 from: at(a),
                 to: at(b),
             });
         }
-        // Outward: the signed volume Σ a · (b × c) / 6 is positive.
-        let volume: f64 = triangles
-            .iter()
-            .map(|t| corner(t, 0).dot(corner(t, 1).cross(corner(t, 2))))
-            .sum();
-        if volume < 0.0 {
-            for t in &mut triangles {
-                t.swap(1, 2);
+        // Connected components: triangles joined across their edges.
+        let mut root: Vec<usize> = (0..triangles.len()).collect();
+        fn find(root: &mut [usize], mut i: usize) -> usize {
+            while root[i] != i {
+                root[i] = root[root[i]];
+                i = root[i];
             }
+            i
         }
-        let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
-        let face_normals: Vec<DVec3> = triangles
-            .iter()
-            .map(|t| {
-                (corner(t, 1) - corner(t, 0))
-                    .cross(corner(t, 2) - corner(t, 0))
-                    .normalize()
-            })
-            .collect();
-        let mut edge_sum: HashMap<(u32, u32), DVec3> = HashMap::new();
-        let mut vertex_normals = vec![DVec3::ZERO; vertices.len()];
-        for (t, n) in triangles.iter().zip(&face_normals) {
+        for (i, t) in triangles.iter().enumerate() {
             for k in 0..3 {
-                let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
-                *edge_sum.entry((a, b)).or_default() += *n;
-                let p = corner(t, k);
-                let e1 = (corner(t, (k + 1) % 3) - p).normalize();
-                let e2 = (corner(t, (k + 2) % 3) - p).normalize();
-                vertex_normals[t[k] as usize] += *n * e1.dot(e2).clamp(-1.0, 1.0).acos();
+                let j = directed[&(t[(k + 1) % 3], t[k])];
+                let (a, b) = (find(&mut root, i), find(&mut root, j));
+                root[a.max(b)] = a.min(b);
             }
         }
-        let edge_normals = triangles
-            .iter()
-            .map(|t| {
-                std::array::from_fn(|k| {
-                    let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
-                    edge_sum[&(a, b)]
-                })
+        let mut component_of = HashMap::new();
+        let mut parts: Vec<Vec<[u32; 3]>> = Vec::new();
+        for (i, t) in triangles.iter().enumerate() {
+            let r = find(&mut root, i);
+            let c = *component_of.entry(r).or_insert_with(|| {
+                parts.push(Vec::new());
+                parts.len() - 1
+            });
+            parts[c].push(*t);
+        }
+        let surfaces: Vec<Surface> = parts
+            .into_iter()
+            .map(|part| Surface::new(&vertices, part))
+            .collect();
+        let solids = Self::nest(&surfaces);
+        Ok(Self { surfaces, solids })
+    }
+
+    /// The solids that the surfaces' nesting makes: a surface enclosed by no other (every
+    /// vertex strictly inside, and a larger volume) bounds a solid; one whose smallest
+    /// encloser bounds a solid is a cavity of it; one whose smallest encloser is a cavity
+    /// bounds a solid again.
+    fn nest(surfaces: &[Surface]) -> Vec<Solid> {
+        let n = surfaces.len();
+        if n == 1 {
+            return vec![Solid {
+                outer: 0,
+                cavities: Vec::new(),
+            }];
+        }
+        let boxes: Vec<Aabb<DVec3>> = surfaces.iter().map(Surface::bounds).collect();
+        let encloses = |d: usize, c: usize| {
+            d != c
+                && surfaces[d].volume > surfaces[c].volume
+                && boxes[d].min.cmple(boxes[c].min).all()
+                && boxes[c].max.cmple(boxes[d].max).all()
+                && surfaces[c]
+                    .vertices
+                    .iter()
+                    .all(|&v| surfaces[d].signed_distance(v) < 0.0)
+        };
+        // The smallest encloser of each surface, if any.
+        let parent: Vec<Option<usize>> = (0..n)
+            .map(|c| {
+                (0..n)
+                    .filter(|&d| encloses(d, c))
+                    .min_by(|&a, &b| surfaces[a].volume.total_cmp(&surfaces[b].volume))
             })
             .collect();
-        let mut mesh = Self {
-            vertices,
-            triangles,
-            face_normals,
-            edge_normals,
-            vertex_normals,
-            nodes: Vec::new(),
-            order: Vec::new(),
-        };
-        mesh.build_hierarchy();
-        Ok(mesh)
+        // Whether each surface bounds a solid (true) or a cavity, down the nesting.
+        let mut solid_side: Vec<Option<bool>> = vec![None; n];
+        fn side(c: usize, parent: &[Option<usize>], memo: &mut [Option<bool>]) -> bool {
+            if let Some(s) = memo[c] {
+                return s;
+            }
+            let s = match parent[c] {
+                None => true,
+                Some(p) => !side(p, parent, memo),
+            };
+            memo[c] = Some(s);
+            s
+        }
+        let solid: Vec<bool> = (0..n).map(|c| side(c, &parent, &mut solid_side)).collect();
+        let mut solids: Vec<Solid> = Vec::new();
+        let mut index_of = vec![usize::MAX; n];
+        for (c, index) in index_of.iter_mut().enumerate().filter(|(c, _)| solid[*c]) {
+            *index = solids.len();
+            solids.push(Solid {
+                outer: c,
+                cavities: Vec::new(),
+            });
+        }
+        for (c, p) in parent.iter().enumerate() {
+            if let (false, Some(p)) = (solid[c], p) {
+                solids[index_of[*p]].cavities.push(c);
+            }
+        }
+        solids
     }
 
     /// A mesh from an STL file, binary or ASCII (vertices with identical coordinates are
@@ -371,18 +455,125 @@ impl TriangleMesh {
 
     /// The mesh's triangles.
     pub fn triangle_count(&self) -> usize {
-        self.triangles.len()
+        self.surfaces.iter().map(|s| s.triangles.len()).sum()
     }
 
-    /// The enclosed volume (m³).
+    /// The closed surfaces (connected components) of the mesh.
+    pub fn surface_count(&self) -> usize {
+        self.surfaces.len()
+    }
+
+    /// The solid volume (m³): each solid's volume less its cavities'; where solids
+    /// overlap, the overlap counts once per solid.
     pub fn volume(&self) -> f64 {
-        self.triangles
+        self.solids
             .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| self.vertices[v as usize]);
-                a.dot(b.cross(c)) / 6.0
+            .map(|s| {
+                self.surfaces[s.outer].volume
+                    - s.cavities
+                        .iter()
+                        .map(|&c| self.surfaces[c].volume)
+                        .sum::<f64>()
             })
             .sum()
+    }
+}
+
+impl Surface {
+    /// A surface from the mesh's vertices and one component's triangles (closed and
+    /// consistently oriented): its own vertices, turned outward if it encloses a
+    /// negative volume.
+    fn new(all: &[DVec3], mut triangles: Vec<[u32; 3]>) -> Self {
+        let mut local: HashMap<u32, u32> = HashMap::new();
+        let mut vertices = Vec::new();
+        for t in &mut triangles {
+            for v in t.iter_mut() {
+                *v = *local.entry(*v).or_insert_with(|| {
+                    vertices.push(all[*v as usize]);
+                    (vertices.len() - 1) as u32
+                });
+            }
+        }
+        let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
+        // Outward: the signed volume Σ a · (b × c) / 6 is positive.
+        let signed: f64 = triangles
+            .iter()
+            .map(|t| corner(t, 0).dot(corner(t, 1).cross(corner(t, 2))))
+            .sum::<f64>()
+            / 6.0;
+        if signed < 0.0 {
+            for t in &mut triangles {
+                t.swap(1, 2);
+            }
+        }
+        let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
+        let face_normals: Vec<DVec3> = triangles
+            .iter()
+            .map(|t| {
+                (corner(t, 1) - corner(t, 0))
+                    .cross(corner(t, 2) - corner(t, 0))
+                    .normalize()
+            })
+            .collect();
+        let mut edge_sum: HashMap<(u32, u32), DVec3> = HashMap::new();
+        let mut vertex_normals = vec![DVec3::ZERO; vertices.len()];
+        for (t, n) in triangles.iter().zip(&face_normals) {
+            for k in 0..3 {
+                let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                *edge_sum.entry((a, b)).or_default() += *n;
+                let p = corner(t, k);
+                let e1 = (corner(t, (k + 1) % 3) - p).normalize();
+                let e2 = (corner(t, (k + 2) % 3) - p).normalize();
+                vertex_normals[t[k] as usize] += *n * e1.dot(e2).clamp(-1.0, 1.0).acos();
+            }
+        }
+        let edge_normals = triangles
+            .iter()
+            .map(|t| {
+                std::array::from_fn(|k| {
+                    let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                    edge_sum[&(a, b)]
+                })
+            })
+            .collect();
+        let mut surface = Self {
+            vertices,
+            triangles,
+            face_normals,
+            edge_normals,
+            vertex_normals,
+            nodes: Vec::new(),
+            order: Vec::new(),
+            volume: signed.abs(),
+        };
+        surface.build_hierarchy();
+        surface
+    }
+
+    /// The distance to the nearest triangle, negative where the pseudo-normal of its
+    /// nearest feature points away from the point (inside the surface).
+    fn signed_distance(&self, p: DVec3) -> f64 {
+        let (d2, q, t, feature) = self.nearest(p);
+        let normal = match feature {
+            Feature::Face => self.face_normals[t],
+            Feature::Edge(k) => self.edge_normals[t][k],
+            Feature::Vertex(k) => self.vertex_normals[self.triangles[t][k] as usize],
+        };
+        let d = d2.sqrt();
+        if (p - q).dot(normal) < 0.0 { -d } else { d }
+    }
+
+    /// The box of the surface's vertices.
+    fn bounds(&self) -> Aabb<DVec3> {
+        let root = &self.nodes[0];
+        Aabb::new(root.min, root.max)
+    }
+
+    /// The distance from `p` to the surface's box (0 inside it): a lower bound of the
+    /// distance to the surface.
+    fn box_distance(&self, p: DVec3) -> f64 {
+        let root = &self.nodes[0];
+        (root.min - p).max(p - root.max).max(DVec3::ZERO).length()
     }
 
     /// Builds the hierarchy: median splits along the longest axis of the centroids' box,
@@ -521,21 +712,44 @@ fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, Featur
 }
 
 impl Shape<DVec3> for TriangleMesh {
-    /// The distance to the nearest triangle, negative where the pseudo-normal of its
-    /// nearest feature points away from the point.
+    /// The signed distance of the union of the mesh's solids, each solid's the larger of
+    /// its outer surface's and the negated distances of its cavities' surfaces. Exact
+    /// outside; inside, where solids overlap, the depth below the nearest solid's surface.
     fn signed_distance(&self, p: DVec3) -> f64 {
-        let (d2, q, t, feature) = self.nearest(p);
-        let normal = match feature {
-            Feature::Face => self.face_normals[t],
-            Feature::Edge(k) => self.edge_normals[t][k],
-            Feature::Vertex(k) => self.vertex_normals[self.triangles[t][k] as usize],
-        };
-        let d = d2.sqrt();
-        if (p - q).dot(normal) < 0.0 { -d } else { d }
+        if let [only] = self.surfaces.as_slice() {
+            return only.signed_distance(p);
+        }
+        let mut best = f64::INFINITY;
+        for solid in &self.solids {
+            let outer = &self.surfaces[solid.outer];
+            let below = outer.box_distance(p);
+            // Outside its box, a solid is no nearer than the box.
+            if below > 0.0 && below >= best {
+                continue;
+            }
+            let mut d = outer.signed_distance(p);
+            if d < 0.0 {
+                for &c in &solid.cavities {
+                    let cavity = &self.surfaces[c];
+                    // A cavity farther than the depth cannot be nearer than the outside.
+                    if cavity.box_distance(p) < -d {
+                        d = d.max(-cavity.signed_distance(p));
+                    }
+                }
+            }
+            best = best.min(d);
+        }
+        best
     }
 
     fn bounds(&self) -> Aabb<DVec3> {
-        let root = &self.nodes[0];
-        Aabb::new(root.min, root.max)
+        let (min, max) =
+            self.solids
+                .iter()
+                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(min, max), s| {
+                    let b = self.surfaces[s.outer].bounds();
+                    (min.min(b.min), max.max(b.max))
+                });
+        Aabb::new(min, max)
     }
 }
