@@ -360,3 +360,66 @@ fn pressure_system_is_the_system_the_step_solved() {
         );
     }
 }
+
+/// A user's solver that returns a solution it did not reach as converged is caught: the
+/// step recomputes the residual of a solver that does not verify its own, refuses one
+/// more than ten times the reported residual (and above 10⁻⁶), and reports the
+/// recomputed one for a solver that tells the truth but leaves the residual at 0.
+#[test]
+fn a_solver_that_misreports_its_residual_is_caught() {
+    /// Solves with Cholesky, then spoils the solution by `spoil` (relative), and reports
+    /// a residual of 0.
+    struct Spoiling {
+        inner: Cholesky,
+        spoil: f64,
+    }
+    impl LinearSolver for Spoiling {
+        fn solve(
+            &mut self,
+            a: &PressureSystem,
+            x: &mut [f64],
+        ) -> Result<SolveReport, SolveFailure> {
+            self.inner.solve(a, x)?;
+            x.iter_mut().for_each(|p| *p *= 1.0 - self.spoil);
+            Ok(SolveReport::default())
+        }
+    }
+    let scene = |spoil: f64| {
+        mps::cases::dam_break_2d(KO_COLUMN / 10.0)
+            .solver(Spoiling {
+                inner: Cholesky::default(),
+                spoil,
+            })
+            .build()
+            .expect("valid scene")
+    };
+    // Zeros returned as converged (spoiled by 100%): the step fails before any pressure
+    // is set, naming the two residuals.
+    let mut liar = scene(1.0);
+    match liar.step() {
+        Err(mps::StepError::PressureSolveFailed {
+            step: 1,
+            source: SolveFailure::MisreportedResidual { reported, actual },
+            ..
+        }) => {
+            assert_eq!(reported, 0.0);
+            assert_abs_diff_eq!(actual, 1.0, epsilon = 1e-9);
+        }
+        other => panic!("expected a misreported residual, got {other:?}"),
+    }
+    assert!(liar.pressures().iter().all(|&p| p == 0.0));
+    // Off by 1e-3 relative: refused too.
+    assert!(matches!(
+        scene(1e-3).step(),
+        Err(mps::StepError::PressureSolveFailed {
+            source: SolveFailure::MisreportedResidual { .. },
+            ..
+        })
+    ));
+    // Exact but reported as 0: runs, and the step reports the recomputed residual.
+    let mut honest = scene(0.0);
+    for _ in 0..5 {
+        let info = honest.step().expect("step");
+        assert!(info.residual < 1e-10, "{}", info.residual);
+    }
+}

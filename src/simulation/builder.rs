@@ -780,6 +780,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 neighbors_current: false,
                 system: PressureSystem::default(),
                 solution: Vec::new(),
+                residual_scratch: Vec::new(),
                 sealed: Vec::new(),
                 p_hat: Vec::new(),
                 scratch: Vec::new(),

@@ -118,6 +118,8 @@ pub(crate) struct Workspace<V: Vector> {
     pub(crate) neighbors_current: bool,
     pub(crate) system: PressureSystem,
     pub(crate) solution: Vec<f64>,
+    /// A · P, for the residual of a solver that does not verify its own.
+    pub(crate) residual_scratch: Vec<f64>,
     /// Sealed-cluster labels of the pressure rows (see `PressureSystem::sealed_clusters`).
     pub(crate) sealed: Vec<u32>,
     /// P̂ per pressure particle, for the CMPS gradient.

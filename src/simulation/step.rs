@@ -837,7 +837,7 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             *x = self.state.pressure[i as usize];
         }
         let result = self.solver.solve(system, &mut self.work.solution);
-        let report = match result {
+        let mut report = match result {
             Ok(r) => r,
             Err(SolveFailure::NoConvergence {
                 iterations,
@@ -858,6 +858,22 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
                 });
             }
         };
+        if !self.solver.verifies_residual() {
+            let actual =
+                system.relative_residual(&self.work.solution, &mut self.work.residual_scratch);
+            // A non-finite solution is reported below, naming the particle.
+            if actual.is_finite() && actual > 10.0 * report.residual.max(1e-7) {
+                return Err(StepError::PressureSolveFailed {
+                    step,
+                    time,
+                    source: SolveFailure::MisreportedResidual {
+                        reported: report.residual,
+                        actual,
+                    },
+                });
+            }
+            report.residual = actual;
+        }
         if sealed > 0 {
             let g = self.config.params.gravity;
             let up = if g.length() > 0.0 {

@@ -39,4 +39,8 @@ impl LinearSolver for Cholesky {
             setup_seconds,
         })
     }
+
+    fn verifies_residual(&self) -> bool {
+        true
+    }
 }

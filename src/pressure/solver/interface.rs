@@ -33,6 +33,18 @@ pub enum SolveFailure {
     /// A factorisation failed.
     #[error("factorisation failed: {0}")]
     Factorization(String),
+    /// The solver reported convergence, but its solution's relative residual, which the
+    /// step recomputed, is more than ten times what it reported and above 10⁻⁶ (see
+    /// [`LinearSolver::verifies_residual`]).
+    #[error(
+        "the solver reported a relative residual of {reported:e}, but its solution's is {actual:e}"
+    )]
+    MisreportedResidual {
+        /// The relative residual the solver reported.
+        reported: f64,
+        /// ‖b − A P‖ / ‖b‖ of its solution.
+        actual: f64,
+    },
 }
 
 /// A linear solver of the pressure equation A P = b: the one required method takes the
@@ -86,6 +98,17 @@ pub trait LinearSolver: Send {
     /// default is the type's name; override it to add settings that change the result.
     fn describe(&self) -> String {
         std::any::type_name::<Self>().to_string()
+    }
+
+    /// Whether the reported [`SolveReport::residual`] is recomputed from the solution, as
+    /// the built-in solvers' is. Where it is not (the default), each step recomputes
+    /// ‖b − A P‖ / ‖b‖ itself (one product with A), reports that, and refuses a solution
+    /// whose residual is more than ten times the reported one and above 10⁻⁶
+    /// ([`SolveFailure::MisreportedResidual`]): a solver that returns a wrong solution
+    /// as converged would otherwise give wrong pressures unreported. Override it to
+    /// return true only where the report is computed so.
+    fn verifies_residual(&self) -> bool {
+        false
     }
 }
 
@@ -162,5 +185,8 @@ impl<S: LinearSolver + ?Sized> LinearSolver for Box<S> {
     }
     fn describe(&self) -> String {
         (**self).describe()
+    }
+    fn verifies_residual(&self) -> bool {
+        (**self).verifies_residual()
     }
 }

@@ -218,6 +218,10 @@ impl<P: Preconditioner> LinearSolver for ConjugateGradient<P> {
         })
     }
 
+    fn verifies_residual(&self) -> bool {
+        true
+    }
+
     fn validate(&self) -> Result<(), BuildError> {
         self.params.validate()?;
         self.preconditioner.validate()
