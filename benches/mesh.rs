@@ -1,14 +1,17 @@
 //! Filling a mesh shape: the lattice points inside an icosphere of 5 120 triangles,
 //! about 10⁶ of them (radius 0.5 m, l₀ = 0.008 m; 1.95·10⁶ signed distances over its
 //! bounding box), through the bounding volume hierarchy; and 10⁶ points in a unit cube
-//! as a 12-triangle mesh beside the built-in box.
+//! as a 12-triangle mesh beside the built-in box; and in 2D the ground below a
+//! surveyed profile of 10⁴ points (`Polygon::profile`, 10 m long, 0.2-0.4 m high), its
+//! 1.2·10⁵ lattice points at l₀ = 0.005 m.
 //!
 //! `cargo bench --bench mesh`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mps::glam::DVec3;
+use mps::glam::{DVec2, DVec3};
 use mps::scene::geometry::{BoxShape, Shape};
 use mps::scene::mesh::TriangleMesh;
+use mps::scene::polygon::Polygon;
 use std::time::Duration;
 
 #[path = "../examples/common/shapes.rs"]
@@ -39,6 +42,20 @@ fn benches(c: &mut Criterion) {
     });
     group.bench_function("cube_box_1e6_points", |b| {
         b.iter(|| boxed.lattice_points(0.01).len())
+    });
+    let n = 10_000;
+    let bed: Vec<DVec2> = (0..n)
+        .map(|i| {
+            let x = 10.0 * i as f64 / (n - 1) as f64;
+            DVec2::new(x, 0.3 + 0.1 * (3.0 * x).sin() + 0.02 * (37.0 * x).sin())
+        })
+        .collect();
+    group.bench_function("profile_1e4_points_build", |b| {
+        b.iter(|| Polygon::profile(bed.clone(), 0.0).expect("a profile").area())
+    });
+    let profile = Polygon::profile(bed, 0.0).expect("a profile");
+    group.bench_function("profile_1e4_fill_1.2e5_points", |b| {
+        b.iter(|| profile.lattice_points(0.005).len())
     });
     group.finish();
 }

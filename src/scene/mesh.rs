@@ -13,6 +13,7 @@
 //! united, as the scene unites its solids (the smaller signed distance).
 
 use crate::scene::geometry::{Aabb, Shape};
+use crate::scene::hierarchy::Hierarchy;
 use glam::DVec3;
 use std::collections::HashMap;
 use std::path::Path;
@@ -99,24 +100,13 @@ pub enum MeshError {
 }
 
 /// The feature of a triangle nearest to a point.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 enum Feature {
+    #[default]
     Face,
     /// Edge k runs from corner k to corner (k + 1) mod 3.
     Edge(usize),
     Vertex(usize),
-}
-
-/// A node of the bounding volume hierarchy: its box, and either two children (`first` is
-/// the left child, the right one follows it in `right`) or a run of `count` triangles of
-/// `order` from `first`.
-#[derive(Clone, Copy, Debug)]
-struct Node {
-    min: DVec3,
-    max: DVec3,
-    first: u32,
-    count: u32,
-    right: u32,
 }
 
 /// A closed triangle mesh as a [`Shape`] (3D).
@@ -167,9 +157,7 @@ struct Surface {
     edge_normals: Vec<[DVec3; 3]>,
     /// Angle-weighted pseudo-normal of each vertex.
     vertex_normals: Vec<DVec3>,
-    nodes: Vec<Node>,
-    /// Triangle indices in the order of the hierarchy's leaves.
-    order: Vec<u32>,
+    hierarchy: Hierarchy<DVec3>,
     /// The enclosed volume (m³, positive).
     volume: f64,
 }
@@ -536,18 +524,26 @@ impl Surface {
                 })
             })
             .collect();
-        let mut surface = Self {
+        let boxes: Vec<Aabb<DVec3>> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| vertices[v as usize]);
+                Aabb::new(a.min(b).min(c), a.max(b).max(c))
+            })
+            .collect();
+        let centroids: Vec<DVec3> = triangles
+            .iter()
+            .map(|t| t.iter().map(|&v| vertices[v as usize]).sum::<DVec3>() / 3.0)
+            .collect();
+        Self {
+            hierarchy: Hierarchy::new(&boxes, &centroids),
             vertices,
             triangles,
             face_normals,
             edge_normals,
             vertex_normals,
-            nodes: Vec::new(),
-            order: Vec::new(),
             volume: signed.abs(),
-        };
-        surface.build_hierarchy();
-        surface
+        }
     }
 
     /// The distance to the nearest triangle, negative where the pseudo-normal of its
@@ -565,113 +561,23 @@ impl Surface {
 
     /// The box of the surface's vertices.
     fn bounds(&self) -> Aabb<DVec3> {
-        let root = &self.nodes[0];
-        Aabb::new(root.min, root.max)
+        self.hierarchy.bounds()
     }
 
     /// The distance from `p` to the surface's box (0 inside it): a lower bound of the
     /// distance to the surface.
     fn box_distance(&self, p: DVec3) -> f64 {
-        let root = &self.nodes[0];
-        (root.min - p).max(p - root.max).max(DVec3::ZERO).length()
-    }
-
-    /// Builds the hierarchy: median splits along the longest axis of the centroids' box,
-    /// down to four triangles per leaf.
-    fn build_hierarchy(&mut self) {
-        let centroids: Vec<DVec3> = self
-            .triangles
-            .iter()
-            .map(|t| t.iter().map(|&v| self.vertices[v as usize]).sum::<DVec3>() / 3.0)
-            .collect();
-        self.order = (0..self.triangles.len() as u32).collect();
-        self.nodes.clear();
-        self.split(0, self.order.len(), &centroids);
-    }
-
-    /// Makes the node over `order[first..first + count]`; returns its index.
-    fn split(&mut self, first: usize, count: usize, centroids: &[DVec3]) -> u32 {
-        let (mut min, mut max) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        let (mut cmin, mut cmax) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        for &t in &self.order[first..first + count] {
-            for &v in &self.triangles[t as usize] {
-                min = min.min(self.vertices[v as usize]);
-                max = max.max(self.vertices[v as usize]);
-            }
-            cmin = cmin.min(centroids[t as usize]);
-            cmax = cmax.max(centroids[t as usize]);
-        }
-        let index = self.nodes.len() as u32;
-        self.nodes.push(Node {
-            min,
-            max,
-            first: first as u32,
-            count: count as u32,
-            right: 0,
-        });
-        if count <= 4 {
-            return index;
-        }
-        let extent = cmax - cmin;
-        let axis = if extent.x >= extent.y && extent.x >= extent.z {
-            0
-        } else if extent.y >= extent.z {
-            1
-        } else {
-            2
-        };
-        let half = count / 2;
-        self.order[first..first + count].select_nth_unstable_by(half, |&a, &b| {
-            centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
-        });
-        let left = self.split(first, half, centroids);
-        let right = self.split(first + half, count - half, centroids);
-        let node = &mut self.nodes[index as usize];
-        node.first = left;
-        node.count = 0;
-        node.right = right;
-        index
+        self.hierarchy.box_distance(p)
     }
 
     /// The nearest triangle to `p`: its squared distance, closest point and feature.
     fn nearest(&self, p: DVec3) -> (f64, DVec3, usize, Feature) {
-        let mut best = (f64::INFINITY, p, 0, Feature::Face);
-        let mut stack = vec![0u32];
-        let box_d2 = |n: &Node| {
-            let d = (n.min - p).max(p - n.max).max(DVec3::ZERO);
-            d.length_squared()
-        };
-        while let Some(i) = stack.pop() {
-            let n = &self.nodes[i as usize];
-            if box_d2(n) >= best.0 {
-                continue;
-            }
-            if n.count > 0 {
-                for &t in &self.order[n.first as usize..(n.first + n.count) as usize] {
-                    let [a, b, c] = self.triangles[t as usize].map(|v| self.vertices[v as usize]);
-                    let (q, feature) = closest_on_triangle(p, a, b, c);
-                    let d2 = (p - q).length_squared();
-                    if d2 < best.0 {
-                        best = (d2, q, t as usize, feature);
-                    }
-                }
-            } else {
-                let (l, r) = (n.first, n.right);
-                let (dl, dr) = (
-                    box_d2(&self.nodes[l as usize]),
-                    box_d2(&self.nodes[r as usize]),
-                );
-                // Visit the nearer child first (pushed last).
-                if dl < dr {
-                    stack.push(r);
-                    stack.push(l);
-                } else {
-                    stack.push(l);
-                    stack.push(r);
-                }
-            }
-        }
-        best
+        let (d2, (q, t, feature)) = self.hierarchy.nearest(p, |t| {
+            let [a, b, c] = self.triangles[t].map(|v| self.vertices[v as usize]);
+            let (q, feature) = closest_on_triangle(p, a, b, c);
+            ((p - q).length_squared(), (q, t, feature))
+        });
+        (d2, q, t, feature)
     }
 }
 
