@@ -1,7 +1,9 @@
 //! Filling a mesh shape: the lattice points inside an icosphere of 5 120 triangles,
 //! about 10⁶ of them (radius 0.5 m, l₀ = 0.008 m; 1.95·10⁶ signed distances over its
 //! bounding box), through the bounding volume hierarchy; and 10⁶ points in a unit cube
-//! as a 12-triangle mesh beside the built-in box; and in 2D the ground below a
+//! as a 12-triangle mesh beside the built-in box; a mesh of 1000 bodies (a rubble
+//! mound's armour units: icospheres of 80 triangles, radius 0.055 m, 0.1 m apart on a
+//! 10³ grid), its 6.5·10⁵ lattice points at l₀ = 0.01 m; and in 2D the ground below a
 //! surveyed profile of 10⁴ points (`Polygon::profile`, 10 m long, 0.2-0.4 m high), its
 //! 1.2·10⁵ lattice points at l₀ = 0.005 m.
 //!
@@ -43,6 +45,18 @@ fn benches(c: &mut Criterion) {
     group.bench_function("cube_box_1e6_points", |b| {
         b.iter(|| boxed.lattice_points(0.01).len())
     });
+    let (mut v, mut t) = (Vec::new(), Vec::new());
+    for i in 0..1000 {
+        let at = DVec3::new((i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64) * 0.1;
+        let (pv, pt) = shapes::icosphere(at, 0.055, 1);
+        let base = v.len() as u32;
+        v.extend(pv);
+        t.extend(pt.into_iter().map(|c: [u32; 3]| c.map(|k| k + base)));
+    }
+    let mound = TriangleMesh::new(v, t).expect("closed icospheres");
+    group.bench_function("mound_1000_bodies_6.5e5_points", |b| {
+        b.iter(|| mound.lattice_points(0.01).len())
+    });
     let n = 10_000;
     let bed: Vec<DVec2> = (0..n)
         .map(|i| {
@@ -51,7 +65,11 @@ fn benches(c: &mut Criterion) {
         })
         .collect();
     group.bench_function("profile_1e4_points_build", |b| {
-        b.iter(|| Polygon::profile(bed.clone(), 0.0).expect("a profile").area())
+        b.iter(|| {
+            Polygon::profile(bed.clone(), 0.0)
+                .expect("a profile")
+                .area()
+        })
     });
     let profile = Polygon::profile(bed, 0.0).expect("a profile");
     group.bench_function("profile_1e4_fill_1.2e5_points", |b| {

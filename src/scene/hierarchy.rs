@@ -135,6 +135,43 @@ impl<V: Vector> Hierarchy<V> {
 }
 
 impl<V: Vector> Hierarchy<V> {
+    /// The smallest `value(i, best)` over the pieces, `best` the smallest so far, where
+    /// `value(i, best)` is no smaller than the distance from `p` to piece i's box when `p`
+    /// lies outside that box (a signed distance of what the piece bounds), and may return
+    /// any value not below `best` when it finds it cannot beat it. Nodes whose box is
+    /// farther than `best` are skipped, and the nearer child is visited first.
+    #[inline]
+    pub(crate) fn smallest(&self, p: V, mut value: impl FnMut(usize, f64) -> f64) -> f64 {
+        let mut best = f64::INFINITY;
+        let mut stack = vec![0u32];
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            let below = box_d2(n, p).sqrt();
+            if below > 0.0 && below >= best {
+                continue;
+            }
+            if n.count > 0 {
+                for &t in &self.order[n.first as usize..(n.first + n.count) as usize] {
+                    best = best.min(value(t as usize, best));
+                }
+            } else {
+                let (l, r) = (n.first, n.right);
+                let (dl, dr) = (
+                    box_d2(&self.nodes[l as usize], p),
+                    box_d2(&self.nodes[r as usize], p),
+                );
+                if dl < dr {
+                    stack.push(r);
+                    stack.push(l);
+                } else {
+                    stack.push(l);
+                    stack.push(r);
+                }
+            }
+        }
+        best
+    }
+
     /// Calls `visit` with every piece whose box overlaps `b` (touching counts), leaves in
     /// order.
     pub(crate) fn for_each_overlapping(

@@ -136,6 +136,9 @@ pub struct TriangleMesh {
     surfaces: Vec<Surface>,
     /// The solids: a surface that bounds one, and the surfaces of its cavities.
     solids: Vec<Solid>,
+    /// The hierarchy over the solids' boxes (for a mesh of many bodies: a rubble mound's
+    /// armour units).
+    solid_tree: Hierarchy<DVec3>,
 }
 
 /// A solid of a mesh: the inside of surface `outer` less the insides of `cavities`.
@@ -278,7 +281,14 @@ impl TriangleMesh {
             .map(|part| Surface::new(&vertices, part))
             .collect();
         let solids = Self::nest(&surfaces);
-        Ok(Self { surfaces, solids })
+        let boxes: Vec<Aabb<DVec3>> = solids.iter().map(|s| surfaces[s.outer].bounds()).collect();
+        let centroids: Vec<DVec3> = boxes.iter().map(|b| 0.5 * (b.min + b.max)).collect();
+        let solid_tree = Hierarchy::new(&boxes, &centroids);
+        Ok(Self {
+            surfaces,
+            solids,
+            solid_tree,
+        })
     }
 
     /// The solids that the surfaces' nesting makes: a surface enclosed by no other (every
@@ -625,13 +635,13 @@ impl Shape<DVec3> for TriangleMesh {
         if let [only] = self.surfaces.as_slice() {
             return only.signed_distance(p);
         }
-        let mut best = f64::INFINITY;
-        for solid in &self.solids {
+        self.solid_tree.smallest(p, |s, best| {
+            let solid = &self.solids[s];
             let outer = &self.surfaces[solid.outer];
-            let below = outer.box_distance(p);
             // Outside its box, a solid is no nearer than the box.
+            let below = outer.box_distance(p);
             if below > 0.0 && below >= best {
-                continue;
+                return below;
             }
             let mut d = outer.signed_distance(p);
             if d < 0.0 {
@@ -643,19 +653,11 @@ impl Shape<DVec3> for TriangleMesh {
                     }
                 }
             }
-            best = best.min(d);
-        }
-        best
+            d
+        })
     }
 
     fn bounds(&self) -> Aabb<DVec3> {
-        let (min, max) =
-            self.solids
-                .iter()
-                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(min, max), s| {
-                    let b = self.surfaces[s.outer].bounds();
-                    (min.min(b.min), max.max(b.max))
-                });
-        Aabb::new(min, max)
+        self.solid_tree.bounds()
     }
 }
