@@ -8,29 +8,13 @@ use mps::scene::geometry::{Ball, BoxShape, Shape};
 use mps::scene::mesh::{MeshError, TriangleMesh};
 use std::collections::HashSet;
 
+#[path = "common/cloud.rs"]
+mod cloud;
+use cloud::points;
+
 #[path = "../examples/common/shapes.rs"]
 mod shapes;
 use shapes::{cube, icosphere};
-
-/// A deterministic cloud of points around [lo, hi] (a linear congruential sequence).
-fn points(lo: DVec3, hi: DVec3, n: usize) -> Vec<DVec3> {
-    let mut s: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut next = || {
-        s = s
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| {
-            DVec3::new(
-                lo.x + (hi.x - lo.x) * next(),
-                lo.y + (hi.y - lo.y) * next(),
-                lo.z + (hi.z - lo.z) * next(),
-            )
-        })
-        .collect()
-}
 
 #[test]
 fn cube_mesh_distance_is_the_box_distance_at_faces_edges_and_corners() {

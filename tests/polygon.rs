@@ -8,19 +8,9 @@ use mps::glam::DVec2;
 use mps::scene::geometry::{Ball, BoxShape, Shape};
 use mps::scene::polygon::{Polygon, PolygonError};
 
-/// A deterministic cloud of points in [lo, hi] (a linear congruential sequence).
-fn points(lo: DVec2, hi: DVec2, n: usize) -> Vec<DVec2> {
-    let mut s: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut next = || {
-        s = s
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| DVec2::new(lo.x + (hi.x - lo.x) * next(), lo.y + (hi.y - lo.y) * next()))
-        .collect()
-}
+#[path = "common/cloud.rs"]
+mod cloud;
+use cloud::points;
 
 #[test]
 fn rectangle_polygon_is_the_box_in_either_order_and_fills_its_lattice_points() {

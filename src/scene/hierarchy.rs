@@ -115,19 +115,7 @@ impl<V: Vector> Hierarchy<V> {
                     }
                 }
             } else {
-                let (l, r) = (n.first, n.right);
-                let (dl, dr) = (
-                    box_d2(&self.nodes[l as usize], p),
-                    box_d2(&self.nodes[r as usize], p),
-                );
-                // Visit the nearer child first (pushed last).
-                if dl < dr {
-                    stack.push(r);
-                    stack.push(l);
-                } else {
-                    stack.push(l);
-                    stack.push(r);
-                }
+                self.push_children(n, p, &mut stack);
             }
         }
         best
@@ -155,18 +143,7 @@ impl<V: Vector> Hierarchy<V> {
                     best = best.min(value(t as usize, best));
                 }
             } else {
-                let (l, r) = (n.first, n.right);
-                let (dl, dr) = (
-                    box_d2(&self.nodes[l as usize], p),
-                    box_d2(&self.nodes[r as usize], p),
-                );
-                if dl < dr {
-                    stack.push(r);
-                    stack.push(l);
-                } else {
-                    stack.push(l);
-                    stack.push(r);
-                }
+                self.push_children(n, p, &mut stack);
             }
         }
         best
@@ -200,6 +177,20 @@ impl<V: Vector> Hierarchy<V> {
                 stack.push(n.right);
                 stack.push(n.first);
             }
+        }
+    }
+}
+
+impl<V: Vector> Hierarchy<V> {
+    /// Pushes an inner node's children onto a traversal's stack, the nearer to `p` last
+    /// (so that it is visited first).
+    #[inline]
+    fn push_children(&self, n: &Node<V>, p: V, stack: &mut Vec<u32>) {
+        let (l, r) = (n.first, n.right);
+        if box_d2(&self.nodes[l as usize], p) < box_d2(&self.nodes[r as usize], p) {
+            stack.extend([r, l]);
+        } else {
+            stack.extend([l, r]);
         }
     }
 }
