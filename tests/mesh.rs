@@ -145,6 +145,18 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
         TriangleMesh::from_stl(dir.join("missing.stl")),
         Err(MeshError::Read { .. })
     ));
+    // A binary file cut short, and a file that is not STL at all, say so.
+    let bytes = std::fs::read(&binary).unwrap();
+    let cut = dir.join("cut.stl");
+    std::fs::write(&cut, &bytes[..bytes.len() - 20]).unwrap();
+    let message = TriangleMesh::from_stl(&cut).unwrap_err().to_string();
+    assert!(
+        message.contains("a binary STL of 12 triangles has 684 bytes, this file has 664"),
+        "{message}"
+    );
+    std::fs::write(&cut, b"not a mesh").unwrap();
+    let message = TriangleMesh::from_stl(&cut).unwrap_err().to_string();
+    assert!(message.contains("not an STL file: 10 bytes"), "{message}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -366,8 +366,32 @@ impl TriangleMesh {
             path: path.display().to_string(),
             source: Arc::new(e),
         };
-        let mut file = std::fs::File::open(path).map_err(read)?;
-        let mesh = stl_io::read_stl(&mut file).map_err(read)?;
+        let bytes = std::fs::read(path).map_err(read)?;
+        // A file that is neither text beginning with `solid` nor as long as the binary
+        // header's triangle count says (84 + 50 n bytes) is not STL: say so, rather than
+        // that the reader ran out of bytes.
+        let ascii = bytes.trim_ascii_start().starts_with(b"solid");
+        let binary_length = bytes
+            .get(80..84)
+            .map(|n| 84 + 50 * u64::from(u32::from_le_bytes([n[0], n[1], n[2], n[3]])));
+        if !ascii && binary_length.is_none_or(|need| (bytes.len() as u64) < need) {
+            let reason = match binary_length {
+                None => format!(
+                    "not an STL file: {} bytes, neither text beginning with `solid` nor a binary STL's 84-byte header",
+                    bytes.len()
+                ),
+                Some(need) => format!(
+                    "not an STL file, or a truncated one: a binary STL of {} triangles has {need} bytes, this file has {}",
+                    (need - 84) / 50,
+                    bytes.len()
+                ),
+            };
+            return Err(read(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                reason,
+            )));
+        }
+        let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(read)?;
         let vertices = mesh
             .vertices
             .iter()
