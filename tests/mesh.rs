@@ -292,6 +292,43 @@ fn surfaces_that_overlap_unite_and_nested_ones_alternate_solid_and_cavity() {
     );
 }
 
+#[test]
+fn two_bodies_sharing_a_face_are_one_solid() {
+    // Two unit boxes stacked, their corners merged as an STL reader merges them (an
+    // assembly exported as one file): the face between them is run both ways, and
+    // goes. The union is the 1 × 1 × 2 box, exactly.
+    let (lower, upper) = (
+        cube(DVec3::ZERO, DVec3::ONE),
+        cube(DVec3::new(0.0, 0.0, 1.0), DVec3::new(1.0, 1.0, 2.0)),
+    );
+    let mut corners: Vec<DVec3> = Vec::new();
+    let mut triangles = Vec::new();
+    for (v, t) in [lower, upper] {
+        for tri in t {
+            triangles.push(tri.map(|k| {
+                let p = v[k as usize];
+                let at = corners.iter().position(|&q| q == p).unwrap_or_else(|| {
+                    corners.push(p);
+                    corners.len() - 1
+                });
+                at as u32
+            }));
+        }
+    }
+    assert_eq!(corners.len(), 12);
+    let mesh = TriangleMesh::new(corners, triangles).unwrap();
+    assert_eq!((mesh.surface_count(), mesh.triangle_count()), (1, 20));
+    assert_relative_eq!(mesh.volume(), 2.0, max_relative = 1e-12);
+    let boxed = BoxShape::new(DVec3::ZERO, DVec3::new(1.0, 1.0, 2.0));
+    for p in points(DVec3::splat(-0.3), DVec3::new(1.3, 1.3, 2.3), 20_000) {
+        assert_relative_eq!(
+            mesh.signed_distance(p),
+            boxed.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+}
+
 /// The tsunami column case at a coarse l₀ = 0.04 m with its column as `column`.
 fn column_case(column: impl Shape<DVec3> + 'static) -> mps::Simulation<DVec3> {
     mps::cases::tsunami_column_around(0.04, 0.06, column)

@@ -10,7 +10,9 @@
 //! closed surfaces is split into them, each with its own hierarchy: their nesting, not
 //! their orientation in the file, decides what is solid (a surface inside no other
 //! bounds a solid, one inside that a cavity, and so on), and solids that overlap are
-//! united, as the scene unites its solids (the smaller signed distance).
+//! united, as the scene unites its solids (the smaller signed distance). Two triangles on
+//! the same corners run opposite ways (the face two touching bodies share, where an
+//! assembly is exported as one mesh) are dropped, which joins the bodies into one.
 
 use crate::scene::geometry::{Aabb, Shape};
 use crate::scene::hierarchy::Hierarchy;
@@ -87,7 +89,7 @@ pub enum MeshError {
     /// An edge is run in the same direction by two triangles (their orientations
     /// disagree), or is shared by more than two.
     #[error(
-        "the mesh is not a consistently oriented manifold: the edge from {from:?} to {to:?} is run the same way by {count} triangles"
+        "the mesh is not a consistently oriented manifold: the edge from {from:?} to {to:?} is run the same way by {count} triangles (a triangle turned the wrong way, or two bodies that share the edge: give each body its own mesh)"
     )]
     NotManifold {
         /// The edge's ends.
@@ -173,7 +175,7 @@ impl TriangleMesh {
     ///
     /// A [`MeshError`] naming the problem: no triangle, a missing or non-finite vertex, a
     /// degenerate triangle, an open edge, or an edge run the same way twice.
-    pub fn new(vertices: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
+    pub fn new(vertices: Vec<DVec3>, mut triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
         if triangles.is_empty() {
             return Err(MeshError::Empty);
         }
@@ -208,6 +210,38 @@ impl TriangleMesh {
                     area,
                     corners: [a.to_array(), b.to_array(), c.to_array()],
                 });
+            }
+        }
+        // Two triangles on the same three corners, run opposite ways, are the face that
+        // two touching bodies share (an assembly exported as one mesh): it lies inside
+        // their union, so both go, and the two surfaces become one.
+        let turned_to_least = |t: &[u32; 3]| {
+            let k = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
+            [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+        };
+        let mut on_corners: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
+        for (i, t) in triangles.iter().enumerate() {
+            let mut key = *t;
+            key.sort_unstable();
+            on_corners.entry(key).or_default().push(i);
+        }
+        let mut shared = vec![false; triangles.len()];
+        for pair in on_corners.values() {
+            if let [i, j] = pair[..]
+                && turned_to_least(&triangles[i]) != turned_to_least(&triangles[j])
+            {
+                shared[i] = true;
+                shared[j] = true;
+            }
+        }
+        if shared.iter().any(|&s| s) {
+            let mut k = 0;
+            triangles.retain(|_| {
+                k += 1;
+                !shared[k - 1]
+            });
+            if triangles.is_empty() {
+                return Err(MeshError::Empty);
             }
         }
         // Closed and consistently oriented: each directed edge once, its reverse once.
