@@ -225,3 +225,71 @@ fn polygons_without_a_single_inside_are_typed_errors() {
         Err(PolygonError::BottomNotBelow { .. })
     ));
 }
+
+#[test]
+fn profile_file_reads_as_the_profile_and_extrudes_into_a_3d_bed() {
+    use mps::glam::DVec3;
+    use mps::scene::polygon::Extruded;
+    let dir = std::env::temp_dir().join(format!("mps-polygon-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bed.csv");
+    std::fs::write(
+        &path,
+        "# surveyed 2026\nx [m], z [m]\n0.0, 0.0\n\n1.0,0.0\n3.0\t0.1\n",
+    )
+    .unwrap();
+    let read = Polygon::read_profile(&path, -0.1).unwrap();
+    let given = Polygon::profile(
+        vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(3.0, 0.1),
+        ],
+        -0.1,
+    )
+    .unwrap();
+    assert_eq!(read.points(), given.points());
+    std::fs::write(&path, "x z\n0 0\n1 0 5\n").unwrap();
+    assert!(matches!(
+        Polygon::read_profile(&path, -0.1),
+        Err(PolygonError::Parse { line: 3, .. })
+    ));
+    std::fs::write(&path, "0 0\n1 O.5\n").unwrap();
+    assert!(matches!(
+        Polygon::read_profile(&path, -0.1),
+        Err(PolygonError::Parse { line: 2, .. })
+    ));
+    assert!(matches!(
+        Polygon::read_profile(dir.join("missing.csv"), -0.1),
+        Err(PolygonError::Read { .. })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    // Extruded across y ∈ [0, 0.5]: a rectangle's prism is the box, exactly.
+    let rectangle = Polygon::new(vec![
+        DVec2::new(0.1, -0.2),
+        DVec2::new(0.4, -0.2),
+        DVec2::new(0.4, 0.1),
+        DVec2::new(0.1, 0.1),
+    ])
+    .unwrap();
+    let prism = Extruded {
+        section: rectangle,
+        y_min: 0.0,
+        y_max: 0.5,
+    };
+    let boxed = BoxShape::new(DVec3::new(0.1, 0.0, -0.2), DVec3::new(0.4, 0.5, 0.1));
+    assert_eq!(prism.bounds(), boxed.bounds());
+    for p in points(DVec3::splat(-0.4), DVec3::splat(0.9), 20_000) {
+        assert_relative_eq!(
+            prism.signed_distance(p),
+            boxed.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+    assert!(prism.validate().is_ok());
+    let flat = Extruded {
+        y_max: 0.0,
+        ..prism
+    };
+    assert!(flat.validate().is_err());
+}

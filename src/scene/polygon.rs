@@ -6,11 +6,13 @@
 //! outward normal, or at a corner the sum of its two edges' normals (the 2D case of
 //! Bærentzen & Aanæs 2005), which gives the right sign at convex and reflex corners
 //! alike. The polygon must be simple (no two edges meet but neighbours, at their shared
-//! corner); either orientation is accepted.
+//! corner); either orientation is accepted. [`Extruded`] sweeps a polygon drawn in the
+//! (x, z) plane across a span of y: a 3D flume's bathymetry from its surveyed profile.
 
-use crate::scene::geometry::{Aabb, Shape};
+use crate::scene::geometry::{Aabb, Shape, ShapeError};
 use crate::scene::hierarchy::Hierarchy;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
+use std::path::Path;
 
 /// Why a polygon cannot be a shape.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -66,6 +68,22 @@ pub enum PolygonError {
         x: f64,
         /// The previous point's (m).
         previous: f64,
+    },
+    /// A profile file could not be read.
+    #[error("cannot read profile file {path}: {reason}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A line of a profile file is not two numbers.
+    #[error("profile file line {line}: {reason}")]
+    Parse {
+        /// Line number (1 for the first).
+        line: usize,
+        /// What is wrong.
+        reason: String,
     },
     /// A profile's bottom is not below its points.
     #[error(
@@ -262,6 +280,53 @@ impl Polygon {
         Self::new(ring)
     }
 
+    /// [`Polygon::profile`] from a text file of (x, z) points, one per line, the two
+    /// numbers separated by spaces, tabs or a comma; blank lines and lines beginning with
+    /// `#` are skipped, and so is one line before the first point that is not numbers (a
+    /// header).
+    ///
+    /// # Errors
+    ///
+    /// [`PolygonError::Read`] when the file cannot be read, [`PolygonError::Parse`] for a
+    /// line that is not two numbers, else as [`Polygon::profile`].
+    pub fn read_profile(path: impl AsRef<Path>, bottom: f64) -> Result<Self, PolygonError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| PolygonError::Read {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let (mut points, mut header) = (Vec::new(), false);
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let words: Vec<&str> = line
+                .split(|c: char| c == ',' || c.is_whitespace())
+                .filter(|w| !w.is_empty())
+                .collect();
+            let numbers: Result<Vec<f64>, _> = words.iter().map(|w| w.parse::<f64>()).collect();
+            match numbers {
+                Ok(xz) if xz.len() == 2 => points.push(DVec2::new(xz[0], xz[1])),
+                Ok(xz) => {
+                    return Err(PolygonError::Parse {
+                        line: n + 1,
+                        reason: format!("{} numbers, expected 2 (x, z)", xz.len()),
+                    });
+                }
+                // One header line before the first point.
+                Err(_) if points.is_empty() && !header => header = true,
+                Err(e) => {
+                    return Err(PolygonError::Parse {
+                        line: n + 1,
+                        reason: format!("{line:?}: {e}"),
+                    });
+                }
+            }
+        }
+        Self::profile(points, bottom)
+    }
+
     /// The corners, counter-clockwise.
     pub fn points(&self) -> &[DVec2] {
         &self.points
@@ -330,5 +395,69 @@ impl Shape<DVec2> for Polygon {
 
     fn bounds(&self) -> Aabb<DVec2> {
         self.hierarchy.bounds()
+    }
+}
+
+/// A [`Polygon`] drawn in the (x, z) plane (its first coordinate x, its second z) and
+/// swept along y from `y_min` to `y_max`: a prism, as a 3D [`Shape`]. Its signed
+/// distance is exact: that of the polygon and that of the slab combined as for a box.
+///
+/// ```
+/// use mps::glam::{DVec2, DVec3};
+/// use mps::scene::geometry::Shape;
+/// use mps::scene::polygon::{Extruded, Polygon};
+///
+/// // A 1:20 beach across a flume 0.5 m wide.
+/// let profile = Polygon::profile(vec![DVec2::new(0.0, 0.0), DVec2::new(2.0, 0.1)], -0.05)?;
+/// let beach = Extruded { section: profile, y_min: 0.0, y_max: 0.5 };
+/// assert!(beach.signed_distance(DVec3::new(1.0, 0.25, 0.0)) < 0.0);
+/// assert!(beach.signed_distance(DVec3::new(1.0, 0.6, 0.0)) > 0.0);
+/// # Ok::<(), mps::scene::polygon::PolygonError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Extruded {
+    /// The cross-section, in (x, z).
+    pub section: Polygon,
+    /// The span's lower end along y (m).
+    pub y_min: f64,
+    /// Its upper end (m).
+    pub y_max: f64,
+}
+
+impl Shape<DVec3> for Extruded {
+    fn signed_distance(&self, p: DVec3) -> f64 {
+        let across = self.section.signed_distance(DVec2::new(p.x, p.z));
+        let along = (p.y - 0.5 * (self.y_min + self.y_max)).abs() - 0.5 * (self.y_max - self.y_min);
+        let outside = DVec2::new(across.max(0.0), along.max(0.0)).length();
+        outside + across.max(along).min(0.0)
+    }
+
+    fn bounds(&self) -> Aabb<DVec3> {
+        let b = self.section.bounds();
+        Aabb::new(
+            DVec3::new(b.min.x, self.y_min, b.min.y),
+            DVec3::new(b.max.x, self.y_max, b.max.y),
+        )
+    }
+
+    /// The span finite and of positive length.
+    fn validate(&self) -> Result<(), ShapeError> {
+        for (field, value) in [("y_min", self.y_min), ("y_max", self.y_max)] {
+            if !value.is_finite() {
+                return Err(ShapeError::InvalidField {
+                    field,
+                    value,
+                    expected: "finite",
+                });
+            }
+        }
+        if self.y_max <= self.y_min {
+            return Err(ShapeError::InvalidField {
+                field: "y_max",
+                value: self.y_max,
+                expected: "above y_min",
+            });
+        }
+        Ok(())
     }
 }
