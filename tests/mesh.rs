@@ -192,7 +192,12 @@ fn meshes_without_an_inside_are_typed_errors() {
         Err(MeshError::MissingVertex { vertex: 9, .. })
     ));
     assert!(matches!(
-        TriangleMesh::new(v, vec![]),
+        TriangleMesh::new(v.clone(), vec![]),
+        Err(MeshError::Empty)
+    ));
+    // A two-sided triangle (one face run both ways) encloses nothing.
+    assert!(matches!(
+        TriangleMesh::new(v, vec![[0, 1, 2], [0, 2, 1]]),
         Err(MeshError::Empty)
     ));
     assert!(matches!(

@@ -42,8 +42,9 @@ pub enum MeshError {
         /// What is wrong.
         reason: String,
     },
-    /// The mesh has no triangle.
-    #[error("the mesh has no triangle")]
+    /// The mesh has no triangle, or only pairs of triangles on the same corners run
+    /// opposite ways (faces shared by two bodies, which go; see [`TriangleMesh`]).
+    #[error("the mesh has no triangle that bounds a solid (none, or only faces run both ways)")]
     Empty,
     /// A triangle refers to a vertex that does not exist.
     #[error("triangle {triangle} refers to vertex {vertex}, of {vertices}")]
