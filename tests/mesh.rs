@@ -200,6 +200,13 @@ fn meshes_without_an_inside_are_typed_errors() {
         TriangleMesh::new(v, vec![[0, 1, 2], [0, 2, 1]]),
         Err(MeshError::Empty)
     ));
+    // Nor does a flat pillow: a square's two sides, split along different diagonals.
+    let square = vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+    let pillow = vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+    assert!(matches!(
+        TriangleMesh::new(square, pillow),
+        Err(MeshError::NoVolume { surface: 0, .. })
+    ));
     assert!(matches!(
         TriangleMesh::from_obj_str("v 0 0 0\nv 1 0 0\nv 0 one 0\n"),
         Err(MeshError::Parse { line: 3, .. })

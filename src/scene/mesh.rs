@@ -87,6 +87,19 @@ pub enum MeshError {
         /// Its other end.
         to: [f64; 3],
     },
+    /// A closed surface encloses (next to) no volume: at most 10⁻⁹ of the cube of its
+    /// box's diagonal (two sheets lying on one another).
+    #[error(
+        "closed surface {surface} of the mesh encloses no volume ({volume} m³, its box's diagonal {size} m)"
+    )]
+    NoVolume {
+        /// The surface's index (in the order of its first triangle).
+        surface: usize,
+        /// Its volume (m³).
+        volume: f64,
+        /// Its box's diagonal (m).
+        size: f64,
+    },
     /// An edge is run in the same direction by two triangles (their orientations
     /// disagree), or is shared by more than two.
     #[error(
@@ -315,6 +328,19 @@ impl TriangleMesh {
             .into_iter()
             .map(|part| Surface::new(&vertices, part))
             .collect();
+        // A closed surface flat enough to hold no volume (two sheets on one another) has
+        // no inside for the sign to tell.
+        for (surface, s) in surfaces.iter().enumerate() {
+            let b = s.bounds();
+            let size = (b.max - b.min).length();
+            if s.volume <= 1e-9 * size * size * size {
+                return Err(MeshError::NoVolume {
+                    surface,
+                    volume: s.volume,
+                    size,
+                });
+            }
+        }
         let solids = Self::nest(&surfaces);
         let boxes: Vec<Aabb<DVec3>> = solids.iter().map(|s| surfaces[s.outer].bounds()).collect();
         let centroids: Vec<DVec3> = boxes.iter().map(|b| 0.5 * (b.min + b.max)).collect();
