@@ -4,7 +4,9 @@
 
 use approx::assert_abs_diff_eq;
 use glam::{DVec2, DVec3};
-use mps::scene::geometry::{Ball, BoxShape, Cylinder, Difference, Shape, Tank, Translated, Union};
+use mps::scene::geometry::{
+    Ball, BoxShape, Cylinder, Difference, Scaled, Shape, Tank, Translated, Union,
+};
 
 const EPS: f64 = 1e-12;
 
@@ -167,6 +169,40 @@ fn ball_union_difference_translation() {
         epsilon = EPS
     );
     assert_eq!(t.bounds().min, DVec2::new(10.0, -1.0));
+}
+
+#[test]
+fn scaled_shapes_are_the_shapes_drawn_at_the_scale() {
+    // A tank drawn in millimetres is the tank in metres: distances, wetted side (in and
+    // near its walls, where the filling reads it), thickness and bounds.
+    let drawn = Tank::new(DVec3::ZERO, DVec3::new(600.0, 300.0, 400.0), 40.0);
+    let scaled = Scaled(drawn, 1e-3);
+    let metres = Tank::new(DVec3::ZERO, DVec3::new(0.6, 0.3, 0.4), 0.04);
+    for p in [
+        DVec3::new(0.3, 0.15, 0.2),
+        DVec3::new(-0.02, 0.1, 0.1),
+        DVec3::new(0.61, 0.31, -0.05),
+        DVec3::new(0.62, 0.1, 0.38),
+    ] {
+        assert_abs_diff_eq!(
+            scaled.signed_distance(p),
+            metres.signed_distance(p),
+            epsilon = EPS
+        );
+        assert_abs_diff_eq!(
+            scaled.wet_distance(p),
+            metres.wet_distance(p),
+            epsilon = EPS
+        );
+    }
+    assert_abs_diff_eq!(scaled.thickness().unwrap(), 0.04, epsilon = EPS);
+    let (a, b) = (scaled.bounds(), metres.bounds());
+    assert_abs_diff_eq!((a.min - b.min).length(), 0.0, epsilon = EPS);
+    assert_abs_diff_eq!((a.max - b.max).length(), 0.0, epsilon = EPS);
+    assert!(scaled.validate().is_ok());
+    for factor in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(Scaled(drawn, factor).validate().is_err(), "{factor}");
+    }
 }
 
 #[test]

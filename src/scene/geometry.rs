@@ -575,6 +575,43 @@ impl<V: Vector, S: Shape<V>> Shape<V> for Translated<S, V> {
     }
 }
 
+/// A shape scaled by `factor` about the origin: a CAD model drawn in millimetres is
+/// `Scaled(mesh, 1e-3)` in metres. Its signed distance is the shape's at p / s, times s,
+/// exact wherever the shape's is.
+///
+/// ```
+/// use mps::glam::DVec2;
+/// use mps::scene::geometry::{BoxShape, Scaled, Shape};
+///
+/// // A block drawn in millimetres, 200 × 100 mm.
+/// let drawn = BoxShape::new(DVec2::ZERO, DVec2::new(200.0, 100.0));
+/// let block = Scaled(drawn, 1e-3);
+/// assert!((block.signed_distance(DVec2::new(0.1, 0.15)) - 0.05).abs() < 1e-12);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Scaled<S>(pub S, pub f64);
+
+impl<V: Vector, S: Shape<V>> Shape<V> for Scaled<S> {
+    fn signed_distance(&self, p: V) -> f64 {
+        self.0.signed_distance(p * (1.0 / self.1)) * self.1
+    }
+    fn wet_distance(&self, p: V) -> f64 {
+        self.0.wet_distance(p * (1.0 / self.1)) * self.1
+    }
+    fn thickness(&self) -> Option<f64> {
+        self.0.thickness().map(|t| t * self.1)
+    }
+    fn bounds(&self) -> Aabb<V> {
+        let b = self.0.bounds();
+        Aabb::new(b.min * self.1, b.max * self.1)
+    }
+    /// The factor finite and positive, and the shape valid.
+    fn validate(&self) -> Result<(), ShapeError> {
+        positive("factor", self.1)?;
+        self.0.validate()
+    }
+}
+
 /// The part common to two shapes.
 #[derive(Clone, Copy, Debug)]
 pub struct Intersection<A, B>(pub A, pub B);
