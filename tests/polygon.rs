@@ -12,6 +12,19 @@ use mps::scene::polygon::{Polygon, PolygonError};
 mod cloud;
 use cloud::points;
 
+/// A flat floor at 0 to x = 1 m, then a 1:20 slope to x = 3 m, ground down to -0.1 m.
+fn beach() -> Polygon {
+    Polygon::profile(
+        vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(3.0, 0.1),
+        ],
+        -0.1,
+    )
+    .unwrap()
+}
+
 #[test]
 fn rectangle_polygon_is_the_box_in_either_order_and_fills_its_lattice_points() {
     let (lo, hi) = (DVec2::new(0.1, -0.2), DVec2::new(0.4, 0.1));
@@ -106,16 +119,7 @@ fn regular_polygon_is_its_circle_to_within_the_sagitta() {
 
 #[test]
 fn profile_is_the_ground_below_a_surveyed_bed() {
-    // A flat floor at 0 to x = 1 m, then a 1:20 slope to x = 3 m, ground down to -0.1 m.
-    let beach = Polygon::profile(
-        vec![
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(3.0, 0.1),
-        ],
-        -0.1,
-    )
-    .unwrap();
+    let beach = beach();
     assert_eq!(beach.points().len(), 5);
     assert_relative_eq!(
         beach.area(),
@@ -239,15 +243,7 @@ fn profile_file_reads_as_the_profile_and_extrudes_into_a_3d_bed() {
     )
     .unwrap();
     let read = Polygon::read_profile(&path, -0.1).unwrap();
-    let given = Polygon::profile(
-        vec![
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(3.0, 0.1),
-        ],
-        -0.1,
-    )
-    .unwrap();
+    let given = beach();
     assert_eq!(read.points(), given.points());
     std::fs::write(&path, "x z\n0 0\n1 0 5\n").unwrap();
     assert!(matches!(
