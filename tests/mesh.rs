@@ -302,6 +302,22 @@ fn surfaces_that_overlap_unite_and_nested_ones_alternate_solid_and_cavity() {
         0.5,
         epsilon = 1e-12
     );
+    // A millimetre block beside a kilometre of ground: its triangles are small for the
+    // mesh, not degenerate (the old test against the whole mesh's box refused them).
+    let (ground, pebble) = (
+        (
+            DVec3::new(-1000.0, -1000.0, -10.0),
+            DVec3::new(1000.0, 1000.0, 0.0),
+        ),
+        (DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.001, 0.001, 1.001)),
+    );
+    let (v, t) = joined(&[ground, pebble], &[false, false]);
+    let mesh = TriangleMesh::new(v, t).unwrap();
+    assert_relative_eq!(
+        mesh.signed_distance(DVec3::new(0.0005, 0.0005, 1.0005)),
+        -0.0005,
+        epsilon = 1e-12
+    );
 }
 
 #[test]

@@ -64,7 +64,8 @@ pub enum MeshError {
         /// Its coordinates.
         position: [f64; 3],
     },
-    /// A triangle has (next to) no area: its signed distance has no normal.
+    /// A triangle has (next to) no area for its size (at most 10⁻¹² of its longest edge
+    /// squared: its corners on one line): its signed distance has no normal.
     #[error("triangle {triangle} is degenerate: area {area} m² (corners {corners:?})")]
     Degenerate {
         /// The triangle's index.
@@ -209,16 +210,16 @@ impl TriangleMesh {
             }
         }
         let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
-        let (lo, hi) = vertices
-            .iter()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), &p| {
-                (a.min(p), b.max(p))
-            });
-        let scale = (hi - lo).length_squared();
+        // Next to no area for its size: its corners on one line (or one point), whatever
+        // the size of the rest of the mesh.
         for (triangle, t) in triangles.iter().enumerate() {
             let (a, b, c) = (corner(t, 0), corner(t, 1), corner(t, 2));
             let area = 0.5 * (b - a).cross(c - a).length();
-            if area.is_nan() || area <= 1e-12 * scale {
+            let longest = (b - a)
+                .length_squared()
+                .max((c - b).length_squared())
+                .max((a - c).length_squared());
+            if area.is_nan() || area <= 1e-12 * longest {
                 return Err(MeshError::Degenerate {
                     triangle,
                     area,
