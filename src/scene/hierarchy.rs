@@ -101,7 +101,7 @@ impl<V: Vector> Hierarchy<V> {
         T: Default,
     {
         let mut best = (f64::INFINITY, T::default());
-        let mut stack = vec![0u32];
+        let mut stack = Stack::root();
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             if box_d2(n, p) >= best.0 {
@@ -131,7 +131,7 @@ impl<V: Vector> Hierarchy<V> {
     #[inline]
     pub(crate) fn smallest(&self, p: V, mut value: impl FnMut(usize, f64) -> f64) -> f64 {
         let mut best = f64::INFINITY;
-        let mut stack = vec![0u32];
+        let mut stack = Stack::root();
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             let below = box_d2(n, p).sqrt();
@@ -160,7 +160,7 @@ impl<V: Vector> Hierarchy<V> {
         let overlaps = |min: V, max: V| {
             (0..V::DIM).all(|k| min.get(k) <= b.max.get(k) && b.min.get(k) <= max.get(k))
         };
-        let mut stack = vec![0u32];
+        let mut stack = Stack::root();
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             if !overlaps(n.min, n.max) {
@@ -185,13 +185,43 @@ impl<V: Vector> Hierarchy<V> {
     /// Pushes an inner node's children onto a traversal's stack, the nearer to `p` last
     /// (so that it is visited first).
     #[inline]
-    fn push_children(&self, n: &Node<V>, p: V, stack: &mut Vec<u32>) {
+    fn push_children(&self, n: &Node<V>, p: V, stack: &mut Stack) {
         let (l, r) = (n.first, n.right);
-        if box_d2(&self.nodes[l as usize], p) < box_d2(&self.nodes[r as usize], p) {
-            stack.extend([r, l]);
-        } else {
-            stack.extend([l, r]);
+        let nearer_left = box_d2(&self.nodes[l as usize], p) < box_d2(&self.nodes[r as usize], p);
+        let (first, last) = if nearer_left { (r, l) } else { (l, r) };
+        stack.push(first);
+        stack.push(last);
+    }
+}
+
+/// A traversal's stack of node indices, on the call's own stack: the searches run for
+/// every point a filling or the no-penetration guard asks about, and a heap allocation
+/// each would cost more than the search. Median splits halve a node's pieces, so a tree
+/// over fewer than 2³² pieces is at most 32 levels deep, and a depth-first traversal
+/// holds at most one node per level plus one.
+struct Stack {
+    nodes: [u32; 64],
+    len: usize,
+}
+
+impl Stack {
+    /// The stack holding the root.
+    #[inline]
+    fn root() -> Self {
+        Self {
+            nodes: [0; 64],
+            len: 1,
         }
+    }
+    #[inline]
+    fn push(&mut self, node: u32) {
+        self.nodes[self.len] = node;
+        self.len += 1;
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<u32> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.nodes[self.len])
     }
 }
 

@@ -359,12 +359,6 @@ impl TriangleMesh {
     /// bounds a solid again.
     fn nest(surfaces: &[Surface]) -> Vec<Solid> {
         let n = surfaces.len();
-        if n == 1 {
-            return vec![Solid {
-                outer: 0,
-                cavities: Vec::new(),
-            }];
-        }
         let boxes: Vec<Aabb<DVec3>> = surfaces.iter().map(Surface::bounds).collect();
         let encloses = |d: usize, c: usize| {
             d != c
@@ -384,32 +378,22 @@ impl TriangleMesh {
                     .min_by(|&a, &b| surfaces[a].volume.total_cmp(&surfaces[b].volume))
             })
             .collect();
-        // Whether each surface bounds a solid (true) or a cavity, down the nesting.
-        let mut solid_side: Vec<Option<bool>> = vec![None; n];
-        fn side(c: usize, parent: &[Option<usize>], memo: &mut [Option<bool>]) -> bool {
-            if let Some(s) = memo[c] {
-                return s;
-            }
-            let s = match parent[c] {
-                None => true,
-                Some(p) => !side(p, parent, memo),
-            };
-            memo[c] = Some(s);
-            s
-        }
-        let solid: Vec<bool> = (0..n).map(|c| side(c, &parent, &mut solid_side)).collect();
+        // Down the nesting (an encloser is larger, so it comes first by volume): a
+        // surface bounds a solid unless its smallest encloser does.
+        let mut by_volume: Vec<usize> = (0..n).collect();
+        by_volume.sort_by(|&a, &b| surfaces[b].volume.total_cmp(&surfaces[a].volume));
         let mut solids: Vec<Solid> = Vec::new();
-        let mut index_of = vec![usize::MAX; n];
-        for (c, index) in index_of.iter_mut().enumerate().filter(|(c, _)| solid[*c]) {
-            *index = solids.len();
-            solids.push(Solid {
-                outer: c,
-                cavities: Vec::new(),
-            });
-        }
-        for (c, p) in parent.iter().enumerate() {
-            if let (false, Some(p)) = (solid[c], p) {
-                solids[index_of[*p]].cavities.push(c);
+        let mut solid_of: Vec<Option<usize>> = vec![None; n];
+        for c in by_volume {
+            match parent[c].and_then(|p| solid_of[p]) {
+                Some(solid) => solids[solid].cavities.push(c),
+                None => {
+                    solid_of[c] = Some(solids.len());
+                    solids.push(Solid {
+                        outer: c,
+                        cavities: Vec::new(),
+                    });
+                }
             }
         }
         solids

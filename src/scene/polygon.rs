@@ -126,7 +126,7 @@ enum Feature {
 /// ```
 #[derive(Clone, Debug)]
 pub struct Polygon {
-    /// Corners, counter-clockwise.
+    /// Corners, in the order given.
     points: Vec<DVec2>,
     /// Outward unit normal of edge i (corner i to corner i + 1).
     edge_normals: Vec<DVec2>,
@@ -177,9 +177,6 @@ impl Polygon {
         if signed.abs() <= 1e-12 * (hi - lo).length_squared() {
             return Err(PolygonError::Degenerate { area: signed.abs() });
         }
-        if signed < 0.0 {
-            points.reverse();
-        }
         let edge = |i: usize| (points[i], points[(i + 1) % n]);
         let boxes: Vec<Aabb<DVec2>> = (0..n)
             .map(|i| {
@@ -202,27 +199,21 @@ impl Polygon {
                     crossing = Some(j);
                 }
             });
-            if let Some(j) = crossing {
-                // Named as the caller numbered them, before the turn.
-                let given = |e: usize| if signed < 0.0 { (2 * n - 2 - e) % n } else { e };
-                let (first, second) = (given(i).min(given(j)), given(i).max(given(j)));
-                let at = if signed < 0.0 {
-                    points[n - 1 - first]
-                } else {
-                    points[first]
-                };
+            if let Some(second) = crossing {
                 return Err(PolygonError::SelfIntersecting {
-                    first,
+                    first: i,
                     second,
-                    at: at.to_array(),
+                    at: points[i].to_array(),
                 });
             }
         }
+        // Outward: right of the edge's direction counter-clockwise, left of it clockwise.
+        let turn = signed.signum();
         let edge_normals: Vec<DVec2> = (0..n)
             .map(|i| {
                 let (a, b) = edge(i);
                 let d = (b - a).normalize();
-                DVec2::new(d.y, -d.x)
+                DVec2::new(d.y, -d.x) * turn
             })
             .collect();
         let corner_normals = (0..n)
@@ -327,7 +318,7 @@ impl Polygon {
         Self::profile(points, bottom)
     }
 
-    /// The corners, counter-clockwise.
+    /// The corners, in the order given (a closing repeat of the first dropped).
     pub fn points(&self) -> &[DVec2] {
         &self.points
     }

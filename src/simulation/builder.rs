@@ -443,9 +443,11 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         for &k in &filled.owners {
             owns[k] = true;
         }
-        if let Some(s) = (0..self.solids.len())
-            .find(|&k| self.solids[k].obstacle && !owns[k])
-            .map(|k| &self.solids[k])
+        if let Some((s, _)) = self
+            .solids
+            .iter()
+            .zip(&owns)
+            .find(|(s, owns)| s.obstacle && !**owns)
         {
             return Err(BuildError::BodyWithoutParticles {
                 name: s.name.clone(),
@@ -502,16 +504,16 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         }
         // A wall sensor sits on a solid's surface and faces the fluid: one off every
         // surface, or facing into its solid, would read zero or other water unasked.
-        let solid_distance = |q: V| solid_distance(&self.solids, q);
+        let sd = |q: V| solid_distance(&self.solids, q);
         for pr in &self.probes {
             if let ProbeKind::WallPressure { point, normal, .. } = pr.kind {
                 let n = normal * (1.0 / normal.length());
-                let off = solid_distance(point).abs();
+                let off = sd(point).abs();
                 let reason = if off.is_nan() || off > l0 {
                     Some(
                         "the sensor's point is not on a solid's surface (farther than l0 from every one)",
                     )
-                } else if solid_distance(point + n * l0) <= solid_distance(point - n * l0) {
+                } else if sd(point + n * l0) <= sd(point - n * l0) {
                     Some(
                         "the normal points into the solid; it must point out of it, into the fluid",
                     )
