@@ -72,8 +72,13 @@ fn tank_walls_and_wetted_cavity() {
     // Outside below the tank: not solid, and not wettable.
     assert!(t.signed_distance(DVec2::new(0.5, -0.3)) > 0.0);
     assert!(t.wet_distance(DVec2::new(0.5, -0.3)) < 0.0);
-    // Above the open top the cavity continues: no solid there.
+    // Above the open top the cavity continues without end: no solid there, and at any
+    // height the wetted surface is the nearest wall's (or the floor's) distance.
     assert!(t.signed_distance(DVec2::new(0.5, 0.8)) > 0.0);
+    for z in [0.8, 1.6, 2.0, 50.0] {
+        assert_abs_diff_eq!(t.wet_distance(DVec2::new(0.3, z)), 0.3, epsilon = EPS);
+        assert_abs_diff_eq!(t.wet_distance(DVec2::new(-0.05, z)), -0.05, epsilon = EPS);
+    }
     assert_eq!(t.thickness(), Some(0.1));
     let b = t.bounds();
     assert_abs_diff_eq!(b.min.x, -0.1, epsilon = EPS);
@@ -183,6 +188,11 @@ fn scaled_shapes_are_the_shapes_drawn_at_the_scale() {
         DVec3::new(-0.02, 0.1, 0.1),
         DVec3::new(0.61, 0.31, -0.05),
         DVec3::new(0.62, 0.1, 0.38),
+        // High above the walls, where a column taller than the tank stands: the cavity
+        // has no top in either unit.
+        DVec3::new(0.3, 0.15, 0.5),
+        DVec3::new(0.3, 0.12, 2.0),
+        DVec3::new(0.64, 0.1, 3.0),
     ] {
         assert_abs_diff_eq!(
             scaled.signed_distance(p),

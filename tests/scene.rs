@@ -224,6 +224,55 @@ fn a_wall_anywhere_between_lattice_planes_leaves_no_gap_and_no_guarding() {
     assert!(hi / lo - 1.0 < 0.01, "{pressures:?}");
 }
 
+/// A 2D tank 600 × 300 mm with a column 50 mm wide from its floor to 450 mm, 150 mm
+/// above its walls, drawn in the unit `unit` (m): the positions of its particles in
+/// metres, the column's as a second list.
+fn tall_column_in(unit: f64) -> (Vec<DVec2>, Vec<DVec2>) {
+    let mm = |x: f64, y: f64| DVec2::new(x, y) * (1e-3 / unit);
+    let l0 = 0.01 / unit;
+    let sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            gravity: DVec2::new(0.0, -9.81 / unit),
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(mm(0.0, 0.0), mm(200.0, 100.0)))
+        .obstacle("column", BoxShape::new(mm(400.0, 0.0), mm(450.0, 450.0)))
+        .boundary(Tank::new(mm(0.0, 0.0), mm(600.0, 300.0), 4.0 * l0))
+        .build()
+        .expect("a column taller than its tank");
+    let metres: Vec<DVec2> = sim.positions().iter().map(|&p| p * unit).collect();
+    let column = metres
+        .iter()
+        .enumerate()
+        .filter(|&(i, p)| {
+            sim.kind(i) != ParticleKind::Fluid && p.x > 0.395 && p.x < 0.455 && p.y > 0.0
+        })
+        .map(|(_, &p)| p)
+        .collect();
+    (metres, column)
+}
+
+#[test]
+fn a_column_above_its_tank_gets_its_boundary_particles_in_any_unit() {
+    // Reported: the tank's cavity ended 1 length unit + 2 t above its walls, so that in
+    // millimetres the column's boundary particles stopped 1 mm + 2 t above the walls (5
+    // above 400 mm where the same scene in metres has 25).
+    let (metres, column) = tall_column_in(1.0);
+    let (millimetres, column_mm) = tall_column_in(1e-3);
+    assert_eq!(metres.len(), millimetres.len());
+    for (a, b) in metres.iter().zip(&millimetres) {
+        assert!((*a - *b).length() < 1e-9, "{a} against {b}");
+    }
+    // The column's particles reach its top, 450 mm, in either unit.
+    let top = |c: &[DVec2]| c.iter().map(|p| p.y).fold(f64::MIN, f64::max);
+    assert_relative_eq!(top(&column), top(&column_mm), max_relative = 1e-9);
+    assert!(top(&column) > 0.44, "{}", top(&column));
+    let above = |c: &[DVec2]| c.iter().filter(|p| p.y > 0.4).count();
+    assert_eq!(above(&column), above(&column_mm));
+    assert!(above(&column) >= 25, "{}", above(&column));
+}
+
 #[test]
 fn a_lattice_origin_moves_the_particles_and_the_report_says_where_the_water_landed() {
     let l0 = 0.01;

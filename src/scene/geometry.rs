@@ -377,12 +377,37 @@ impl<V: Vector> Tank<V> {
             thickness,
         }
     }
-    /// Signed distance to the cavity, open upwards (extended well above the walls).
+    /// Signed distance to the cavity, open upwards: the prism over the floor and between
+    /// the walls, without a top.
+    ///
+    /// Below the middle of a box that reaches 2 t + 1 length unit above the walls, the
+    /// floor is measured as that box measures it, |z − c| − h with its centre c and
+    /// half-height h: the rounding of every result computed before the cavity lost its
+    /// top, which the no-penetration guard reads near the floor every step. Above it the
+    /// floor is z_min − z, so that no face caps the cavity in any unit (a column rising
+    /// far above the walls of a tank drawn in millimetres keeps its boundary particles);
+    /// there the floor is never the nearest face, so only where that box's top face
+    /// would have been the nearest does the value change.
     fn cavity_distance(&self, p: V) -> f64 {
         let up = V::DIM - 1;
-        let extra = 2.0 * self.thickness + 1.0;
-        let top = V::from_fn(|k| self.inner_max.get(k) + if k == up { extra } else { 0.0 });
-        box_sd(self.inner_min, top, p)
+        let (bottom, z) = (self.inner_min.get(up), p.get(up));
+        let top = self.inner_max.get(up) + (2.0 * self.thickness + 1.0);
+        let (centre, half) = ((bottom + top) * 0.5, (top - bottom) * 0.5);
+        let floor = if z <= centre {
+            (z - centre).abs() - half
+        } else {
+            bottom - z
+        };
+        let c = (self.inner_min + self.inner_max) * 0.5;
+        let h = (self.inner_max - self.inner_min) * 0.5;
+        let q = V::from_fn(|k| {
+            if k == up {
+                floor
+            } else {
+                (p.get(k) - c.get(k)).abs() - h.get(k)
+            }
+        });
+        q.max(V::ZERO).length() + q.max_element().min(0.0)
     }
     fn outer_max(&self) -> V {
         let up = V::DIM - 1;
