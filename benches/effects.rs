@@ -50,6 +50,8 @@ fn warmed(builder: SimulationBuilder<DVec3>) -> Simulation<DVec3> {
 fn benches(c: &mut Criterion) {
     let base = Parameters {
         l0: L0,
+        // The baseline runs no optional pass: no collision correction either.
+        collision: None,
         ..Parameters::default()
     };
     let out = std::env::temp_dir().join("mps-bench-effects");
@@ -85,7 +87,7 @@ fn benches(c: &mut Criterion) {
         (
             "collision",
             scene(Parameters {
-                collision: Some(Collision::default()),
+                collision: Some(Collision::at(mps::CollisionStage::Corrected)),
                 ..base
             })
             .boundary(plate()),

@@ -40,6 +40,9 @@ fn block<V: Vector>(n: usize) -> Simulation<V> {
     let mut sim = Simulation::<V>::builder()
         .parameters(Parameters {
             l0,
+            // The configuration of docs/performance.md's figures: no collision
+            // correction (its price is the effects bench's).
+            collision: None,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(V::ZERO, V::splat(side)))

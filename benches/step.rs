@@ -25,6 +25,9 @@ fn block(n: usize, solver: Box<dyn LinearSolver>) -> Simulation<DVec3> {
     let mut sim = Simulation::<DVec3>::builder()
         .parameters(Parameters {
             l0,
+            // The configuration of docs/performance.md's figures: no collision
+            // correction (its price is the effects bench's).
+            collision: None,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec3::ZERO, DVec3::splat(side)))

@@ -232,7 +232,7 @@ impl Knob {
             Knob::Mixed => p.source = PressureSource::Mixed { relaxation: 0.05 },
             Knob::HigherOrder => p.source = PressureSource::HigherOrder,
             Knob::NeighbourCount => p.free_surface.neighbor_ratio = Some(0.85),
-            Knob::Collision => p.collision = Some(Collision::default()),
+            Knob::Collision => p.collision = Some(Collision::at(mps::CollisionStage::Corrected)),
             Knob::Cg4
             | Knob::Cg6
             | Knob::Mg4
@@ -310,6 +310,9 @@ fn hydrostatic(config: Knob, l0: f64) -> Row {
     let (w, h) = (0.2, 0.2);
     let mut p = Parameters::<DVec2> {
         l0,
+        // The study's rows are standard MPS: a collision correction only where the
+        // row asks for one.
+        collision: None,
         ..Parameters::default()
     };
     config.apply(&mut p);

@@ -66,14 +66,16 @@ fn main() -> Result<(), failure::Failure> {
             wave_courant: o.wave_courant,
             max: o.dt_max,
         }),
+        // Standard MPS, the row each remedy changes.
+        collision: None,
         ..Parameters::default()
     };
     let configs: Vec<(&str, Parameters<DVec2>)> = vec![
-        ("defaults", base),
+        ("no collision correction", base),
         (
             "collision correction (corrected stage)",
             Parameters {
-                collision: Some(Collision::default()),
+                collision: Some(Collision::at(CollisionStage::Corrected)),
                 ..base
             },
         ),

@@ -78,7 +78,7 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) -> Result<(), fa
         // surface (P = 0) and fall freely into each other: at l0 = 0.005 m two of them met
         // at 0.14 l0 and the next step ran away. The collision correction stops them.
         let p = Parameters {
-            collision: Some(Collision::default()),
+            collision: Some(Collision::at(mps::CollisionStage::Corrected)),
             ..*builder.parameters_ref()
         };
         builder = builder.parameters(p);

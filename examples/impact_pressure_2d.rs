@@ -97,7 +97,7 @@ fn main() -> Result<(), failure::Failure> {
     for (name, shifting, asymmetry, alpha) in configs {
         let mut builder = dam_break_2d(o.l0);
         let mut p = *builder.parameters_ref();
-        p.collision = Some(Collision::default());
+        p.collision = Some(Collision::at(mps::CollisionStage::Corrected));
         // The run-up jet thrown over the tank's 3L walls leaves the experiment.
         p.outflow = Outflow::Remove;
         if let Some(speed) = shifting {

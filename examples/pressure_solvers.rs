@@ -46,6 +46,8 @@ fn system<V: Vector>(n: usize) -> (PressureSystem, Vec<f64>, usize) {
     let mut sim = Simulation::<V>::builder()
         .parameters(Parameters {
             l0,
+            // The systems of docs/performance.md: no collision correction.
+            collision: None,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(V::ZERO, V::splat(side)))

@@ -67,6 +67,8 @@ const STANDARD: Config = Config {
 fn parameters(c: &Config) -> Parameters<DVec2> {
     let mut p = Parameters {
         l0: L0,
+        // Each remedy on standard MPS: the collision correction only where a row asks.
+        collision: None,
         ..Parameters::default()
     };
     if c.asymmetry {
@@ -166,7 +168,7 @@ fn sealed(c: &Config, profile: bool) -> Result<(f64, f64), mps::StepError> {
         inner,
     );
     let mut p = parameters(c);
-    p.collision = Some(Collision::default());
+    p.collision = Some(Collision::at(mps::CollisionStage::Corrected));
     // A sealed box needs a source that restores the density: the mixed one, unless the
     // configuration brings ECS, whose density term does.
     if !c.mixed && !c.ecs {

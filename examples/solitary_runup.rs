@@ -343,7 +343,7 @@ fn main() -> Result<(), failure::Failure> {
         params.time_step = TimeStep::Courant(CourantLimits::new(0.2, 0.1 * l0 / (9.81 * h).sqrt()));
         params.collision = o.collision.map(|d| Collision {
             distance_over_l0: d,
-            ..Collision::default()
+            ..Collision::at(mps::CollisionStage::Corrected)
         });
         if o.shifting {
             params.shifting = Some(options::shifting(o.relative_shifting));

@@ -14,12 +14,16 @@ use glam::{DVec2, DVec3};
 pub const KO_COLUMN: f64 = 0.146;
 
 /// The 2D dam break of Koshizuka & Oka (1996): water L × 2L against the left wall of a
-/// tank 4L long and 3L high, with a surge-front probe named `front`.
+/// tank 4L long and 3L high, with a surge-front probe named `front`. Standard MPS,
+/// without the collision correction, as the validation runs of the dam break
+/// (docs/validation.md) were made; set one in the builder's parameters for long runs
+/// (the stability suite's 5 s run has it).
 pub fn dam_break_2d(l0: f64) -> SimulationBuilder<DVec2> {
     let l = KO_COLUMN;
     Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
+            collision: None,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(l, 2.0 * l)))
@@ -65,7 +69,7 @@ pub const TSUNAMI_SORT_EVERY: u32 = 10;
 /// thrown above the tank falls back instead of stopping the run (at l₀ = 0.01 m one left
 /// a 1.15 m domain at t = 0.57 s). Water thrown over the top of the tank's 0.75 m walls
 /// leaves the experiment: it falls outside the tank, leaves the domain and is removed
-/// ([`Outflow::Remove`], counted by [`Simulation::left_domain`]). The collision correction is on (δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
+/// ([`Outflow::Remove`], counted by [`Simulation::left_domain`]). The collision correction is on the corrected velocities ([`CollisionStage::Corrected`](crate::CollisionStage::Corrected), which keeps the impact's peak; δ = 0.8, e = 0.2; δ above √2/2 also stops particles slipping between wall particles): the
 /// impact on the column throws particles at the walls faster than the pressure alone
 /// stops them at coarse resolutions. The pressure is solved by CG with the multigrid
 /// preconditioner to the relative residual [`TSUNAMI_TOLERANCE`]. The fluid is re-sorted
@@ -95,7 +99,7 @@ pub fn tsunami_column_around(
             l0,
             collision: Some(Collision {
                 distance_over_l0: 0.8,
-                ..Collision::default()
+                ..Collision::at(crate::CollisionStage::Corrected)
             }),
             outflow: Outflow::Remove,
             sort_fluid_every: Some(TSUNAMI_SORT_EVERY),
@@ -283,7 +287,9 @@ impl BuoyancyTank {
 /// centre at the still-water level `depth`; the water it displaces is removed (the level
 /// rises by its submerged volume over the tank's area). Archimedes' draft is
 /// [`BuoyancyTank::draft`]; the box floats upright only where
-/// [`BuoyancyTank::metacentric_height`] is positive.
+/// [`BuoyancyTank::metacentric_height`] is positive. Without the collision correction,
+/// as the buoyancy runs of docs/validation.md were made (a sinking box needs one: its
+/// wake's free-surface particles can collide).
 pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V> {
     let BuoyancyTank {
         l0,
@@ -302,6 +308,7 @@ pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V
     Simulation::<V>::builder()
         .parameters(Parameters {
             l0,
+            collision: None,
             ..Parameters::default()
         })
         .fluid(BoxShape::new(V::ZERO, corner(width, depth)))

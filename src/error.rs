@@ -335,7 +335,7 @@ pub enum StepError {
     /// in still water deeper than about 120 layers, the pressure source's jitter,
     /// docs/stability.md).
     #[error(
-        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; enable the collision correction on the predicted state (Parameters::collision with CollisionStage::Predicted, which held the open-tank dam break where the corrected stage did not, and still water 240 layers deep), or lower the source's relaxation, lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
+        "the flow ran away at step {step}, t = {time} s: particle {particle} moves at {speed} m/s, above the limit {limit} m/s; use the collision correction on the predicted state (Parameters::collision, by default Collision::default() with CollisionStage::Predicted, which held the open-tank dam break where the corrected stage and no correction did not, and still water 240 layers deep), or lower the source's relaxation, lower the Courant number, or raise Parameters::speed_limit if such speeds are physical"
     )]
     Runaway {
         /// Step number.

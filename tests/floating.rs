@@ -6,7 +6,7 @@
 use mps::cases::{BuoyancyTank, floating_box};
 use mps::glam::{DVec2, DVec3};
 use mps::space::Vector;
-use mps::{Collision, Parameters, SimulationBuilder};
+use mps::{Collision, CollisionStage, Parameters, SimulationBuilder};
 
 #[path = "../examples/common/buoyancy.rs"]
 mod buoyancy;
@@ -105,7 +105,7 @@ fn a_heavy_box_sinks_and_rests_on_the_floor() {
         density: 2000.0,
     });
     let params = Parameters {
-        collision: Some(Collision::default()),
+        collision: Some(Collision::at(CollisionStage::Corrected)),
         ..*builder.parameters_ref()
     };
     let mut sim = builder.parameters(params).build().unwrap();
@@ -295,7 +295,7 @@ fn a_heavy_box_lands_on_another_without_entering_it() {
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            collision: Some(Collision::default()),
+            collision: Some(Collision::at(CollisionStage::Corrected)),
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(width, depth)))
@@ -657,7 +657,7 @@ fn a_box_on_a_dry_floor_is_lifted_by_the_water_that_reaches_it() {
     let mut sim = mps::Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            collision: Some(Collision::default()),
+            collision: Some(Collision::at(CollisionStage::Corrected)),
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.3, 0.3)))

@@ -14,7 +14,7 @@ use mps::pressure::solver::{
     Preconditioner, SolveFailure, SolveReport,
 };
 use mps::scene::geometry::{Ball, BoxShape, Difference, Tank};
-use mps::{Collision, Parameters, PressureSource, Simulation, Vector};
+use mps::{Collision, CollisionStage, Parameters, PressureSource, Simulation, Vector};
 use std::sync::{Arc, Mutex};
 
 /// Recorded systems with their Cholesky solution.
@@ -97,7 +97,7 @@ fn sealed_box() -> Recorded {
     let builder = Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            collision: Some(Collision::default()),
+            collision: Some(Collision::at(CollisionStage::Corrected)),
             source: PressureSource::Mixed { relaxation: 0.01 },
             ..Parameters::default()
         })

@@ -179,7 +179,7 @@ fn tank_2d(l0: f64, width: f64, height: f64) -> mps::SimulationBuilder<DVec2> {
     Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            collision: Some(Collision::default()),
+            collision: Some(Collision::at(CollisionStage::Corrected)),
             ..Parameters::default()
         })
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(width, height), 4.0 * l0))
@@ -249,24 +249,24 @@ fn dam_break_2d_at(name: &str, gradient: GradientForm, stage: CollisionStage) {
 }
 
 /// The open-tank dam break whose runaway `StepError::Runaway` was made for: water
-/// 0.6 × 0.3 m in a tank 1.61 m long and only 0.6 m high, l₀ = 0.01 m, the collision
-/// correction on the predicted state (`CollisionStage::Predicted`, δ = 0.5 l₀, e = 0.2),
-/// run for 3 s through the impact on the far wall, the run-up and the wave's return,
-/// under the suite's checks; pressure bound 20 ρ g (0.3 m), twenty times the initial
-/// bottom pressure. Without the collision correction it runs away at 0.57 s, with it on
-/// the corrected velocities (the default stage) at 1.36 s (`cargo run --release
-/// --example collision_stage -- --open-tank`, docs/stability.md).
+/// 0.6 × 0.3 m in a tank 1.61 m long and only 0.6 m high, l₀ = 0.01 m, with the default
+/// parameters, whose collision correction acts on the predicted state
+/// (`CollisionStage::Predicted`, δ = 0.5 l₀, e = 0.2), run for 3 s through the impact on
+/// the far wall, the run-up and the wave's return, under the suite's checks; pressure
+/// bound 20 ρ g (0.3 m), twenty times the initial bottom pressure. Without the collision
+/// correction it runs away at 0.57 s, with it on the corrected velocities at 1.36 s
+/// (`cargo run --release --example collision_stage -- --open-tank`, docs/stability.md).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
-fn open_tank_dam_break_holds_with_collisions_before_the_pressure() {
+fn open_tank_dam_break_holds_with_the_defaults() {
     let (l0, w, h) = (0.01, 1.61, 0.6);
+    assert_eq!(
+        Parameters::<DVec2>::default().collision,
+        Some(Collision::at(CollisionStage::Predicted))
+    );
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            collision: Some(Collision {
-                stage: CollisionStage::Predicted,
-                ..Collision::default()
-            }),
             ..Parameters::default()
         })
         .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.6, 0.3)))
@@ -274,7 +274,7 @@ fn open_tank_dam_break_holds_with_collisions_before_the_pressure() {
         .build()
         .unwrap();
     run_checked(
-        "open-tank dam break, 3 s, collisions on the predicted state",
+        "open-tank dam break, 3 s, the defaults (collisions on the predicted state)",
         &mut sim,
         3.0,
         &cavity_2d(w, h),
@@ -449,7 +449,7 @@ const CLOSED_L0: f64 = 0.01;
 fn closed_box_parameters() -> Parameters<DVec2> {
     Parameters {
         l0: CLOSED_L0,
-        collision: Some(Collision::default()),
+        collision: Some(Collision::at(CollisionStage::Corrected)),
         source: PressureSource::Mixed { relaxation: 0.01 },
         ..Parameters::default()
     }
@@ -587,7 +587,7 @@ fn isolated_particle_and_fragment_fly_ballistically() {
         .parameters(Parameters {
             l0,
             time_step: TimeStep::Fixed(dt),
-            collision: Some(Collision::default()),
+            collision: Some(Collision::at(CollisionStage::Corrected)),
             ..Parameters::default()
         })
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(2.0, 2.0), 4.0 * l0))

@@ -220,11 +220,13 @@ fn long_dam_break(params: Parameters<DVec2>) -> SimulationBuilder<DVec2> {
 
 #[test]
 fn a_blow_up_is_stopped_as_a_runaway_with_advice() {
-    // A fixed Δt of 4e-3 s, four times the default cap: the explicit stage overshoots and
-    // the speed grows without bound. Left alone (no speed limit), a particle is thrown
-    // through the end wall and leaves the domain (at t = 0.172 s).
+    // A fixed Δt of 4e-3 s, four times the default cap, and no collision correction:
+    // the explicit stage overshoots and the speed grows without bound. Left alone (no
+    // speed limit), a particle is thrown through the end wall and leaves the domain (at
+    // t = 0.172 s).
     let fixed = Parameters {
         time_step: TimeStep::Fixed(4e-3),
+        collision: None,
         ..Parameters::default()
     };
     let mut free = long_dam_break(Parameters {
@@ -268,11 +270,13 @@ fn a_blow_up_is_stopped_as_a_runaway_with_advice() {
 
 #[test]
 fn the_reported_dam_break_runaway_is_caught_in_the_run_up() {
-    // Default parameters (no collision correction), water thrown over the 0.6 m walls
-    // removed. The run-up on the far wall blows up: |u| grows without bound while Δt
-    // collapses.
+    // Without the collision correction (the defaults of the release that reported it),
+    // water thrown over the 0.6 m walls removed. The run-up on the far wall blows up:
+    // |u| grows without bound while Δt collapses. With the defaults it holds
+    // (tests/stability.rs).
     let mut sim = long_dam_break(Parameters {
         outflow: Outflow::Remove,
+        collision: None,
         ..Parameters::default()
     })
     .build()

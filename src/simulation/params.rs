@@ -84,11 +84,20 @@ pub struct Collision {
 }
 
 impl Default for Collision {
+    /// δ = 0.5, e = 0.2, on the predicted state ([`CollisionStage::Predicted`]).
     fn default() -> Self {
+        Self::at(CollisionStage::default())
+    }
+}
+
+impl Collision {
+    /// δ = 0.5, e = 0.2 (the usual values), acting at `stage`.
+    #[must_use]
+    pub fn at(stage: CollisionStage) -> Self {
         Self {
             distance_over_l0: 0.5,
             restitution: 0.2,
-            stage: CollisionStage::Corrected,
+            stage,
         }
     }
 }
@@ -99,8 +108,10 @@ pub enum CollisionStage {
     /// On the corrected velocities uⁿ⁺¹, after the pressure correction (stage 6); the
     /// positions are left as they are, so the next step's explicit stage moves the pair
     /// with the reduced approach. A pair just outside δ l₀ can still close in to a
-    /// fraction of it in the next explicit stage, before the pressure sees it.
-    #[default]
+    /// fraction of it in the next explicit stage, before the pressure sees it. The
+    /// column case ([`tsunami_column`](crate::cases::tsunami_column)) and the solitary
+    /// flume use this stage: it keeps the column's impact peak, which the predicted
+    /// stage lowers by 3.6 points at l₀ = 0.015 m (docs/validation.md).
     Corrected,
     /// On the predicted state u*, r* of the explicit stage, before the neighbour search
     /// and the pressure (stage 1½), as in Koshizuka et al. (1998) and the reference MPS
@@ -110,6 +121,12 @@ pub enum CollisionStage {
     /// re-sorted, lost particles, or was changed by the user), and each particle's
     /// impulses are summed in the order of the partners' indices, so that the result
     /// does not depend on the list's order: restarts stay bit-identical.
+    ///
+    /// The default: it held every hard case of docs/stability.md, among them the
+    /// open-tank dam break at four spacings and still water 240 layers deep, which run
+    /// away without a collision correction and, the dam break at l₀ = 0.01 m, with it on
+    /// the corrected velocities.
+    #[default]
     Predicted,
 }
 
@@ -215,7 +232,9 @@ impl Default for Retry {
 pub struct NonExhaustive(());
 
 /// Every numeric parameter of a run. `Default` gives the standard MPS of the
-/// seed paper for water at l₀ = 0.01 m.
+/// seed paper for water at l₀ = 0.01 m, with the collision correction of Koshizuka et
+/// al. (1998) on the predicted state ([`Collision::default`]; `collision: None` for the
+/// seed paper's scheme alone).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters<V: Vector> {
     /// Initial particle spacing l₀ (m).
@@ -252,7 +271,10 @@ pub struct Parameters<V: Vector> {
     pub time_step: TimeStep,
     /// The gradient's reference pressure P̂ᵢ.
     pub gradient: GradientForm,
-    /// The collision correction, if any.
+    /// The collision correction, if any (by default [`Collision::default`]: δ = 0.5 l₀,
+    /// e = 0.2 on the predicted state). `None` switches it off, which standard MPS
+    /// survives in gentle flows but not in a violent one (an open-tank dam break runs
+    /// away in the run-up at every spacing tried, docs/stability.md).
     pub collision: Option<Collision>,
     /// Particle shifting, if any (off by default).
     pub shifting: Option<Shifting>,
@@ -291,7 +313,7 @@ impl<V: Vector> Default for Parameters<V> {
             compressibility: 4.5e-10,
             time_step: TimeStep::Courant(CourantLimits::default()),
             gradient: GradientForm::default(),
-            collision: None,
+            collision: Some(Collision::default()),
             shifting: None,
             boundary_layers: None,
             outflow: Outflow::Error,
