@@ -2,7 +2,9 @@
 //! whole-step time of one 3D scene — a block of about 20k fluid particles collapsing in a
 //! tank past a plate — with nothing extra, with the time step's wave limit left out, then
 //! with each effect switched on alone:
-//! viscosity (ν = 1e-6 m²/s), the collision correction, four probes, the plate as a
+//! viscosity (ν = 1e-6 m²/s), the collision correction (on the corrected velocities, and
+//! on the predicted state, the default that `Parameters::default()` switches on; the
+//! baseline has none), four probes, the plate as a
 //! measured obstacle (rather than a plain boundary), a moving plate, particle shifting,
 //! the free-surface asymmetry test, the CSV time series, and the CSV with a ParaView
 //! frame every step. `cargo bench --bench effects`.
@@ -88,6 +90,15 @@ fn benches(c: &mut Criterion) {
             "collision",
             scene(Parameters {
                 collision: Some(Collision::at(mps::CollisionStage::Corrected)),
+                ..base
+            })
+            .boundary(plate()),
+        ),
+        (
+            // The default collision correction, on the predicted state.
+            "collision_predicted",
+            scene(Parameters {
+                collision: Some(Collision::default()),
                 ..base
             })
             .boundary(plate()),
