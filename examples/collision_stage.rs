@@ -18,8 +18,15 @@
 //! it (δ = 0.5 l₀, e = 0.2) at each stage, and at l₀ = 0.01 m each stage again under the
 //! solve's round-off perturbations (α = 1.2, 1.4; tolerance 5e-9); it writes
 //! `open_tank.txt`.
+//!
+//! `cargo run --release --example collision_stage -- --box-3d [--out DIR]` runs the 3D
+//! dam break on a box in the geometry of Kleefsman et al. (2005) (tank 3.22 × 1 × 1 m,
+//! water 1.228 × 1 × 0.55 m at its far end, a box 0.161 × 0.403 × 0.161 m on the floor
+//! at x = 0.6635–0.8245 m, centred across; water thrown over the walls removed) for 3 s
+//! at l₀ = 0.05 and 0.04 m, without the collision correction and with it at each stage;
+//! it writes `box_3d.txt`.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::scene::geometry::{BoxShape, Tank};
@@ -144,6 +151,74 @@ fn open_tank(l0: f64, stage: Option<CollisionStage>, alpha: f64, tol: f64) -> St
     )
 }
 
+/// The 3D dam break on a box (Kleefsman et al. 2005) at spacing `l0` for 3 s, with the
+/// collision correction at `stage` (none for `None`): one line of the table.
+fn box_3d(l0: f64, stage: Option<CollisionStage>) -> String {
+    let obstacle = BoxShape::new(
+        DVec3::new(0.6635, 0.2955, 0.0),
+        DVec3::new(0.8245, 0.7045, 0.161),
+    );
+    let mut sim = Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            collision: stage.map(Collision::at),
+            outflow: mps::Outflow::Remove,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(
+            DVec3::new(3.22 - 1.228, 0.0, 0.0),
+            DVec3::new(3.22, 1.0, 0.55),
+        ))
+        .boundary(Tank::new(DVec3::ZERO, DVec3::new(3.22, 1.0, 1.0), 3.0 * l0))
+        .obstacle("box", obstacle)
+        .build()
+        .expect("the 3D dam break on a box is a valid scene");
+    let clock = std::time::Instant::now();
+    let (mut fmax, mut at, mut vmax, mut end) = (0.0f64, 0.0, 0.0f64, "3 s".to_string());
+    while sim.time() < 3.0 {
+        match sim.step() {
+            Ok(info) => vmax = vmax.max(info.max_speed),
+            Err(e) => {
+                end = format!("failed: {e}");
+                break;
+            }
+        }
+        let f = sim.obstacle("box").expect("the box").force().x.abs();
+        if f > fmax {
+            (fmax, at) = (f, sim.time());
+        }
+    }
+    let stage = stage.map_or("none".to_string(), |s| format!("{s:?}"));
+    format!(
+        "{l0:<6} {:>6} {stage:<10} {:>6} {:>7} {fmax:>9.1} {at:>7.3} {vmax:>8.2} {:>6.0}  {end}\n",
+        sim.fluid_count() + sim.left_domain(),
+        sim.steps(),
+        sim.left_domain(),
+        clock.elapsed().as_secs_f64()
+    )
+}
+
+/// The `--box-3d` table.
+fn box_3d_table() -> String {
+    let mut text = format!(
+        "collision_stage --box-3d: the dam break on a box of Kleefsman et al. (2005), 3 s, outflow removed; |Fx| the box's largest streamwise force\n{:<6} {:>6} {:<10} {:>6} {:>7} {:>9} {:>7} {:>8} {:>6}  end\n",
+        "l0 m", "fluid", "collision", "steps", "thrown", "|Fx| N", "at s", "vmax m/s", "wall s"
+    );
+    print!("{text}");
+    for l0 in [0.05, 0.04] {
+        for stage in [
+            None,
+            Some(CollisionStage::Corrected),
+            Some(CollisionStage::Predicted),
+        ] {
+            let line = box_3d(l0, stage);
+            print!("{line}");
+            text.push_str(&line);
+        }
+    }
+    text
+}
+
 /// The `--open-tank` table.
 fn open_tank_table() -> String {
     let mut text = format!(
@@ -188,6 +263,14 @@ fn main() {
         .position(|a| a == "--out")
         .and_then(|i| args.get(i + 1))
         .cloned();
+    if args.iter().any(|a| a == "--box-3d") {
+        let text = box_3d_table();
+        if let Some(dir) = out {
+            std::fs::create_dir_all(&dir).expect("output directory");
+            std::fs::write(format!("{dir}/box_3d.txt"), text).expect("table written");
+        }
+        return;
+    }
     if args.iter().any(|a| a == "--open-tank") {
         let text = open_tank_table();
         if let Some(dir) = out {
