@@ -106,6 +106,33 @@ fn solver(alpha: f64, tol: f64) -> ConjugateGradient<Multigrid> {
     )
 }
 
+/// A table of its own: the flag that asks for it, what makes it, the file it goes to.
+type Mode = (&'static str, fn() -> String, &'static str);
+
+/// Steps `sim` to 3 s or to its first failed step, reading `measure` after each step
+/// that succeeded: the largest reading and its time, the largest speed, and how the run
+/// ended ("3 s" or the error).
+fn three_seconds<V: mps::Vector>(
+    sim: &mut Simulation<V>,
+    measure: impl Fn(&Simulation<V>) -> f64,
+) -> (f64, f64, f64, String) {
+    let (mut max, mut at, mut vmax, mut end) = (0.0f64, 0.0, 0.0f64, "3 s".to_string());
+    while sim.time() < 3.0 {
+        match sim.step() {
+            Ok(info) => vmax = vmax.max(info.max_speed),
+            Err(e) => {
+                end = format!("failed: {e}");
+                break;
+            }
+        }
+        let value = measure(sim);
+        if value > max {
+            (max, at) = (value, sim.time());
+        }
+    }
+    (max, at, vmax, end)
+}
+
 /// The open-tank dam break at spacing `l0` for 3 s, with the collision correction at
 /// `stage` (none for `None`): one line of the table.
 fn open_tank(l0: f64, stage: Option<CollisionStage>, alpha: f64, tol: f64) -> String {
@@ -125,22 +152,11 @@ fn open_tank(l0: f64, stage: Option<CollisionStage>, alpha: f64, tol: f64) -> St
         .build()
         .expect("the open-tank dam break is a valid scene");
     let clock = std::time::Instant::now();
-    let (mut pmax, mut at, mut vmax, mut end) = (0.0f64, 0.0, 0.0f64, "3 s".to_string());
-    while sim.time() < 3.0 {
-        match sim.step() {
-            Ok(info) => vmax = vmax.max(info.max_speed),
-            Err(e) => {
-                end = format!("failed: {e}");
-                break;
-            }
-        }
-        let p = sim.pressures()[..sim.fluid_count()]
+    let (pmax, at, vmax, end) = three_seconds(&mut sim, |sim| {
+        sim.pressures()[..sim.fluid_count()]
             .iter()
-            .fold(0.0f64, |a, &b| a.max(b));
-        if p > pmax {
-            (pmax, at) = (p, sim.time());
-        }
-    }
+            .fold(0.0f64, |a, &b| a.max(b))
+    });
     let stage = stage.map_or("none".to_string(), |s| format!("{s:?}"));
     format!(
         "{l0:<7} {stage:<10} {alpha:>5} {tol:>7.0e} {:>6} {:>8} {:>10.1} {at:>7.3} {vmax:>8.2} {:>6.0}  {end}\n",
@@ -174,20 +190,9 @@ fn box_3d(l0: f64, stage: Option<CollisionStage>) -> String {
         .build()
         .expect("the 3D dam break on a box is a valid scene");
     let clock = std::time::Instant::now();
-    let (mut fmax, mut at, mut vmax, mut end) = (0.0f64, 0.0, 0.0f64, "3 s".to_string());
-    while sim.time() < 3.0 {
-        match sim.step() {
-            Ok(info) => vmax = vmax.max(info.max_speed),
-            Err(e) => {
-                end = format!("failed: {e}");
-                break;
-            }
-        }
-        let f = sim.obstacle("box").expect("the box").force().x.abs();
-        if f > fmax {
-            (fmax, at) = (f, sim.time());
-        }
-    }
+    let (fmax, at, vmax, end) = three_seconds(&mut sim, |sim| {
+        sim.obstacle("box").expect("the box").force().x.abs()
+    });
     let stage = stage.map_or("none".to_string(), |s| format!("{s:?}"));
     format!(
         "{l0:<6} {:>6} {stage:<10} {:>6} {:>7} {fmax:>9.1} {at:>7.3} {vmax:>8.2} {:>6.0}  {end}\n",
@@ -263,21 +268,19 @@ fn main() {
         .position(|a| a == "--out")
         .and_then(|i| args.get(i + 1))
         .cloned();
-    if args.iter().any(|a| a == "--box-3d") {
-        let text = box_3d_table();
-        if let Some(dir) = out {
-            std::fs::create_dir_all(&dir).expect("output directory");
-            std::fs::write(format!("{dir}/box_3d.txt"), text).expect("table written");
+    let tables: [Mode; 2] = [
+        ("--box-3d", box_3d_table, "box_3d.txt"),
+        ("--open-tank", open_tank_table, "open_tank.txt"),
+    ];
+    for (flag, table, file) in tables {
+        if args.iter().any(|a| a == flag) {
+            let text = table();
+            if let Some(dir) = out {
+                std::fs::create_dir_all(&dir).expect("output directory");
+                std::fs::write(format!("{dir}/{file}"), text).expect("table written");
+            }
+            return;
         }
-        return;
-    }
-    if args.iter().any(|a| a == "--open-tank") {
-        let text = open_tank_table();
-        if let Some(dir) = out {
-            std::fs::create_dir_all(&dir).expect("output directory");
-            std::fs::write(format!("{dir}/open_tank.txt"), text).expect("table written");
-        }
-        return;
     }
     let bound = 20.0 * 1000.0 * 9.81 * 2.0 * mps::cases::KO_COLUMN;
     let mut text = String::new();
