@@ -26,7 +26,7 @@
 //! at l₀ = 0.05 and 0.04 m, without the collision correction and with it at each stage;
 //! it writes `box_3d.txt`.
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use mps::operators::gradient::GradientForm;
 use mps::pressure::solver::{CgParams, ConjugateGradient, Multigrid, MultigridParams};
 use mps::scene::geometry::{BoxShape, Tank};
@@ -51,10 +51,7 @@ fn run(stage: CollisionStage, gradient: GradientForm, alpha: f64, tol: f64) -> O
         .parameters(Parameters {
             l0,
             gradient,
-            collision: Some(Collision {
-                stage,
-                ..Collision::default()
-            }),
+            collision: Some(Collision::at(stage)),
             ..Parameters::default()
         })
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(w, h), 4.0 * l0))
@@ -139,10 +136,7 @@ fn open_tank(l0: f64, stage: Option<CollisionStage>, alpha: f64, tol: f64) -> St
     let mut sim = Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
-            collision: stage.map(|stage| Collision {
-                stage,
-                ..Collision::default()
-            }),
+            collision: stage.map(Collision::at),
             outflow: mps::Outflow::Remove,
             ..Parameters::default()
         })
@@ -170,23 +164,13 @@ fn open_tank(l0: f64, stage: Option<CollisionStage>, alpha: f64, tol: f64) -> St
 /// The 3D dam break on a box (Kleefsman et al. 2005) at spacing `l0` for 3 s, with the
 /// collision correction at `stage` (none for `None`): one line of the table.
 fn box_3d(l0: f64, stage: Option<CollisionStage>) -> String {
-    let obstacle = BoxShape::new(
-        DVec3::new(0.6635, 0.2955, 0.0),
-        DVec3::new(0.8245, 0.7045, 0.161),
-    );
-    let mut sim = Simulation::<DVec3>::builder()
+    let builder = mps::cases::dam_break_on_a_box_3d(l0);
+    let p = *builder.parameters_ref();
+    let mut sim = builder
         .parameters(Parameters {
-            l0,
             collision: stage.map(Collision::at),
-            outflow: mps::Outflow::Remove,
-            ..Parameters::default()
+            ..p
         })
-        .fluid(BoxShape::new(
-            DVec3::new(3.22 - 1.228, 0.0, 0.0),
-            DVec3::new(3.22, 1.0, 0.55),
-        ))
-        .boundary(Tank::new(DVec3::ZERO, DVec3::new(3.22, 1.0, 1.0), 3.0 * l0))
-        .obstacle("box", obstacle)
         .build()
         .expect("the 3D dam break on a box is a valid scene");
     let clock = std::time::Instant::now();

@@ -82,10 +82,7 @@ fn main() -> Result<(), failure::Failure> {
         (
             "collision correction (predicted stage)",
             Parameters {
-                collision: Some(Collision {
-                    stage: CollisionStage::Predicted,
-                    ..Collision::default()
-                }),
+                collision: Some(Collision::at(CollisionStage::Predicted)),
                 ..base
             },
         ),

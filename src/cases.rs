@@ -129,6 +129,40 @@ pub fn tsunami_column_around(
         .solver(ConjugateGradient::multigrid().tolerance(TSUNAMI_TOLERANCE))
 }
 
+/// The tank of [`dam_break_on_a_box_3d`]: 3.22 × 1 × 1 m inside (m).
+pub const KLEEFSMAN_TANK: DVec3 = DVec3::new(3.22, 1.0, 1.0);
+
+/// The box of [`dam_break_on_a_box_3d`]: 0.161 × 0.403 × 0.161 m on the floor at
+/// x = 0.6635–0.8245 m, centred across the tank.
+pub fn kleefsman_box() -> BoxShape<DVec3> {
+    BoxShape::new(
+        DVec3::new(0.6635, 0.2955, 0.0),
+        DVec3::new(0.8245, 0.7045, 0.161),
+    )
+}
+
+/// The 3D dam break on a box in the geometry of Kleefsman et al. (2005): water
+/// 1.228 × 1 × 0.55 m at the far end of the tank [`KLEEFSMAN_TANK`] (walls 3 l₀ thick)
+/// released onto [`kleefsman_box`], the obstacle `box`, with the default parameters at
+/// l₀; water thrown over the 1 m walls leaves the experiment ([`Outflow::Remove`]).
+/// Without the collision correction standard MPS runs away here at l₀ = 0.05 and
+/// 0.04 m (docs/stability.md).
+pub fn dam_break_on_a_box_3d(l0: f64) -> SimulationBuilder<DVec3> {
+    let tank = KLEEFSMAN_TANK;
+    Simulation::<DVec3>::builder()
+        .parameters(Parameters {
+            l0,
+            outflow: Outflow::Remove,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(
+            DVec3::new(tank.x - 1.228, 0.0, 0.0),
+            DVec3::new(tank.x, tank.y, 0.55),
+        ))
+        .boundary(Tank::new(DVec3::ZERO, tank, 3.0 * l0))
+        .obstacle("box", kleefsman_box())
+}
+
 /// The collision correction of [`solitary_wave_2d`]: δ = 0.5 l₀, e = 0.2. Without it the
 /// flume ran away at A/h = 0.1, h/20 (t = 2.9 s, 61 m/s) and at h/40 (t = 2.82 s), and
 /// the run-up's bore needed it at h/40 (docs/validation.md, rung 5); 0.5 l₀ is the

@@ -21,10 +21,7 @@ fn file(name: &str) -> std::path::PathBuf {
 /// the restart and after each sort.
 #[test]
 fn resumed_run_is_bit_identical() {
-    let predicted = Some(Collision {
-        stage: CollisionStage::Predicted,
-        ..Collision::default()
-    });
+    let predicted = Some(Collision::at(CollisionStage::Predicted));
     for (sort, collision) in [(None, None), (Some(7), None), (Some(7), predicted)] {
         let sorted_scene = || {
             let p = *scene().parameters_ref();

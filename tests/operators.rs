@@ -671,11 +671,7 @@ fn collision_on_the_predicted_state_with_many_partners() {
             gravity: DVec2::ZERO,
             time_step: TimeStep::Fixed(1e-5),
             source: mps::PressureSource::NumberDensity { relaxation: 1e-30 },
-            collision: Some(Collision {
-                distance_over_l0: 0.5,
-                stage: CollisionStage::Predicted,
-                ..Collision::default()
-            }),
+            collision: Some(Collision::at(CollisionStage::Predicted)),
             ..Parameters::default()
         })
         .boundary(Tank::new(DVec2::ZERO, DVec2::new(1.0, 1.0), 4.0 * l0))

@@ -242,10 +242,7 @@ fn bit_identical_with(stage: CollisionStage) {
             let mut sim = mps::cases::dam_break_2d(l / 100.0)
                 .parameters(Parameters {
                     l0: l / 100.0,
-                    collision: Some(Collision {
-                        stage,
-                        ..Collision::default()
-                    }),
+                    collision: Some(Collision::at(stage)),
                     sort_fluid_every: Some(7),
                     ..Parameters::default()
                 })

@@ -284,39 +284,22 @@ fn open_tank_dam_break_holds_with_the_defaults() {
 
 /// The 3D dam break on a box in the geometry of Kleefsman et al. (2005): water
 /// 1.228 × 1 × 0.55 m released at the far end of a tank 3.22 × 1 × 1 m onto a box
-/// 0.161 × 0.403 × 0.161 m on its floor, l₀ = 0.04 m, with `Parameters::default()`, for
-/// 0.8 s: the bore's impact on the box and its run-up on the near wall (a splash goes
-/// over the 1 m walls at 0.84 s, which the table's runs remove). No particle may enter
-/// the box or leave the tank; pressure bound 20 ρ g (0.55 m).
+/// 0.161 × 0.403 × 0.161 m on its floor (`cases::dam_break_on_a_box_3d`), l₀ = 0.04 m,
+/// with `Parameters::default()`, for 0.8 s: the bore's impact on the box and its run-up
+/// on the near wall (a splash goes over the 1 m walls at 0.84 s, which the table's runs
+/// remove). No particle may enter the box or leave the tank; pressure bound
+/// 20 ρ g (0.55 m).
 /// Without the collision correction it runs away at 0.63 s (`cargo run --release
 /// --example collision_stage -- --box-3d`, docs/stability.md).
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
 fn dam_break_on_a_box_in_3d_holds_with_the_defaults() {
-    let l0 = 0.04;
-    let obstacle = BoxShape::new(
-        DVec3::new(0.6635, 0.2955, 0.0),
-        DVec3::new(0.8245, 0.7045, 0.161),
-    );
-    let tank = DVec3::new(3.22, 1.0, 1.0);
-    let mut sim = Simulation::<DVec3>::builder()
-        .parameters(Parameters {
-            l0,
-            ..Parameters::default()
-        })
-        .fluid(BoxShape::new(
-            DVec3::new(3.22 - 1.228, 0.0, 0.0),
-            DVec3::new(3.22, 1.0, 0.55),
-        ))
-        .boundary(Tank::new(DVec3::ZERO, tank, 3.0 * l0))
-        .obstacle("box", obstacle)
-        .build()
-        .unwrap();
+    let mut sim = mps::cases::dam_break_on_a_box_3d(0.04).build().unwrap();
     let cavity = Cavity {
         min: DVec3::ZERO,
-        max: tank,
+        max: mps::cases::KLEEFSMAN_TANK,
         open_top: true,
-        obstacle: Some(obstacle),
+        obstacle: Some(mps::cases::kleefsman_box()),
     };
     run_checked(
         "3D dam break on a box, 0.8 s, the defaults",
