@@ -102,12 +102,25 @@ fn hydrostatic_3d_pressure_near_bottom_within_3_percent() {
 /// −1.0%, the tests above). The same scenes, both averaged over t ∈ [1, 2] s: shifting
 /// rearranges the initial lattice during the first second, and the 3D reading over
 /// [0.5, 1] s is still −1.8% (measured +0.65% in 2D and −0.62% in 3D over [1, 2] s).
+/// The two tanks are two tests, so that each stays well under a minute.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
-fn hydrostatic_with_shifting_within_1_percent() {
+fn hydrostatic_with_shifting_within_1_percent_in_2d() {
     let s = Some(Shifting::default());
-    let (p2, e2) = settle(DVec2::new(0.4, 0.0), 0.2, 0.01, 1.0, 2.0, with_shifting(s));
-    let (p3, e3) = settle(
+    let (p, e) = settle(DVec2::new(0.4, 0.0), 0.2, 0.01, 1.0, 2.0, with_shifting(s));
+    eprintln!(
+        "with shifting: 2D {p:.1} Pa ({:+.2}%), expected {e:.1} Pa",
+        100.0 * (p / e - 1.0)
+    );
+    assert_relative_eq!(p, e, max_relative = 0.01);
+}
+
+/// The 3D tank of [`hydrostatic_with_shifting_within_1_percent_in_2d`].
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn hydrostatic_with_shifting_within_1_percent_in_3d() {
+    let s = Some(Shifting::default());
+    let (p, e) = settle(
         DVec3::new(0.1, 0.1, 0.0),
         0.2,
         0.01,
@@ -116,12 +129,10 @@ fn hydrostatic_with_shifting_within_1_percent() {
         with_shifting(s),
     );
     eprintln!(
-        "with shifting: 2D {p2:.1} Pa ({:+.2}%), 3D {p3:.1} Pa ({:+.2}%), expected {e2:.1} Pa",
-        100.0 * (p2 / e2 - 1.0),
-        100.0 * (p3 / e3 - 1.0)
+        "with shifting: 3D {p:.1} Pa ({:+.2}%), expected {e:.1} Pa",
+        100.0 * (p / e - 1.0)
     );
-    assert_relative_eq!(p2, e2, max_relative = 0.01);
-    assert_relative_eq!(p3, e3, max_relative = 0.01);
+    assert_relative_eq!(p, e, max_relative = 0.01);
 }
 
 /// The higher-order Laplacian (Khayyer & Gotoh 2010) in the pressure equation holds the
