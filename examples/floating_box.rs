@@ -57,6 +57,11 @@ struct Options {
     /// e = 0.2), as the sinking one always runs.
     #[arg(long)]
     collision: bool,
+    /// Instead of the runs' summaries, print each floating box's first STEPS steps: the
+    /// heave, its velocity and acceleration (the change of the velocity over the step),
+    /// and the pressure force on the box against its weight (stops early at an error).
+    #[arg(long, value_name = "STEPS")]
+    trace: Option<u64>,
 }
 
 /// One run; the level gauge reads the water within `margin` of the walls.
@@ -84,6 +89,10 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) -> Result<(), fa
         builder = builder.parameters(p);
     }
     let sim: Simulation<V> = builder.build()?;
+    if let Some(steps) = o.trace {
+        trace(sim, steps);
+        return Ok(());
+    }
     // The body as filled: at some spacings a face does not lie half-way between lattice
     // planes and moves out (a 0.1 m box at l0 = 0.0125 m is 9 cells tall, not 8), and
     // its mass with it; Archimedes' draft is that of the body as filled, measured from
@@ -136,6 +145,42 @@ fn run<V: Vector>(tank: BuoyancyTank, margin: f64, o: &Options) -> Result<(), fa
         clock.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// Prints the box's heave, vertical velocity and acceleration and the vertical pressure
+/// force on it at each of the first `steps` steps of `sim`, or until a step fails.
+fn trace<V: Vector>(mut sim: Simulation<V>, steps: u64) {
+    let up = V::DIM - 1;
+    let weight = sim.body_mass("box").expect("the box") * sim.parameters().gravity.length();
+    println!(
+        "step, t (s), dt (s), heave (m), heave velocity (m/s), acceleration (m/s2), pressure force (N{}), weight {weight:.4} N{}",
+        if V::DIM == 2 { "/m" } else { "" },
+        if V::DIM == 2 { "/m" } else { "" }
+    );
+    let mut last = 0.0;
+    while sim.steps() < steps {
+        let info = match sim.step() {
+            Ok(info) => info,
+            Err(e) => {
+                println!("failed: {e}");
+                return;
+            }
+        };
+        let body = sim.body("box").expect("the box");
+        let (heave, speed) = (body.displacement.get(up), body.velocity.get(up));
+        let force = sim.obstacle("box").expect("the box").force().get(up);
+        println!(
+            "{}, {:.4}, {:.2e}, {:+.5}, {:+.4}, {:+.2}, {:+.3}",
+            info.step,
+            info.time,
+            info.dt,
+            heave,
+            speed,
+            (speed - last) / info.dt,
+            force
+        );
+        last = speed;
+    }
 }
 
 /// The densities' values, each formatted by `f`, comma-separated.
