@@ -135,6 +135,14 @@ fn invalid_parameters_name_field_and_value() {
         }),
         ("radius_over_l0", 0.5)
     );
+    // At rₑ = l₀ the kernel w = rₑ/r − 1 is zero at the nearest neighbour: n⁰ = 0.
+    assert_eq!(
+        invalid_field(Parameters {
+            radius_over_l0: 1.0,
+            ..p
+        }),
+        ("radius_over_l0", 1.0)
+    );
     assert_eq!(
         invalid_field(Parameters {
             laplacian_radius_over_l0: 0.9,

@@ -160,6 +160,60 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// STL files as CAD tools write them: a binary file whose free-text header begins with
+/// `solid` (SolidWorks and others do this), and an ASCII file with Windows line ends,
+/// white space before a nameless `solid`, upper-case keywords and exponents. Each reads
+/// as the cube it holds.
+#[test]
+fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
+    let (lo, hi) = (DVec3::new(-0.5, 0.0, 0.25), DVec3::new(0.5, 0.75, 1.0));
+    let (v, t) = cube(lo, hi);
+    let dir = std::env::temp_dir().join(format!("mps-mesh-cad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f32v = |p: DVec3| stl_io::Vector::new([p.x as f32, p.y as f32, p.z as f32]);
+    let triangles: Vec<stl_io::Triangle> = t
+        .iter()
+        .map(|tri| stl_io::Triangle {
+            normal: stl_io::Vector::new([0.0, 0.0, 0.0]),
+            vertices: tri.map(|k| f32v(v[k as usize])),
+        })
+        .collect();
+    let mut binary = Vec::new();
+    stl_io::write_stl(&mut binary, triangles.iter()).unwrap();
+    let header = b"solid part1 exported as binary STL";
+    binary[..header.len()].copy_from_slice(header);
+    let binary_path = dir.join("binary_solid_header.stl");
+    std::fs::write(&binary_path, &binary).unwrap();
+    let mut ascii = String::from("  SOLID\r\n");
+    for tri in &t {
+        ascii.push_str("  FACET NORMAL 0.0E+00 0.0E+00 0.0E+00\r\n    OUTER LOOP\r\n");
+        for &k in tri {
+            let p = v[k as usize];
+            ascii.push_str(&format!("      VERTEX {:E} {:E} {:E}\r\n", p.x, p.y, p.z));
+        }
+        ascii.push_str("    ENDLOOP\r\n  ENDFACET\r\n");
+    }
+    ascii.push_str("ENDSOLID\r\n");
+    let ascii_path = dir.join("ascii_cad.stl");
+    std::fs::write(&ascii_path, ascii).unwrap();
+    let boxed = BoxShape::new(lo, hi);
+    for path in [&binary_path, &ascii_path] {
+        let mesh =
+            TriangleMesh::from_stl(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(mesh.triangle_count(), 12);
+        assert_relative_eq!(mesh.volume(), 0.5625, epsilon = 1e-12);
+        for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
+            // The cube's corners are exact in f32.
+            assert_relative_eq!(
+                mesh.signed_distance(p),
+                boxed.signed_distance(p),
+                epsilon = 1e-12
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn meshes_without_an_inside_are_typed_errors() {
     let (v, mut t) = cube(DVec3::ZERO, DVec3::ONE);

@@ -400,7 +400,10 @@ impl TriangleMesh {
     }
 
     /// A mesh from an STL file, binary or ASCII (vertices with identical coordinates are
-    /// merged, as STL repeats them per facet).
+    /// merged, as STL repeats them per facet). The format is read from the content, not
+    /// from the first word: a binary file whose header begins with `solid`, as many CAD
+    /// tools write it, reads as binary; an ASCII file may have a nameless `solid`, white
+    /// space before it, Windows line ends and upper-case keywords.
     ///
     /// # Errors
     ///
@@ -413,30 +416,8 @@ impl TriangleMesh {
             source: Arc::new(e),
         };
         let bytes = std::fs::read(path).map_err(read)?;
-        // A file that is neither text beginning with `solid` nor as long as the binary
-        // header's triangle count says (84 + 50 n bytes) is not STL: say so, rather than
-        // that the reader ran out of bytes.
-        let ascii = bytes.trim_ascii_start().starts_with(b"solid");
-        let binary_length = bytes
-            .get(80..84)
-            .map(|n| 84 + 50 * u64::from(u32::from_le_bytes([n[0], n[1], n[2], n[3]])));
-        if !ascii && binary_length.is_none_or(|need| (bytes.len() as u64) < need) {
-            let reason = match binary_length {
-                None => format!(
-                    "not an STL file: {} bytes, neither text beginning with `solid` nor a binary STL's 84-byte header",
-                    bytes.len()
-                ),
-                Some(need) => format!(
-                    "not an STL file, or a truncated one: a binary STL of {} triangles has {need} bytes, this file has {}",
-                    (need - 84) / 50,
-                    bytes.len()
-                ),
-            };
-            return Err(read(std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                reason,
-            )));
-        }
+        let bytes = stl_bytes(bytes)
+            .map_err(|reason| read(std::io::Error::new(std::io::ErrorKind::InvalidData, reason)))?;
         let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(read)?;
         let vertices = mesh
             .vertices
@@ -659,6 +640,47 @@ impl Surface {
         });
         (d2, q, t, feature)
     }
+}
+
+/// The bytes of an STL file as `stl_io` reads them right, or why they are not STL.
+///
+/// The format is decided here, not by the first word: a binary STL's 80-byte header is
+/// free text, and CAD exporters often begin it with `solid`, which a reader that goes
+/// by the first word takes for ASCII. A file is ASCII when it begins with `solid`
+/// (after white space) and holds no NUL byte (a binary STL's records hold zero bytes, if
+/// only in their attribute counts); its first line is then made `solid mesh` and its
+/// keywords lower case, so that a nameless `solid`, white space before it and
+/// upper-case keywords read as well. Any other file is binary, and
+/// must be as long as its triangle count says (84 + 50 n bytes); its header is blanked,
+/// so that a header beginning with `solid` is not read as ASCII.
+fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
+    let text = bytes.trim_ascii_start();
+    if text.len() >= 5 && text[..5].eq_ignore_ascii_case(b"solid") && !bytes.contains(&0) {
+        let start = bytes.len() - text.len();
+        let rest = bytes[start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(&[][..], |end| &bytes[start + end..]);
+        let mut ascii = b"solid mesh".to_vec();
+        ascii.extend(rest.iter().map(u8::to_ascii_lowercase));
+        return Ok(ascii);
+    }
+    let Some(count) = bytes.get(80..84) else {
+        return Err(format!(
+            "not an STL file: {} bytes, neither text beginning with `solid` nor a binary STL's 84-byte header",
+            bytes.len()
+        ));
+    };
+    let need = 84 + 50 * u64::from(u32::from_le_bytes([count[0], count[1], count[2], count[3]]));
+    if (bytes.len() as u64) < need {
+        return Err(format!(
+            "not an STL file, or a truncated one: a binary STL of {} triangles has {need} bytes, this file has {}",
+            (need - 84) / 50,
+            bytes.len()
+        ));
+    }
+    bytes[..80].fill(b' ');
+    Ok(bytes)
 }
 
 /// The point of triangle abc nearest to p, and which feature it lies on (Ericson 2005,

@@ -369,16 +369,16 @@ impl<V: Vector> Parameters<V> {
             "finite and >= 0",
         )?;
         check(
-            self.radius_over_l0.is_finite() && self.radius_over_l0 >= 1.0,
+            self.radius_over_l0.is_finite() && self.radius_over_l0 > 1.0,
             "radius_over_l0",
             self.radius_over_l0,
-            "finite and >= 1 (in units of l0)",
+            "finite and > 1 (in units of l0; at 1 the kernel reaches no neighbour)",
         )?;
         check(
-            self.laplacian_radius_over_l0.is_finite() && self.laplacian_radius_over_l0 >= 1.0,
+            self.laplacian_radius_over_l0.is_finite() && self.laplacian_radius_over_l0 > 1.0,
             "laplacian_radius_over_l0",
             self.laplacian_radius_over_l0,
-            "finite and >= 1 (in units of l0)",
+            "finite and > 1 (in units of l0; at 1 the kernel reaches no neighbour)",
         )?;
         let beta = self.free_surface.beta;
         check(
