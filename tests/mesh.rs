@@ -214,6 +214,36 @@ fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An OBJ file of separate triangles, each with its own three vertices (as converters
+/// from STL write them), with comments after the data: the closed cube it is, as STL's
+/// repeated vertices are.
+#[test]
+fn an_obj_of_separate_triangles_reads_as_the_closed_cube() {
+    let (lo, hi) = (DVec3::new(-0.1, 0.0, 0.0), DVec3::new(0.2, 0.3, 0.4));
+    let (v, t) = cube(lo, hi);
+    let mut obj = String::from("# a triangle soup\no cube\n");
+    for (k, tri) in t.iter().enumerate() {
+        for &c in tri {
+            // −0 where the corner is at 0: the same point.
+            let p = v[c as usize];
+            let z = if p.z == 0.0 && k % 2 == 0 { -0.0 } else { p.z };
+            obj.push_str(&format!("v {} {} {} # corner {c}\n", p.x, p.y, z));
+        }
+        obj.push_str("f -3 -2 -1 # face\n");
+    }
+    let mesh = TriangleMesh::from_obj_str(&obj).unwrap();
+    assert_eq!((mesh.triangle_count(), mesh.surface_count()), (12, 1));
+    let boxed = BoxShape::new(lo, hi);
+    assert_relative_eq!(mesh.volume(), 0.3 * 0.3 * 0.4, max_relative = 1e-12);
+    for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
+        assert_relative_eq!(
+            mesh.signed_distance(p),
+            boxed.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+}
+
 #[test]
 fn meshes_without_an_inside_are_typed_errors() {
     let (v, mut t) = cube(DVec3::ZERO, DVec3::ONE);

@@ -433,8 +433,10 @@ impl TriangleMesh {
     }
 
     /// A mesh from an OBJ file: its `v x y z` vertices and `f` faces (polygons are split
-    /// into fans; `v/vt/vn` corners and negative indices are accepted; other lines are
-    /// ignored).
+    /// into fans; `v/vt/vn` corners and negative indices are accepted; other lines, and
+    /// `#` comments, are ignored). Vertices with identical coordinates are one corner, as
+    /// in [`TriangleMesh::from_stl`], so that a file of separate triangles (a "triangle
+    /// soup", as converters from STL write) reads as the closed surface it is.
     ///
     /// # Errors
     ///
@@ -461,7 +463,8 @@ impl TriangleMesh {
                 line: n + 1,
                 reason,
             };
-            let mut words = line.split_whitespace();
+            let content = line.split('#').next().unwrap_or("");
+            let mut words = content.split_whitespace();
             match words.next() {
                 Some("v") => {
                     let c: Vec<f64> = words
@@ -497,6 +500,24 @@ impl TriangleMesh {
                     }
                 }
                 _ => {}
+            }
+        }
+        // Each corner to the first vertex at its coordinates (−0 and 0 alike); a corner
+        // out of range is left for `new` to report.
+        let mut first: HashMap<[u64; 3], u32> = HashMap::new();
+        let same: Vec<u32> = vertices
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
+                *first.entry(key).or_insert(i as u32)
+            })
+            .collect();
+        for t in &mut triangles {
+            for v in t.iter_mut() {
+                if let Some(&s) = same.get(*v as usize) {
+                    *v = s;
+                }
             }
         }
         Self::new(vertices, triangles)
