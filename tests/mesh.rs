@@ -161,8 +161,8 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
 }
 
 /// STL files as CAD tools write them: a binary file whose free-text header begins with
-/// `solid` (SolidWorks and others do this), and an ASCII file with Windows line ends,
-/// white space before a nameless `solid`, upper-case keywords and exponents. Each reads
+/// `solid` (SolidWorks and others do this), and an ASCII file with a UTF-8 byte-order
+/// mark, Windows line ends, white space before a nameless `solid`, upper-case keywords and exponents. Each reads
 /// as the cube it holds.
 #[test]
 fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
@@ -184,7 +184,7 @@ fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     binary[..header.len()].copy_from_slice(header);
     let binary_path = dir.join("binary_solid_header.stl");
     std::fs::write(&binary_path, &binary).unwrap();
-    let mut ascii = String::from("  SOLID\r\n");
+    let mut ascii = String::from("\u{feff}  SOLID\r\n");
     for tri in &t {
         ascii.push_str("  FACET NORMAL 0.0E+00 0.0E+00 0.0E+00\r\n    OUTER LOOP\r\n");
         for &k in tri {
@@ -221,7 +221,8 @@ fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
 fn an_obj_of_separate_triangles_reads_as_the_closed_cube() {
     let (lo, hi) = (DVec3::new(-0.1, 0.0, 0.0), DVec3::new(0.2, 0.3, 0.4));
     let (v, t) = cube(lo, hi);
-    let mut obj = String::from("# a triangle soup\no cube\n");
+    // With a UTF-8 byte-order mark, as some editors save text.
+    let mut obj = String::from("\u{feff}# a triangle soup\no cube\n");
     for (k, tri) in t.iter().enumerate() {
         for &c in tri {
             // −0 where the corner is at 0: the same point.

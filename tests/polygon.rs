@@ -245,6 +245,10 @@ fn profile_file_reads_as_the_profile_and_extrudes_into_a_3d_bed() {
     let read = Polygon::read_profile(&path, -0.1).unwrap();
     let given = beach();
     assert_eq!(read.points(), given.points());
+    // A spreadsheet's UTF-8 byte-order mark, no header: every point is read.
+    std::fs::write(&path, "\u{feff}0.0,0.0\r\n1.0,0.0\r\n3.0,0.1\r\n").unwrap();
+    let read = Polygon::read_profile(&path, -0.1).unwrap();
+    assert_eq!(read.points(), given.points());
     std::fs::write(&path, "x z\n0 0\n1 0 5\n").unwrap();
     assert!(matches!(
         Polygon::read_profile(&path, -0.1),

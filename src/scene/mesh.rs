@@ -434,7 +434,7 @@ impl TriangleMesh {
 
     /// A mesh from an OBJ file: its `v x y z` vertices and `f` faces (polygons are split
     /// into fans; `v/vt/vn` corners and negative indices are accepted; other lines, and
-    /// `#` comments, are ignored). Vertices with identical coordinates are one corner, as
+    /// `#` comments and a UTF-8 byte-order mark, are ignored). Vertices with identical coordinates are one corner, as
     /// in [`TriangleMesh::from_stl`], so that a file of separate triangles (a "triangle
     /// soup", as converters from STL write) reads as the closed surface it is.
     ///
@@ -458,6 +458,7 @@ impl TriangleMesh {
     /// [`MeshError::Parse`] for a line it cannot read, else as [`TriangleMesh::new`].
     pub fn from_obj_str(text: &str) -> Result<Self, MeshError> {
         let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         for (n, line) in text.lines().enumerate() {
             let fail = |reason: String| MeshError::Parse {
                 line: n + 1,
@@ -668,14 +669,17 @@ impl Surface {
 /// The format is decided here, not by the first word: a binary STL's 80-byte header is
 /// free text, and CAD exporters often begin it with `solid`, which a reader that goes
 /// by the first word takes for ASCII. A file is ASCII when it begins with `solid`
-/// (after white space) and holds no NUL byte (a binary STL's records hold zero bytes, if
+/// (after a UTF-8 byte-order mark and white space) and holds no NUL byte (a binary STL's records hold zero bytes, if
 /// only in their attribute counts); its first line is then made `solid mesh` and its
 /// keywords lower case, so that a nameless `solid`, white space before it and
 /// upper-case keywords read as well. Any other file is binary, and
 /// must be as long as its triangle count says (84 + 50 n bytes); its header is blanked,
 /// so that a header beginning with `solid` is not read as ASCII.
 fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
-    let text = bytes.trim_ascii_start();
+    let text = bytes
+        .strip_prefix(b"\xef\xbb\xbf")
+        .unwrap_or(&bytes)
+        .trim_ascii_start();
     if text.len() >= 5 && text[..5].eq_ignore_ascii_case(b"solid") && !bytes.contains(&0) {
         let start = bytes.len() - text.len();
         let rest = bytes[start..]

@@ -274,7 +274,7 @@ impl Polygon {
     /// [`Polygon::profile`] from a text file of (x, z) points, one per line, the two
     /// numbers separated by spaces, tabs or a comma; blank lines and lines beginning with
     /// `#` are skipped, and so is one line before the first point that is not numbers (a
-    /// header).
+    /// header); a UTF-8 byte-order mark at the start is ignored.
     ///
     /// # Errors
     ///
@@ -287,6 +287,9 @@ impl Polygon {
             reason: e.to_string(),
         })?;
         let (mut points, mut header) = (Vec::new(), false);
+        // A spreadsheet's UTF-8 byte-order mark is not a header: without this, the first
+        // point would be skipped as one.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             if line.is_empty() || line.starts_with('#') {
