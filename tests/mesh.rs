@@ -83,12 +83,8 @@ fn sphere_mesh_fills_the_ball_to_within_one_lattice_layer() {
     assert!(mesh.volume() < exact && mesh.volume() > 0.99 * exact);
 }
 
-#[test]
-fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
-    let (lo, hi) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.25, 0.5, 1.0));
-    let (v, t) = cube(lo, hi);
-    let dir = std::env::temp_dir().join(format!("mps-mesh-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// A binary STL of the triangles `t` on the vertices `v` (its header blank).
+fn binary_stl(v: &[DVec3], t: &[[u32; 3]]) -> Vec<u8> {
     let f32v = |p: DVec3| stl_io::Vector::new([p.x as f32, p.y as f32, p.z as f32]);
     let triangles: Vec<stl_io::Triangle> = t
         .iter()
@@ -97,21 +93,70 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
             vertices: tri.map(|k| f32v(v[k as usize])),
         })
         .collect();
-    let binary = dir.join("cube.stl");
-    let mut file = std::fs::File::create(&binary).unwrap();
-    stl_io::write_stl(&mut file, triangles.iter()).unwrap();
-    drop(file);
-    let mut ascii = String::from("solid cube\n");
-    for tri in &t {
-        ascii.push_str("facet normal 0 0 0\nouter loop\n");
+    let mut bytes = Vec::new();
+    stl_io::write_stl(&mut bytes, triangles.iter()).unwrap();
+    bytes
+}
+
+/// An ASCII STL of the triangles `t` on the vertices `v`: plain (`solid cube`, lower
+/// case, `\n`), or as some CAD tools write it (`cad`: a UTF-8 byte-order mark, white
+/// space before a nameless `SOLID`, upper-case keywords and exponents, `\r\n`).
+fn ascii_stl(v: &[DVec3], t: &[[u32; 3]], cad: bool) -> String {
+    let mut text = String::from(if cad {
+        "\u{feff}  SOLID\n"
+    } else {
+        "solid cube\n"
+    });
+    for tri in t {
+        text.push_str("  facet normal 0 0 0\n    outer loop\n");
         for &k in tri {
             let p = v[k as usize];
-            ascii.push_str(&format!("vertex {} {} {}\n", p.x, p.y, p.z));
+            let line = if cad {
+                format!("      vertex {:E} {:E} {:E}\n", p.x, p.y, p.z)
+            } else {
+                format!("      vertex {} {} {}\n", p.x, p.y, p.z)
+            };
+            text.push_str(&line);
         }
-        ascii.push_str("endloop\nendfacet\n");
+        text.push_str("    endloop\n  endfacet\n");
     }
-    ascii.push_str("endsolid cube\n");
-    std::fs::write(dir.join("cube_ascii.stl"), ascii).unwrap();
+    text.push_str("endsolid\n");
+    if cad {
+        text.to_uppercase().replace('\n', "\r\n")
+    } else {
+        text
+    }
+}
+
+/// `mesh` is the box from `lo` to `hi` (corners exact in f32): its 12 triangles, its
+/// volume, and its signed distance to round-off around it.
+fn assert_is_the_box(mesh: &TriangleMesh, lo: DVec3, hi: DVec3) {
+    let boxed = BoxShape::new(lo, hi);
+    assert_eq!(mesh.triangle_count(), 12);
+    let size = hi - lo;
+    assert_relative_eq!(
+        mesh.volume(),
+        size.x * size.y * size.z,
+        max_relative = 1e-12
+    );
+    for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
+        assert_relative_eq!(
+            mesh.signed_distance(p),
+            boxed.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+}
+
+#[test]
+fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
+    let (lo, hi) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.25, 0.5, 1.0));
+    let (v, t) = cube(lo, hi);
+    let dir = std::env::temp_dir().join(format!("mps-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let binary = dir.join("cube.stl");
+    std::fs::write(&binary, binary_stl(&v, &t)).unwrap();
+    std::fs::write(dir.join("cube_ascii.stl"), ascii_stl(&v, &t, false)).unwrap();
     let mut obj = String::new();
     for p in &v {
         obj.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
@@ -125,21 +170,12 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
         ));
     }
     std::fs::write(dir.join("cube.obj"), obj).unwrap();
-    let boxed = BoxShape::new(lo, hi);
     for mesh in [
         TriangleMesh::from_stl(&binary).unwrap(),
         TriangleMesh::from_stl(dir.join("cube_ascii.stl")).unwrap(),
         TriangleMesh::from_obj(dir.join("cube.obj")).unwrap(),
     ] {
-        assert_eq!(mesh.triangle_count(), 12);
-        for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
-            // The cube's corners are exact in f32.
-            assert_relative_eq!(
-                mesh.signed_distance(p),
-                boxed.signed_distance(p),
-                epsilon = 1e-12
-            );
-        }
+        assert_is_the_box(&mesh, lo, hi);
     }
     assert!(matches!(
         TriangleMesh::from_stl(dir.join("missing.stl")),
@@ -170,46 +206,17 @@ fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     let (v, t) = cube(lo, hi);
     let dir = std::env::temp_dir().join(format!("mps-mesh-cad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let f32v = |p: DVec3| stl_io::Vector::new([p.x as f32, p.y as f32, p.z as f32]);
-    let triangles: Vec<stl_io::Triangle> = t
-        .iter()
-        .map(|tri| stl_io::Triangle {
-            normal: stl_io::Vector::new([0.0, 0.0, 0.0]),
-            vertices: tri.map(|k| f32v(v[k as usize])),
-        })
-        .collect();
-    let mut binary = Vec::new();
-    stl_io::write_stl(&mut binary, triangles.iter()).unwrap();
+    let mut binary = binary_stl(&v, &t);
     let header = b"solid part1 exported as binary STL";
     binary[..header.len()].copy_from_slice(header);
     let binary_path = dir.join("binary_solid_header.stl");
     std::fs::write(&binary_path, &binary).unwrap();
-    let mut ascii = String::from("\u{feff}  SOLID\r\n");
-    for tri in &t {
-        ascii.push_str("  FACET NORMAL 0.0E+00 0.0E+00 0.0E+00\r\n    OUTER LOOP\r\n");
-        for &k in tri {
-            let p = v[k as usize];
-            ascii.push_str(&format!("      VERTEX {:E} {:E} {:E}\r\n", p.x, p.y, p.z));
-        }
-        ascii.push_str("    ENDLOOP\r\n  ENDFACET\r\n");
-    }
-    ascii.push_str("ENDSOLID\r\n");
     let ascii_path = dir.join("ascii_cad.stl");
-    std::fs::write(&ascii_path, ascii).unwrap();
-    let boxed = BoxShape::new(lo, hi);
+    std::fs::write(&ascii_path, ascii_stl(&v, &t, true)).unwrap();
     for path in [&binary_path, &ascii_path] {
         let mesh =
             TriangleMesh::from_stl(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(mesh.triangle_count(), 12);
-        assert_relative_eq!(mesh.volume(), 0.5625, epsilon = 1e-12);
-        for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
-            // The cube's corners are exact in f32.
-            assert_relative_eq!(
-                mesh.signed_distance(p),
-                boxed.signed_distance(p),
-                epsilon = 1e-12
-            );
-        }
+        assert_is_the_box(&mesh, lo, hi);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -233,16 +240,8 @@ fn an_obj_of_separate_triangles_reads_as_the_closed_cube() {
         obj.push_str("f -3 -2 -1 # face\n");
     }
     let mesh = TriangleMesh::from_obj_str(&obj).unwrap();
-    assert_eq!((mesh.triangle_count(), mesh.surface_count()), (12, 1));
-    let boxed = BoxShape::new(lo, hi);
-    assert_relative_eq!(mesh.volume(), 0.3 * 0.3 * 0.4, max_relative = 1e-12);
-    for p in points(lo - DVec3::splat(0.2), hi + DVec3::splat(0.2), 2_000) {
-        assert_relative_eq!(
-            mesh.signed_distance(p),
-            boxed.signed_distance(p),
-            epsilon = 1e-12
-        );
-    }
+    assert_eq!(mesh.surface_count(), 1);
+    assert_is_the_box(&mesh, lo, hi);
 }
 
 #[test]
