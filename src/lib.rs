@@ -84,6 +84,7 @@ pub mod pressure;
 pub mod scene;
 pub mod simulation;
 pub mod space;
+mod text;
 
 pub use error::{BuildError, StepError};
 pub use measure::checkpoint::CheckpointError;

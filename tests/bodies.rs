@@ -85,6 +85,63 @@ fn a_body_at_rest_changes_no_bit() {
     assert_eq!(fixed.pressures(), moving.pressures());
 }
 
+/// A drive record read from a file is the table of its rows: (t, s) along a direction,
+/// or (t, x, y[, z]); unreadable files, bad lines and a direction that is not a unit
+/// vector are typed errors.
+#[test]
+fn a_drive_record_file_is_the_table_of_its_rows() {
+    use mps::dynamics::{Motion, MotionError};
+    use mps::glam::DVec3;
+    let dir = std::env::temp_dir().join(format!("mps-drive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("paddle.csv");
+    std::fs::write(&path, "# paddle\nt [s], x [m]\n0, 0\n0.4, 0.08\n1.0, 0.1\n").unwrap();
+    let direction = DVec2::new(0.6, 0.8);
+    let read = Table::read_along(&path, direction).unwrap();
+    let given = Table::new([
+        (0.0, DVec2::ZERO),
+        (0.4, 0.08 * direction),
+        (1.0, 0.1 * direction),
+    ])
+    .unwrap();
+    assert_eq!(read, given);
+    for t in [-0.1, 0.0, 0.2, 0.4, 0.7, 1.0, 2.0] {
+        assert_eq!(read.kinematics(t), given.kinematics(t));
+    }
+    // (t, x, y, z) rows in 3D, tab-separated.
+    std::fs::write(&path, "0\t0\t0\t0\n2\t0\t0\t0.5\n").unwrap();
+    let lift = Table::<DVec3>::read(&path).unwrap();
+    let k = lift.kinematics(1.0);
+    assert_relative_eq!(k.displacement.z, 0.25, epsilon = 1e-15);
+    assert_relative_eq!(k.velocity.z, 0.25, epsilon = 1e-15);
+    // Errors: a row of the wrong length (with its line), a missing file, a direction
+    // that is not a unit vector, too few rows, times that go back.
+    std::fs::write(&path, "0 0\n1 0 0\n").unwrap();
+    assert!(matches!(
+        Table::read_along(&path, DVec2::X),
+        Err(MotionError::Parse { line: 2, .. })
+    ));
+    assert!(matches!(
+        Table::<DVec2>::read(dir.join("missing.csv")),
+        Err(MotionError::Read { .. })
+    ));
+    assert!(matches!(
+        Table::read_along(&path, DVec2::new(1.0, 1.0)),
+        Err(MotionError::InvalidField { .. })
+    ));
+    std::fs::write(&path, "t s\n0 0\n").unwrap();
+    assert!(matches!(
+        Table::read_along(&path, DVec2::X),
+        Err(MotionError::TooFewRows { rows: 1 })
+    ));
+    std::fs::write(&path, "0 0\n1 0.1\n0.5 0.2\n").unwrap();
+    assert!(matches!(
+        Table::read_along(&path, DVec2::X),
+        Err(MotionError::TimesNotIncreasing { row: 2, .. })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_body_that_leaves_the_domain_is_a_typed_error() {
     // Up at 4 m/s: the plate's top (0.3 m) reaches the domain's top (0.8 m) at 0.125 s.

@@ -8,6 +8,7 @@
 
 use crate::space::{Vector, cross, to3};
 use std::fmt;
+use std::path::Path;
 
 /// The rigid transform of a body at one instant, and its velocity.
 ///
@@ -252,6 +253,22 @@ pub enum MotionError {
         /// The previous row's time (s).
         previous: f64,
     },
+    /// A drive record's file cannot be read.
+    #[error("cannot read the motion table {path}: {reason}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A line of a drive record's file is not a row of the table.
+    #[error("motion table file line {line}: {reason}")]
+    Parse {
+        /// Line number (1 for the first).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// A value is not finite, or out of its range.
     #[error("{field} = {value} is invalid: expected {expected}")]
     InvalidField {
@@ -310,6 +327,65 @@ impl<V: Vector> Table<V> {
             displacements,
         })
     }
+
+    /// A table from a text file of rows `t d₁ … d_d` (time in s, then the displacement's
+    /// d components in m), the numbers separated by spaces, tabs or commas; blank lines,
+    /// lines beginning with `#`, one header line before the first row and a UTF-8
+    /// byte-order mark are skipped.
+    ///
+    /// # Errors
+    ///
+    /// [`MotionError::Read`] when the file cannot be read, [`MotionError::Parse`] for a
+    /// line that is not 1 + d numbers, else as [`Table::new`].
+    pub fn read(path: impl AsRef<Path>) -> Result<Self, MotionError> {
+        let rows = read_rows(path.as_ref(), 1 + V::DIM, "(t and the displacement)")?;
+        Self::new(rows.iter().map(|r| (r[0], V::from_fn(|k| r[1 + k]))))
+    }
+
+    /// A table from a text file of rows `t s`, as a wave maker's drive record is written:
+    /// the displacement s (m) along `direction` (a unit vector: the paddle's stroke, a
+    /// gate's lift) at time t (s). The file is read as by [`Table::read`].
+    ///
+    /// ```
+    /// use mps::dynamics::{Motion, Table};
+    /// use mps::glam::DVec2;
+    ///
+    /// let path = std::env::temp_dir().join(format!("mps-paddle-{}.csv", std::process::id()));
+    /// std::fs::write(&path, "t [s], stroke [m]\n0, 0\n0.5, 0.1\n1.0, 0.1\n")?;
+    /// let paddle = Table::read_along(&path, DVec2::X)?;
+    /// // Halfway through the first row's interval: 0.05 m along x, at 0.2 m/s.
+    /// let k = paddle.kinematics(0.25);
+    /// assert!((k.displacement.x - 0.05).abs() < 1e-15 && (k.velocity.x - 0.2).abs() < 1e-15);
+    /// # std::fs::remove_file(&path)?;
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// As [`Table::read`], for rows of 2 numbers; [`MotionError::InvalidField`] for a
+    /// direction that is not a finite unit vector.
+    pub fn read_along(path: impl AsRef<Path>, direction: V) -> Result<Self, MotionError> {
+        let length = direction.length();
+        if !(length.is_finite() && (length - 1.0).abs() <= 1e-9) {
+            return Err(MotionError::InvalidField {
+                field: "direction (its length)",
+                value: length,
+                expected: "a unit vector",
+            });
+        }
+        let rows = read_rows(path.as_ref(), 2, "(t, s)")?;
+        Self::new(rows.iter().map(|r| (r[0], direction * r[1])))
+    }
+}
+
+/// The rows of `columns` numbers of the text file at `path` (see [`Table::read`]).
+fn read_rows(path: &Path, columns: usize, meaning: &str) -> Result<Vec<Vec<f64>>, MotionError> {
+    let text = std::fs::read_to_string(path).map_err(|e| MotionError::Read {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    crate::text::number_rows(&text, columns, meaning)
+        .map_err(|(line, reason)| MotionError::Parse { line, reason })
 }
 
 impl<V: Vector> Motion<V> for Table<V> {

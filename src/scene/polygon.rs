@@ -286,38 +286,11 @@ impl Polygon {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;
-        let (mut points, mut header) = (Vec::new(), false);
-        // A spreadsheet's UTF-8 byte-order mark is not a header: without this, the first
-        // point would be skipped as one.
-        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-        for (n, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let words: Vec<&str> = line
-                .split(|c: char| c == ',' || c.is_whitespace())
-                .filter(|w| !w.is_empty())
-                .collect();
-            let numbers: Result<Vec<f64>, _> = words.iter().map(|w| w.parse::<f64>()).collect();
-            match numbers {
-                Ok(xz) if xz.len() == 2 => points.push(DVec2::new(xz[0], xz[1])),
-                Ok(xz) => {
-                    return Err(PolygonError::Parse {
-                        line: n + 1,
-                        reason: format!("{} numbers, expected 2 (x, z)", xz.len()),
-                    });
-                }
-                // One header line before the first point.
-                Err(_) if points.is_empty() && !header => header = true,
-                Err(e) => {
-                    return Err(PolygonError::Parse {
-                        line: n + 1,
-                        reason: format!("{line:?}: {e}"),
-                    });
-                }
-            }
-        }
+        let points = crate::text::number_rows(&text, 2, "(x, z)")
+            .map_err(|(line, reason)| PolygonError::Parse { line, reason })?
+            .into_iter()
+            .map(|xz| DVec2::new(xz[0], xz[1]))
+            .collect();
         Self::profile(points, bottom)
     }
 
