@@ -221,6 +221,24 @@ fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An ASCII STL of several solids, as a CAD assembly writes its parts: every solid is
+/// read, not only the first.
+#[test]
+fn an_ascii_stl_of_several_solids_reads_them_all() {
+    let (v, t) = cube(DVec3::ZERO, DVec3::splat(0.5));
+    let (w, u) = cube(DVec3::splat(1.0), DVec3::new(1.5, 1.25, 2.0));
+    let text = ascii_stl(&v, &t, false) + &ascii_stl(&w, &u, false);
+    let dir = std::env::temp_dir().join(format!("mps-mesh-parts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("assembly.stl");
+    std::fs::write(&path, text).unwrap();
+    let mesh = TriangleMesh::from_stl(&path).unwrap();
+    assert_eq!((mesh.triangle_count(), mesh.surface_count()), (24, 2));
+    assert_relative_eq!(mesh.volume(), 0.125 + 0.125, max_relative = 1e-12);
+    assert!(mesh.signed_distance(DVec3::new(1.25, 1.1, 1.5)) < 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// An OBJ file of separate triangles, each with its own three vertices (as converters
 /// from STL write them), with comments after the data: the closed cube it is, as STL's
 /// repeated vertices are.

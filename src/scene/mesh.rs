@@ -402,8 +402,9 @@ impl TriangleMesh {
     /// A mesh from an STL file, binary or ASCII (vertices with identical coordinates are
     /// merged, as STL repeats them per facet). The format is read from the content, not
     /// from the first word: a binary file whose header begins with `solid`, as many CAD
-    /// tools write it, reads as binary; an ASCII file may have a nameless `solid`, white
-    /// space before it, Windows line ends and upper-case keywords.
+    /// tools write it, reads as binary; an ASCII file may hold several solids (the parts
+    /// of an assembly, all read), a nameless `solid`, white space before it, Windows line
+    /// ends and upper-case keywords.
     ///
     /// # Errors
     ///
@@ -670,9 +671,10 @@ impl Surface {
 /// free text, and CAD exporters often begin it with `solid`, which a reader that goes
 /// by the first word takes for ASCII. A file is ASCII when it begins with `solid`
 /// (after a UTF-8 byte-order mark and white space) and holds no NUL byte (a binary STL's records hold zero bytes, if
-/// only in their attribute counts); its first line is then made `solid mesh` and its
-/// keywords lower case, so that a nameless `solid`, white space before it and
-/// upper-case keywords read as well. Any other file is binary, and
+/// only in their attribute counts); its facets are then put in one `solid mesh …
+/// endsolid mesh` and its keywords made lower case, so that a file of several solids
+/// (the parts of an assembly), a nameless `solid`, white space before it and upper-case
+/// keywords read as well. Any other file is binary, and
 /// must be as long as its triangle count says (84 + 50 n bytes); its header is blanked,
 /// so that a header beginning with `solid` is not read as ASCII.
 fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
@@ -681,13 +683,18 @@ fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
         .unwrap_or(&bytes)
         .trim_ascii_start();
     if text.len() >= 5 && text[..5].eq_ignore_ascii_case(b"solid") && !bytes.contains(&0) {
-        let start = bytes.len() - text.len();
-        let rest = bytes[start..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(&[][..], |end| &bytes[start + end..]);
-        let mut ascii = b"solid mesh".to_vec();
-        ascii.extend(rest.iter().map(u8::to_ascii_lowercase));
+        // One `solid` around all the facets: a CAD assembly writes a `solid … endsolid`
+        // per part, and a reader stops at the first `endsolid`.
+        let mut ascii = b"solid mesh\n".to_vec();
+        for line in text.split(|&b| b == b'\n') {
+            let line = line.to_ascii_lowercase();
+            let word = line.trim_ascii_start();
+            if !(word.starts_with(b"solid") || word.starts_with(b"endsolid")) {
+                ascii.extend_from_slice(&line);
+                ascii.push(b'\n');
+            }
+        }
+        ascii.extend_from_slice(b"endsolid mesh\n");
         return Ok(ascii);
     }
     let Some(count) = bytes.get(80..84) else {
