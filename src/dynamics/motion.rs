@@ -285,6 +285,28 @@ pub enum MotionError {
 /// maker's or a gate's drive record comes. Before the first row the body holds the first
 /// displacement, after the last one the last, at rest; between rows it moves at the
 /// rows' constant velocity.
+///
+/// A record of another quantity drives a motion through a closure: a flap wave maker
+/// hinged at its foot, from a table of its angle,
+///
+/// ```
+/// use mps::dynamics::{Kinematics, Motion, Table};
+/// use mps::glam::DVec2;
+///
+/// // The angle (rad) as the first component: 0 at rest, 0.1 rad forward after 0.5 s.
+/// let angle = Table::new([(0.0, DVec2::ZERO), (0.5, DVec2::new(-0.1, 0.0))])?;
+/// let hinge = DVec2::new(0.0, 0.0);
+/// let flap = move |t: f64| {
+///     let a = angle.kinematics(t);
+///     Kinematics::planar(hinge, DVec2::ZERO, a.displacement.x, DVec2::ZERO, a.velocity.x)
+/// };
+/// // At 0.25 s the flap's tip, 0.5 m above the hinge, has turned 0.05 rad clockwise
+/// // and moves forward at 0.5 m × 0.2 rad/s.
+/// let tip = flap.place(0.25, DVec2::new(0.0, 0.5));
+/// assert!((tip.x - 0.5 * 0.05f64.sin()).abs() < 1e-15);
+/// assert!((flap.velocity_at(0.25, tip).x - 0.5 * 0.2 * 0.05f64.cos()).abs() < 1e-15);
+/// # Ok::<(), mps::dynamics::MotionError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table<V: Vector> {
     times: Vec<f64>,
