@@ -198,8 +198,8 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
 
 /// STL files as CAD tools write them: a binary file whose free-text header begins with
 /// `solid` (SolidWorks and others do this), and an ASCII file with a UTF-8 byte-order
-/// mark, Windows line ends, white space before a nameless `solid`, upper-case keywords and exponents. Each reads
-/// as the cube it holds.
+/// mark, Windows line ends, white space before a nameless `solid`, upper-case keywords
+/// and exponents. Each reads as the cube it holds.
 #[test]
 fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     let (lo, hi) = (DVec3::new(-0.5, 0.0, 0.25), DVec3::new(0.5, 0.75, 1.0));

@@ -434,10 +434,11 @@ impl TriangleMesh {
     }
 
     /// A mesh from an OBJ file: its `v x y z` vertices and `f` faces (polygons are split
-    /// into fans; `v/vt/vn` corners and negative indices are accepted; other lines, and
-    /// `#` comments and a UTF-8 byte-order mark, are ignored). Vertices with identical coordinates are one corner, as
-    /// in [`TriangleMesh::from_stl`], so that a file of separate triangles (a "triangle
-    /// soup", as converters from STL write) reads as the closed surface it is.
+    /// into fans; `v/vt/vn` corners and negative indices are accepted; other lines, `#`
+    /// comments and a UTF-8 byte-order mark are ignored). Vertices with identical
+    /// coordinates are one corner, as in [`TriangleMesh::from_stl`], so that a file of
+    /// separate triangles (a "triangle soup", as converters from STL write) reads as the
+    /// closed surface it is.
     ///
     /// # Errors
     ///
@@ -670,11 +671,11 @@ impl Surface {
 /// The format is decided here, not by the first word: a binary STL's 80-byte header is
 /// free text, and CAD exporters often begin it with `solid`, which a reader that goes
 /// by the first word takes for ASCII. A file is ASCII when it begins with `solid`
-/// (after a UTF-8 byte-order mark and white space) and holds no NUL byte (a binary STL's records hold zero bytes, if
-/// only in their attribute counts); its facets are then put in one `solid mesh …
-/// endsolid mesh` and its keywords made lower case, so that a file of several solids
-/// (the parts of an assembly), a nameless `solid`, white space before it and upper-case
-/// keywords read as well. Any other file is binary, and
+/// (after a UTF-8 byte-order mark and white space) and holds no NUL byte (a binary
+/// STL's records hold zero bytes, if only in their attribute counts); its facets are
+/// then put in one `solid mesh … endsolid mesh` and its keywords made lower case, so
+/// that a file of several solids (the parts of an assembly), a nameless `solid`, white
+/// space before it and upper-case keywords read as well. Any other file is binary, and
 /// must be as long as its triangle count says (84 + 50 n bytes); its header is blanked,
 /// so that a header beginning with `solid` is not read as ASCII.
 fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
