@@ -197,9 +197,10 @@ fn stl_binary_and_ascii_and_obj_read_the_same_cube() {
 }
 
 /// STL files as CAD tools write them: a binary file whose free-text header begins with
-/// `solid` (SolidWorks and others do this), and an ASCII file with a UTF-8 byte-order
-/// mark, Windows line ends, white space before a nameless `solid`, upper-case keywords
-/// and exponents. Each reads as the cube it holds.
+/// `solid` (SolidWorks and others do this), one whose triangle count a streaming writer
+/// left at 0, and an ASCII file with a UTF-8 byte-order mark, Windows line ends, white
+/// space before a nameless `solid`, upper-case keywords and exponents. Each reads as
+/// the cube it holds.
 #[test]
 fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     let (lo, hi) = (DVec3::new(-0.5, 0.0, 0.25), DVec3::new(0.5, 0.75, 1.0));
@@ -211,9 +212,13 @@ fn stl_files_as_cad_tools_write_them_read_the_same_cube() {
     binary[..header.len()].copy_from_slice(header);
     let binary_path = dir.join("binary_solid_header.stl");
     std::fs::write(&binary_path, &binary).unwrap();
+    // A streaming writer leaves the triangle count at 0.
+    binary[80..84].fill(0);
+    let streamed_path = dir.join("binary_count_0.stl");
+    std::fs::write(&streamed_path, &binary).unwrap();
     let ascii_path = dir.join("ascii_cad.stl");
     std::fs::write(&ascii_path, ascii_stl(&v, &t, true)).unwrap();
-    for path in [&binary_path, &ascii_path] {
+    for path in [&binary_path, &streamed_path, &ascii_path] {
         let mesh =
             TriangleMesh::from_stl(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_is_the_box(&mesh, lo, hi);

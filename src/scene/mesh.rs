@@ -676,8 +676,10 @@ impl Surface {
 /// then put in one `solid mesh … endsolid mesh` and its keywords made lower case, so
 /// that a file of several solids (the parts of an assembly), a nameless `solid`, white
 /// space before it and upper-case keywords read as well. Any other file is binary, and
-/// must be as long as its triangle count says (84 + 50 n bytes); its header is blanked,
-/// so that a header beginning with `solid` is not read as ASCII.
+/// must be as long as its triangle count says (84 + 50 n bytes; a count of 0 in a file
+/// of whole records, as a writer that streams its triangles leaves it, is read from the
+/// length); its header is blanked, so that a header beginning with `solid` is not read
+/// as ASCII.
 fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
     let text = bytes
         .strip_prefix(b"\xef\xbb\xbf")
@@ -704,7 +706,14 @@ fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
             bytes.len()
         ));
     };
-    let need = 84 + 50 * u64::from(u32::from_le_bytes([count[0], count[1], count[2], count[3]]));
+    let mut triangles = u32::from_le_bytes([count[0], count[1], count[2], count[3]]);
+    let records = (bytes.len() as u64).saturating_sub(84);
+    if triangles == 0 && records > 0 && records % 50 == 0 {
+        // A writer that streamed the triangles left the count at 0: the length tells it.
+        triangles = u32::try_from(records / 50).unwrap_or(u32::MAX);
+        bytes[80..84].copy_from_slice(&triangles.to_le_bytes());
+    }
+    let need = 84 + 50 * u64::from(triangles);
     if (bytes.len() as u64) < need {
         return Err(format!(
             "not an STL file, or a truncated one: a binary STL of {} triangles has {need} bytes, this file has {}",
