@@ -708,7 +708,7 @@ fn stl_bytes(mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
     };
     let mut triangles = u32::from_le_bytes([count[0], count[1], count[2], count[3]]);
     let records = (bytes.len() as u64).saturating_sub(84);
-    if triangles == 0 && records > 0 && records % 50 == 0 {
+    if triangles == 0 && records > 0 && records.is_multiple_of(50) {
         // A writer that streamed the triangles left the count at 0: the length tells it.
         triangles = u32::try_from(records / 50).unwrap_or(u32::MAX);
         bytes[80..84].copy_from_slice(&triangles.to_le_bytes());
