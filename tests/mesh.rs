@@ -496,3 +496,120 @@ fn column_from_a_mesh_gives_the_built_in_column_force() {
     }
     assert!(peak > 1.0, "the bore reached the column: peak {peak} N");
 }
+
+/// A sheet over [0, 1] × [0, 0.5] of `nx` × `ny` cells, two triangles each (counter-
+/// clockwise seen from above), at height `z(x, y)`, without the cells `skip(i, j)`.
+fn sheet(
+    nx: u32,
+    ny: u32,
+    z: impl Fn(f64, f64) -> f64,
+    skip: impl Fn(u32, u32) -> bool,
+) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let mut v = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let (x, y) = (
+                f64::from(i) / f64::from(nx),
+                0.5 * f64::from(j) / f64::from(ny),
+            );
+            v.push(DVec3::new(x, y, z(x, y)));
+        }
+    }
+    let at = |i: u32, j: u32| j * (nx + 1) + i;
+    let mut t = Vec::new();
+    for j in 0..ny {
+        for i in (0..nx).filter(|&i| !skip(i, j)) {
+            t.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            t.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    (v, t)
+}
+
+/// An open terrain sheet closed down to a bottom: a flat one is the box below it (to
+/// round-off everywhere, either way its triangles run, and read from an STL file); a
+/// plane slope has the closed form inside (the depth below the nearest face plane) and
+/// its volume.
+#[test]
+fn a_terrain_sheet_is_the_solid_below_it() {
+    // Every coordinate exact in f32, so that the STL file holds the same sheet.
+    let (v, t) = sheet(16, 8, |_, _| 0.125, |_, _| false);
+    let boxed = BoxShape::new(DVec3::new(0.0, 0.0, -0.0625), DVec3::new(1.0, 0.5, 0.125));
+    let turned: Vec<[u32; 3]> = t.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    let dir = std::env::temp_dir().join(format!("mps-terrain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bed.stl");
+    std::fs::write(&path, binary_stl(&v, &t)).unwrap();
+    let (read_v, read_t) = mps::scene::mesh::read_stl(&path).unwrap();
+    for mesh in [
+        TriangleMesh::terrain(v.clone(), t.clone(), -0.0625).unwrap(),
+        TriangleMesh::terrain(v.clone(), turned, -0.0625).unwrap(),
+        TriangleMesh::terrain(read_v, read_t, -0.0625).unwrap(),
+    ] {
+        assert_eq!(mesh.surface_count(), 1);
+        assert_relative_eq!(mesh.volume(), 0.1875 * 0.5, max_relative = 1e-12);
+        for p in points(
+            DVec3::new(-0.2, -0.2, -0.25),
+            DVec3::new(1.2, 0.7, 0.3),
+            4_000,
+        ) {
+            assert_relative_eq!(
+                mesh.signed_distance(p),
+                boxed.signed_distance(p),
+                epsilon = 1e-12
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // A beach rising 1 in 10 along x from z = 0, on a bottom at z = -0.1.
+    let (v, t) = sheet(20, 10, |x, _| 0.1 * x, |_, _| false);
+    let beach = TriangleMesh::terrain(v, t, -0.1).unwrap();
+    assert_relative_eq!(beach.volume(), 0.5 * 0.15, max_relative = 1e-12);
+    let n = DVec3::new(-0.1, 0.0, 1.0).normalize();
+    for p in points(DVec3::new(0.0, 0.0, -0.1), DVec3::new(1.0, 0.5, 0.1), 4_000) {
+        let slope = (p - DVec3::ZERO).dot(n);
+        if slope >= 0.0 {
+            assert!(beach.signed_distance(p) > -1e-12, "{p}");
+            continue;
+        }
+        // Inside a convex solid: the least distance to its faces' planes.
+        let depth = [-slope, p.x, 1.0 - p.x, p.y, 0.5 - p.y, p.z + 0.1]
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        assert_relative_eq!(beach.signed_distance(p), -depth, epsilon = 1e-12);
+    }
+}
+
+/// What cannot be a terrain is a typed error naming the problem.
+#[test]
+fn a_terrain_that_cannot_be_closed_is_a_typed_error() {
+    let flat = |_: f64, _: f64| 0.1;
+    let (v, t) = sheet(4, 4, flat, |_, _| false);
+    assert!(matches!(
+        TriangleMesh::terrain(v.clone(), t.clone(), 0.1),
+        Err(MeshError::TerrainBottom { bottom: 0.1, .. })
+    ));
+    assert!(matches!(
+        TriangleMesh::terrain(v, t, f64::NAN),
+        Err(MeshError::TerrainBottom { .. })
+    ));
+    // A hole in the middle: two outlines.
+    let (v, t) = sheet(4, 4, flat, |i, j| (i, j) == (1, 1));
+    assert!(matches!(
+        TriangleMesh::terrain(v, t, 0.0),
+        Err(MeshError::TerrainOutline { loops: 2, .. })
+    ));
+    // A closed mesh has no outline.
+    let (v, t) = cube(DVec3::ZERO, DVec3::ONE);
+    assert!(matches!(
+        TriangleMesh::terrain(v, t, -1.0),
+        Err(MeshError::TerrainOutline { loops: 0, .. })
+    ));
+    // A U seen from above: its centroid lies between the arms, where the bottom's fan
+    // would fold.
+    let (v, t) = sheet(6, 6, flat, |i, j| (1..5).contains(&i) && j >= 1);
+    assert!(matches!(
+        TriangleMesh::terrain(v, t, 0.0),
+        Err(MeshError::TerrainNotStar { .. })
+    ));
+}

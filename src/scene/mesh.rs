@@ -114,6 +114,37 @@ pub enum MeshError {
         /// Triangles that run it the same way.
         count: usize,
     },
+    /// A terrain's bottom is not below one of its vertices ([`TriangleMesh::terrain`]).
+    #[error("the terrain's bottom {bottom} m is not below vertex {vertex} at {height} m")]
+    TerrainBottom {
+        /// The vertex's index.
+        vertex: usize,
+        /// Its height z (m).
+        height: f64,
+        /// The bottom asked for (m).
+        bottom: f64,
+    },
+    /// A terrain's surface has no outline, or not one closed loop
+    /// ([`TriangleMesh::terrain`]).
+    #[error("the terrain cannot be closed: {reason}")]
+    TerrainOutline {
+        /// Loops found (0 where there is none, or where the outline meets itself; 2 for
+        /// two or more).
+        loops: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A terrain's outline, seen from above, is not star-shaped about its centroid: the
+    /// bottom's fan would fold at the edge named ([`TriangleMesh::terrain`]).
+    #[error(
+        "the terrain's outline is not star-shaped about its centroid (seen from above) at the edge from {from:?} to {to:?}: close the mesh yourself and use TriangleMesh::new"
+    )]
+    TerrainNotStar {
+        /// The edge's ends.
+        from: [f64; 3],
+        /// Its other end.
+        to: [f64; 3],
+    },
 }
 
 /// The feature of a triangle nearest to a point.
@@ -411,25 +442,7 @@ impl TriangleMesh {
     /// [`MeshError::Read`] when the file cannot be read or is not STL, else as
     /// [`TriangleMesh::new`].
     pub fn from_stl(path: impl AsRef<Path>) -> Result<Self, MeshError> {
-        let path = path.as_ref();
-        let read = |e: std::io::Error| MeshError::Read {
-            path: path.display().to_string(),
-            source: Arc::new(e),
-        };
-        let bytes = std::fs::read(path).map_err(read)?;
-        let bytes = stl_bytes(bytes)
-            .map_err(|reason| read(std::io::Error::new(std::io::ErrorKind::InvalidData, reason)))?;
-        let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(read)?;
-        let vertices = mesh
-            .vertices
-            .iter()
-            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
-            .collect();
-        let triangles = mesh
-            .faces
-            .iter()
-            .map(|f| f.vertices.map(|v| v as u32))
-            .collect();
+        let (vertices, triangles) = read_stl(path)?;
         Self::new(vertices, triangles)
     }
 
@@ -459,70 +472,7 @@ impl TriangleMesh {
     ///
     /// [`MeshError::Parse`] for a line it cannot read, else as [`TriangleMesh::new`].
     pub fn from_obj_str(text: &str) -> Result<Self, MeshError> {
-        let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        for (n, line) in text.lines().enumerate() {
-            let fail = |reason: String| MeshError::Parse {
-                line: n + 1,
-                reason,
-            };
-            let content = line.split('#').next().unwrap_or("");
-            let mut words = content.split_whitespace();
-            match words.next() {
-                Some("v") => {
-                    let c: Vec<f64> = words
-                        .take(3)
-                        .map(|w| w.parse().map_err(|_| fail(format!("bad coordinate {w:?}"))))
-                        .collect::<Result<_, _>>()?;
-                    if c.len() < 3 {
-                        return Err(fail("a vertex needs three coordinates".into()));
-                    }
-                    vertices.push(DVec3::new(c[0], c[1], c[2]));
-                }
-                Some("f") => {
-                    let corners: Vec<u32> = words
-                        .map(|w| {
-                            let first = w.split('/').next().unwrap_or("");
-                            let i: i64 = first
-                                .parse()
-                                .map_err(|_| fail(format!("bad face corner {w:?}")))?;
-                            let index = if i < 0 {
-                                vertices.len() as i64 + i
-                            } else {
-                                i - 1
-                            };
-                            u32::try_from(index)
-                                .map_err(|_| fail(format!("face corner {i} out of range")))
-                        })
-                        .collect::<Result<_, _>>()?;
-                    if corners.len() < 3 {
-                        return Err(fail("a face needs three corners".into()));
-                    }
-                    for k in 1..corners.len() - 1 {
-                        triangles.push([corners[0], corners[k], corners[k + 1]]);
-                    }
-                }
-                _ => {}
-            }
-        }
-        // Each corner to the first vertex at its coordinates (−0 and 0 alike); a corner
-        // out of range is left for `new` to report.
-        let mut first: HashMap<[u64; 3], u32> = HashMap::new();
-        let same: Vec<u32> = vertices
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
-                *first.entry(key).or_insert(i as u32)
-            })
-            .collect();
-        for t in &mut triangles {
-            for v in t.iter_mut() {
-                if let Some(&s) = same.get(*v as usize) {
-                    *v = s;
-                }
-            }
-        }
+        let (vertices, triangles) = parse_obj(text)?;
         Self::new(vertices, triangles)
     }
 
@@ -664,6 +614,111 @@ impl Surface {
         });
         (d2, q, t, feature)
     }
+}
+
+/// The vertices and triangles of an STL file, binary or ASCII, read as
+/// [`TriangleMesh::from_stl`] reads them (vertices with identical coordinates merged),
+/// for a mesh that is not closed: a terrain ([`TriangleMesh::terrain`]).
+///
+/// # Errors
+///
+/// [`MeshError::Read`] when the file cannot be read or is not STL.
+pub fn read_stl(path: impl AsRef<Path>) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), MeshError> {
+    let path = path.as_ref();
+    let read = |e: std::io::Error| MeshError::Read {
+        path: path.display().to_string(),
+        source: Arc::new(e),
+    };
+    let bytes = std::fs::read(path).map_err(read)?;
+    let bytes = stl_bytes(bytes)
+        .map_err(|reason| read(std::io::Error::new(std::io::ErrorKind::InvalidData, reason)))?;
+    let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(read)?;
+    let vertices = mesh
+        .vertices
+        .iter()
+        .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+        .collect();
+    let triangles = mesh
+        .faces
+        .iter()
+        .map(|f| f.vertices.map(|v| v as u32))
+        .collect();
+    Ok((vertices, triangles))
+}
+
+/// The vertices and triangles of the text of an OBJ file, read as
+/// [`TriangleMesh::from_obj`] reads them (vertices with identical coordinates one
+/// corner), for a mesh that is not closed: a terrain ([`TriangleMesh::terrain`]).
+///
+/// # Errors
+///
+/// [`MeshError::Parse`] for a line it cannot read.
+pub fn parse_obj(text: &str) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), MeshError> {
+    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    for (n, line) in text.lines().enumerate() {
+        let fail = |reason: String| MeshError::Parse {
+            line: n + 1,
+            reason,
+        };
+        let content = line.split('#').next().unwrap_or("");
+        let mut words = content.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let c: Vec<f64> = words
+                    .take(3)
+                    .map(|w| w.parse().map_err(|_| fail(format!("bad coordinate {w:?}"))))
+                    .collect::<Result<_, _>>()?;
+                if c.len() < 3 {
+                    return Err(fail("a vertex needs three coordinates".into()));
+                }
+                vertices.push(DVec3::new(c[0], c[1], c[2]));
+            }
+            Some("f") => {
+                let corners: Vec<u32> = words
+                    .map(|w| {
+                        let first = w.split('/').next().unwrap_or("");
+                        let i: i64 = first
+                            .parse()
+                            .map_err(|_| fail(format!("bad face corner {w:?}")))?;
+                        let index = if i < 0 {
+                            vertices.len() as i64 + i
+                        } else {
+                            i - 1
+                        };
+                        u32::try_from(index)
+                            .map_err(|_| fail(format!("face corner {i} out of range")))
+                    })
+                    .collect::<Result<_, _>>()?;
+                if corners.len() < 3 {
+                    return Err(fail("a face needs three corners".into()));
+                }
+                for k in 1..corners.len() - 1 {
+                    triangles.push([corners[0], corners[k], corners[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    // Each corner to the first vertex at its coordinates (−0 and 0 alike); a corner
+    // out of range is left for `new` to report.
+    let mut first: HashMap<[u64; 3], u32> = HashMap::new();
+    let same: Vec<u32> = vertices
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
+            *first.entry(key).or_insert(i as u32)
+        })
+        .collect();
+    for t in &mut triangles {
+        for v in t.iter_mut() {
+            if let Some(&s) = same.get(*v as usize) {
+                *v = s;
+            }
+        }
+    }
+    Ok((vertices, triangles))
 }
 
 /// The bytes of an STL file as `stl_io` reads them right, or why they are not STL.

@@ -9,6 +9,7 @@ pub mod mesh;
 pub mod obstacle;
 pub(crate) mod penetration;
 pub mod polygon;
+mod terrain;
 
 pub use filling::{FluidOverlap, FluidReport, SceneReport, SolidReport};
 pub(crate) use filling::{Movement, ObstacleParticles, Solid, fill, owned, solid_distance};

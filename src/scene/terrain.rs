@@ -1,0 +1,191 @@
+//! The solid below a terrain: an open triangle mesh of a surveyed bed or a beach
+//! (bathymetry as survey and GIS tools export it, a surface and not a solid), closed by
+//! vertical walls down from its outline and a flat bottom. The 3D counterpart of
+//! [`Polygon::profile`](crate::scene::polygon::Polygon::profile).
+
+use crate::scene::mesh::{MeshError, TriangleMesh};
+use glam::{DVec2, DVec3};
+use std::collections::HashMap;
+
+impl TriangleMesh {
+    /// The solid between the open surface `vertices`, `triangles` (a terrain: one sheet
+    /// whose edge is one closed outline, its triangles consistently oriented either way)
+    /// and the plane z = `bottom` below it. The outline is walled vertically down to
+    /// the bottom, and the bottom is a fan from the centroid of the outline as seen from
+    /// above, so the outline must be star-shaped about that point (a survey's rectangle
+    /// or any convex outline is).
+    ///
+    /// ```
+    /// use mps::glam::DVec3;
+    /// use mps::scene::geometry::Shape;
+    /// use mps::scene::mesh::TriangleMesh;
+    ///
+    /// // A plane beach rising 1 in 10 along x, 1 m by 0.5 m, two triangles, on a
+    /// // bottom 0.1 m below its foot.
+    /// let v = vec![
+    ///     DVec3::new(0.0, 0.0, 0.0),
+    ///     DVec3::new(1.0, 0.0, 0.1),
+    ///     DVec3::new(1.0, 0.5, 0.1),
+    ///     DVec3::new(0.0, 0.5, 0.0),
+    /// ];
+    /// let beach = TriangleMesh::terrain(v, vec![[0, 1, 2], [0, 2, 3]], -0.1)?;
+    /// assert!((beach.volume() - 0.5 * (0.1 + 0.2) / 2.0).abs() < 1e-12);
+    /// assert!(beach.signed_distance(DVec3::new(0.5, 0.25, 0.0)) < 0.0);
+    /// assert!(beach.signed_distance(DVec3::new(0.5, 0.25, 0.1)) > 0.0);
+    /// # Ok::<(), mps::scene::mesh::MeshError>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// [`MeshError::NonFinite`] and [`MeshError::MissingVertex`] as for
+    /// [`TriangleMesh::new`]; [`MeshError::TerrainBottom`] for a bottom that is not
+    /// below every vertex; [`MeshError::TerrainOutline`] for a surface without an
+    /// outline (a closed one), with several (holes, or several sheets), or with a corner
+    /// where the outline meets itself; [`MeshError::TerrainNotStar`] for an outline
+    /// whose bottom fan would fold; else as [`TriangleMesh::new`] for the closed mesh.
+    pub fn terrain(
+        mut vertices: Vec<DVec3>,
+        mut triangles: Vec<[u32; 3]>,
+        bottom: f64,
+    ) -> Result<Self, MeshError> {
+        if let Some((vertex, p)) = vertices.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            return Err(MeshError::NonFinite {
+                vertex,
+                position: p.to_array(),
+            });
+        }
+        for (triangle, t) in triangles.iter().enumerate() {
+            if let Some(&v) = t.iter().find(|&&v| v as usize >= vertices.len()) {
+                return Err(MeshError::MissingVertex {
+                    triangle,
+                    vertex: v as usize,
+                    vertices: vertices.len(),
+                });
+            }
+        }
+        if let Some((vertex, p)) = vertices
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(bottom.is_finite() && p.z > bottom))
+        {
+            return Err(MeshError::TerrainBottom {
+                vertex,
+                height: p.z,
+                bottom,
+            });
+        }
+        // Face the sheet up: its area-weighted normal has z > 0.
+        let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
+        let up: f64 = triangles
+            .iter()
+            .map(|t| {
+                (corner(t, 1) - corner(t, 0))
+                    .cross(corner(t, 2) - corner(t, 0))
+                    .z
+            })
+            .sum();
+        if up < 0.0 {
+            for t in &mut triangles {
+                t.swap(1, 2);
+            }
+        }
+        let outline = outline(&triangles)?;
+        // The outline's centroid seen from above (its area's), and the fan's check.
+        let xy = |v: u32| vertices[v as usize].truncate();
+        let mut area = 0.0;
+        let mut moment = DVec2::ZERO;
+        for (k, &a) in outline.iter().enumerate() {
+            let (p, q) = (xy(a), xy(outline[(k + 1) % outline.len()]));
+            let cross = p.perp_dot(q);
+            area += 0.5 * cross;
+            moment += (p + q) * (cross / 6.0);
+        }
+        let centre = moment / area;
+        let size = outline
+            .iter()
+            .map(|&a| (xy(a) - centre).length_squared())
+            .fold(0.0, f64::max);
+        for (k, &a) in outline.iter().enumerate() {
+            let b = outline[(k + 1) % outline.len()];
+            let turn = (xy(a) - centre).perp_dot(xy(b) - centre);
+            if !(area > 0.0 && turn > 1e-12 * size) {
+                return Err(MeshError::TerrainNotStar {
+                    from: vertices[a as usize].to_array(),
+                    to: vertices[b as usize].to_array(),
+                });
+            }
+        }
+        // Walls: for the outline's edge a → b (as the sheet's triangles run it), the
+        // quad b, a, a', b' below it; the bottom: the fan about c' run clockwise seen
+        // from above, so that it faces down.
+        let first = vertices.len() as u32;
+        let below: HashMap<u32, u32> = outline
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| (a, first + k as u32))
+            .collect();
+        let feet: Vec<DVec3> = outline
+            .iter()
+            .map(|&a| vertices[a as usize].truncate().extend(bottom))
+            .collect();
+        vertices.extend(feet);
+        let centre_below = vertices.len() as u32;
+        vertices.push(centre.extend(bottom));
+        for (k, &a) in outline.iter().enumerate() {
+            let b = outline[(k + 1) % outline.len()];
+            let (a2, b2) = (below[&a], below[&b]);
+            triangles.push([b, a, a2]);
+            triangles.push([b, a2, b2]);
+            triangles.push([centre_below, b2, a2]);
+        }
+        Self::new(vertices, triangles)
+    }
+}
+
+/// The outline of a sheet of triangles: its edges that one triangle only runs, in the
+/// order they join, as one closed loop of vertices (a → next as the triangles run
+/// them).
+fn outline(triangles: &[[u32; 3]]) -> Result<Vec<u32>, MeshError> {
+    let mut runs: HashMap<(u32, u32), usize> = HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            *runs.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    let mut edges = 0;
+    for (&(a, b), _) in runs
+        .iter()
+        .filter(|&(&(a, b), _)| !runs.contains_key(&(b, a)))
+    {
+        edges += 1;
+        if next.insert(a, b).is_some() {
+            return Err(MeshError::TerrainOutline {
+                loops: 0,
+                reason: "the outline passes through one vertex twice",
+            });
+        }
+    }
+    let Some(&start) = next.keys().min() else {
+        return Err(MeshError::TerrainOutline {
+            loops: 0,
+            reason: "the surface has no open edge (it is closed: use TriangleMesh::new)",
+        });
+    };
+    let mut loop_ = vec![start];
+    let mut at = next[&start];
+    while at != start && loop_.len() <= edges {
+        loop_.push(at);
+        at = match next.get(&at) {
+            Some(&b) => b,
+            None => break,
+        };
+    }
+    if at != start || loop_.len() != edges {
+        return Err(MeshError::TerrainOutline {
+            loops: if loop_.len() < edges { 2 } else { 1 },
+            reason: "the outline is not one closed loop (a hole, or several sheets)",
+        });
+    }
+    Ok(loop_)
+}
