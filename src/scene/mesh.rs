@@ -225,21 +225,7 @@ impl TriangleMesh {
         if triangles.is_empty() {
             return Err(MeshError::Empty);
         }
-        if let Some((vertex, p)) = vertices.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(MeshError::NonFinite {
-                vertex,
-                position: p.to_array(),
-            });
-        }
-        for (triangle, t) in triangles.iter().enumerate() {
-            if let Some(&v) = t.iter().find(|&&v| v as usize >= vertices.len()) {
-                return Err(MeshError::MissingVertex {
-                    triangle,
-                    vertex: v as usize,
-                    vertices: vertices.len(),
-                });
-            }
-        }
+        check_corners(&vertices, &triangles)?;
         let corner = |t: &[u32; 3], k: usize| vertices[t[k] as usize];
         // Next to no area for its size: its corners on one line (or one point), whatever
         // the size of the rest of the mesh.
@@ -614,6 +600,27 @@ impl Surface {
         });
         (d2, q, t, feature)
     }
+}
+
+/// Every vertex finite, every triangle's corners among the vertices; else the error
+/// naming the first that is not.
+pub(crate) fn check_corners(vertices: &[DVec3], triangles: &[[u32; 3]]) -> Result<(), MeshError> {
+    if let Some((vertex, p)) = vertices.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(MeshError::NonFinite {
+            vertex,
+            position: p.to_array(),
+        });
+    }
+    for (triangle, t) in triangles.iter().enumerate() {
+        if let Some(&v) = t.iter().find(|&&v| v as usize >= vertices.len()) {
+            return Err(MeshError::MissingVertex {
+                triangle,
+                vertex: v as usize,
+                vertices: vertices.len(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The vertices and triangles of an STL file, binary or ASCII, read as

@@ -3,7 +3,7 @@
 //! vertical walls down from its outline and a flat bottom. The 3D counterpart of
 //! [`Polygon::profile`](crate::scene::polygon::Polygon::profile).
 
-use crate::scene::mesh::{MeshError, TriangleMesh};
+use crate::scene::mesh::{MeshError, TriangleMesh, check_corners};
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
 
@@ -48,21 +48,7 @@ impl TriangleMesh {
         mut triangles: Vec<[u32; 3]>,
         bottom: f64,
     ) -> Result<Self, MeshError> {
-        if let Some((vertex, p)) = vertices.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(MeshError::NonFinite {
-                vertex,
-                position: p.to_array(),
-            });
-        }
-        for (triangle, t) in triangles.iter().enumerate() {
-            if let Some(&v) = t.iter().find(|&&v| v as usize >= vertices.len()) {
-                return Err(MeshError::MissingVertex {
-                    triangle,
-                    vertex: v as usize,
-                    vertices: vertices.len(),
-                });
-            }
-        }
+        check_corners(&vertices, &triangles)?;
         if let Some((vertex, p)) = vertices
             .iter()
             .enumerate()
