@@ -613,3 +613,106 @@ fn a_terrain_that_cannot_be_closed_is_a_typed_error() {
         Err(MeshError::TerrainNotStar { .. })
     ));
 }
+
+/// A grid of heights is the terrain of the sheet through them (the same triangles), and
+/// an ESRI ASCII grid file, its rows from the north, is that grid; a grid with a
+/// missing value, or a file whose header or count is wrong, is a typed error.
+#[test]
+fn a_height_grid_and_an_esri_grid_file_are_the_terrain_through_their_heights() {
+    use mps::glam::DVec2;
+    let z = |x: f64, y: f64| 0.1 + 0.1 * x + 0.05 * y;
+    let (v, t) = sheet(16, 8, z, |_, _| false);
+    let heights: Vec<f64> = v.iter().map(|p| p.z).collect();
+    let spacing = DVec2::new(1.0 / 16.0, 0.5 / 8.0);
+    let grid = TriangleMesh::height_grid(DVec2::ZERO, spacing, 17, &heights, -0.1).unwrap();
+    let sheet_terrain = TriangleMesh::terrain(v, t, -0.1).unwrap();
+    // The bed's volume above the bottom: 0.5 × ∫ (z + 0.1) dx, z linear.
+    assert_relative_eq!(
+        grid.volume(),
+        0.5 * (0.2 + 0.05 + 0.0125),
+        max_relative = 1e-12
+    );
+    let probes = points(
+        DVec3::new(-0.1, -0.1, -0.2),
+        DVec3::new(1.1, 0.6, 0.4),
+        2_000,
+    );
+    for &p in &probes {
+        assert_eq!(grid.signed_distance(p), sheet_terrain.signed_distance(p));
+    }
+    // The same heights as an ESRI ASCII grid of square cells 1/16 m, its lower-left
+    // corner half a cell below and left of the first height.
+    let cell = 1.0 / 16.0;
+    let square = DVec2::splat(cell);
+    let (columns, rows) = (17, 9);
+    let on_squares: Vec<f64> = (0..columns * rows)
+        .map(|k| z((k % columns) as f64 * cell, (k / columns) as f64 * cell))
+        .collect();
+    let expected =
+        TriangleMesh::height_grid(DVec2::ZERO, square, columns, &on_squares, -0.1).unwrap();
+    let mut text = format!(
+        "NCOLS {columns}\nNROWS {rows}\nXLLCORNER {}\nYLLCORNER {}\nCELLSIZE {cell}\nNODATA_VALUE -9999\n",
+        -0.5 * cell,
+        -0.5 * cell
+    );
+    for row in on_squares.chunks(columns).rev() {
+        let line: Vec<String> = row.iter().map(|h| h.to_string()).collect();
+        text.push_str(&line.join(" "));
+        text.push('\n');
+    }
+    let dir = std::env::temp_dir().join(format!("mps-grid-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bed.asc");
+    std::fs::write(&path, &text).unwrap();
+    let read = TriangleMesh::from_esri_grid(&path, -0.1).unwrap();
+    for &p in &probes {
+        assert_relative_eq!(
+            read.signed_distance(p),
+            expected.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
+    // Cell centres given instead of corners: the same grid.
+    let centred = text
+        .replace(&format!("XLLCORNER {}", -0.5 * cell), "xllcenter 0")
+        .replace(&format!("YLLCORNER {}", -0.5 * cell), "yllcenter 0");
+    std::fs::write(&path, &centred).unwrap();
+    let read = TriangleMesh::from_esri_grid(&path, -0.1).unwrap();
+    assert_relative_eq!(read.volume(), expected.volume(), max_relative = 1e-12);
+    // A missing value, named by its row in the file and its column.
+    let lines: Vec<&str> = text.lines().collect();
+    let mut gap = lines.clone();
+    let second = lines[7].replacen(&on_squares[7 * columns].to_string(), "-9999", 1);
+    gap[7] = second.as_str();
+    std::fs::write(&path, gap.join("\n")).unwrap();
+    let message = TriangleMesh::from_esri_grid(&path, -0.1)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("row 2 of the file (from the top), column 1"),
+        "{message}"
+    );
+    // Too few heights, a header without its cell size.
+    std::fs::write(&path, lines[..lines.len() - 1].join("\n")).unwrap();
+    assert!(matches!(
+        TriangleMesh::from_esri_grid(&path, -0.1),
+        Err(MeshError::TerrainGrid { .. })
+    ));
+    std::fs::write(&path, text.replace(&format!("CELLSIZE {cell}\n"), "")).unwrap();
+    let message = TriangleMesh::from_esri_grid(&path, -0.1)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("`cellsize`"), "{message}");
+    let _ = std::fs::remove_dir_all(&dir);
+    // A grid with a value that is not finite, or too few rows.
+    let mut holed = heights.clone();
+    holed[1] = f64::NAN;
+    let message = TriangleMesh::height_grid(DVec2::ZERO, spacing, 17, &holed, -0.1)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("column 1, row 0"), "{message}");
+    assert!(matches!(
+        TriangleMesh::height_grid(DVec2::ZERO, spacing, 17, &heights[..17], -0.1),
+        Err(MeshError::TerrainGrid { .. })
+    ));
+}

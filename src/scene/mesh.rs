@@ -134,6 +134,13 @@ pub enum MeshError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// A grid of heights, or an ESRI ASCII grid file, is not one that can be closed
+    /// ([`TriangleMesh::height_grid`], [`TriangleMesh::from_esri_grid`]).
+    #[error("the height grid cannot be a terrain: {reason}")]
+    TerrainGrid {
+        /// What is wrong, and where.
+        reason: String,
+    },
     /// A terrain's outline, seen from above, is not star-shaped about its centroid: the
     /// bottom's fan would fold at the edge named ([`TriangleMesh::terrain`]).
     #[error(

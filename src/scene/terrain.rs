@@ -1,11 +1,14 @@
 //! The solid below a terrain: an open triangle mesh of a surveyed bed or a beach
 //! (bathymetry as survey and GIS tools export it, a surface and not a solid), closed by
-//! vertical walls down from its outline and a flat bottom. The 3D counterpart of
+//! vertical walls down from its outline and a flat bottom; or below a grid of heights
+//! (a digital elevation model, from an ESRI ASCII grid file). The 3D counterpart of
 //! [`Polygon::profile`](crate::scene::polygon::Polygon::profile).
 
 use crate::scene::mesh::{MeshError, TriangleMesh, check_corners};
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
 
 impl TriangleMesh {
     /// The solid between the open surface `vertices`, `triangles` (a terrain: one sheet
@@ -174,4 +177,151 @@ fn outline(triangles: &[[u32; 3]]) -> Result<Vec<u32>, MeshError> {
         });
     }
     Ok(loop_)
+}
+
+impl TriangleMesh {
+    /// The solid below a grid of heights, closed down to z = `bottom` as
+    /// [`TriangleMesh::terrain`] closes a sheet: `heights[j * columns + i]` is the bed's
+    /// height z (m) at (x₀ + i Δx, y₀ + j Δy), `origin` = (x₀, y₀), `spacing` = (Δx, Δy);
+    /// each cell is two triangles, split along its diagonal from (i, j) to (i + 1, j + 1).
+    ///
+    /// # Errors
+    ///
+    /// [`MeshError::TerrainGrid`] for fewer than 2 × 2 heights, a count that is not a
+    /// whole number of rows, a spacing or origin that is not finite and positive, or a
+    /// height that is not finite (a survey's missing value, named by its column and
+    /// row); else as [`TriangleMesh::terrain`].
+    pub fn height_grid(
+        origin: DVec2,
+        spacing: DVec2,
+        columns: usize,
+        heights: &[f64],
+        bottom: f64,
+    ) -> Result<Self, MeshError> {
+        let grid = |reason: String| MeshError::TerrainGrid { reason };
+        if columns < 2 || heights.len() < 2 * columns || !heights.len().is_multiple_of(columns) {
+            return Err(grid(format!(
+                "{} heights in rows of {columns}: need 2 rows of 2 or more, all full",
+                heights.len()
+            )));
+        }
+        if !(origin.is_finite() && spacing.is_finite() && spacing.min_element() > 0.0) {
+            return Err(grid(format!(
+                "origin {origin} and spacing {spacing}: need finite, and spacing > 0"
+            )));
+        }
+        if let Some(k) = heights.iter().position(|h| !h.is_finite()) {
+            return Err(grid(format!(
+                "the height at column {}, row {} is {} (a missing value?)",
+                k % columns,
+                k / columns,
+                heights[k]
+            )));
+        }
+        let rows = heights.len() / columns;
+        let vertices = heights
+            .iter()
+            .enumerate()
+            .map(|(k, &z)| {
+                let (i, j) = ((k % columns) as f64, (k / columns) as f64);
+                DVec3::new(origin.x + i * spacing.x, origin.y + j * spacing.y, z)
+            })
+            .collect();
+        let at = |i: usize, j: usize| (j * columns + i) as u32;
+        let mut triangles = Vec::with_capacity(2 * (columns - 1) * (rows - 1));
+        for j in 0..rows - 1 {
+            for i in 0..columns - 1 {
+                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        Self::terrain(vertices, triangles, bottom)
+    }
+}
+
+impl TriangleMesh {
+    /// [`TriangleMesh::height_grid`] from an ESRI ASCII grid file (`.asc`, as GIS tools
+    /// and bathymetry services export a digital elevation model): the header's `ncols`,
+    /// `nrows`, `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize` and
+    /// the optional `nodata_value` (any case), then `nrows` rows of `ncols` heights, the
+    /// northernmost (largest y) first. The heights sit at the cells' centres.
+    ///
+    /// # Errors
+    ///
+    /// [`MeshError::Read`] when the file cannot be read; [`MeshError::TerrainGrid`] for a
+    /// header or a height it cannot read, a count of heights that is not `ncols` ×
+    /// `nrows`, or a cell that holds the no-data value (named by its row in the file and
+    /// its column); else as [`TriangleMesh::height_grid`].
+    pub fn from_esri_grid(path: impl AsRef<Path>, bottom: f64) -> Result<Self, MeshError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| MeshError::Read {
+            path: path.display().to_string(),
+            source: Arc::new(e),
+        })?;
+        let grid = |reason: String| MeshError::TerrainGrid { reason };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+        let mut header: HashMap<String, f64> = HashMap::new();
+        let mut heights = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            let mut words = line.split_whitespace().peekable();
+            let Some(&first) = words.peek() else { continue };
+            if heights.is_empty() && first.parse::<f64>().is_err() {
+                let value = words.nth(1).and_then(|w| w.parse::<f64>().ok());
+                let Some(value) = value else {
+                    return Err(grid(format!("line {}: {line:?} is not `key value`", n + 1)));
+                };
+                header.insert(first.to_ascii_lowercase(), value);
+                continue;
+            }
+            for w in words {
+                let h = w
+                    .parse::<f64>()
+                    .map_err(|_| grid(format!("line {}: {w:?} is not a height", n + 1)))?;
+                heights.push(h);
+            }
+        }
+        let key = |k: &str| {
+            header
+                .get(k)
+                .copied()
+                .ok_or_else(|| grid(format!("the header has no `{k}`")))
+        };
+        let whole = |k: &str| {
+            key(k).and_then(|v| {
+                (v.fract() == 0.0 && v >= 2.0)
+                    .then_some(v as usize)
+                    .ok_or_else(|| grid(format!("`{k}` = {v}: need a whole number >= 2")))
+            })
+        };
+        let (columns, rows, cell) = (whole("ncols")?, whole("nrows")?, key("cellsize")?);
+        let corner = |axis: &str| match (
+            header.get(&format!("{axis}llcorner")),
+            header.get(&format!("{axis}llcenter")),
+        ) {
+            (Some(&c), _) => Ok(c + 0.5 * cell),
+            (None, Some(&c)) => Ok(c),
+            (None, None) => Err(grid(format!(
+                "the header has no `{axis}llcorner` or `{axis}llcenter`"
+            ))),
+        };
+        let origin = DVec2::new(corner("x")?, corner("y")?);
+        if heights.len() != columns * rows {
+            return Err(grid(format!(
+                "{} heights, where ncols × nrows = {columns} × {rows}",
+                heights.len()
+            )));
+        }
+        if let Some(nodata) = header.get("nodata_value")
+            && let Some(k) = heights.iter().position(|h| h == nodata)
+        {
+            return Err(grid(format!(
+                "row {} of the file (from the top), column {}, holds the no-data value {nodata}: a grid with gaps cannot be closed",
+                k / columns + 1,
+                k % columns + 1
+            )));
+        }
+        // The file runs from the north; the grid from the south.
+        let south_first: Vec<f64> = heights.chunks(columns).rev().flatten().copied().collect();
+        Self::height_grid(origin, DVec2::splat(cell), columns, &south_first, bottom)
+    }
 }
