@@ -679,6 +679,30 @@ fn a_height_grid_and_an_esri_grid_file_are_the_terrain_through_their_heights() {
     std::fs::write(&path, &centred).unwrap();
     let read = TriangleMesh::from_esri_grid(&path, -0.1).unwrap();
     assert_relative_eq!(read.volume(), expected.volume(), max_relative = 1e-12);
+    // Cells `dx` by `dy` (GDAL's header for cells that are not square), here half as
+    // long in y: the same heights on a grid squeezed in y, its first height a quarter
+    // cell above the corner.
+    let rectangular = text.replace(
+        &format!("CELLSIZE {cell}\n"),
+        &format!("dx {cell}\ndy {}\n", 0.5 * cell),
+    );
+    std::fs::write(&path, &rectangular).unwrap();
+    let read = TriangleMesh::from_esri_grid(&path, -0.1).unwrap();
+    let squeezed = TriangleMesh::height_grid(
+        DVec2::new(0.0, -0.25 * cell),
+        DVec2::new(cell, 0.5 * cell),
+        columns,
+        &on_squares,
+        -0.1,
+    )
+    .unwrap();
+    for &p in &probes {
+        assert_relative_eq!(
+            read.signed_distance(p),
+            squeezed.signed_distance(p),
+            epsilon = 1e-12
+        );
+    }
     // A missing value, named by its row in the file and its column.
     let lines: Vec<&str> = text.lines().collect();
     let mut gap = lines.clone();

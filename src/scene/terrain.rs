@@ -242,9 +242,10 @@ impl TriangleMesh {
 impl TriangleMesh {
     /// [`TriangleMesh::height_grid`] from an ESRI ASCII grid file (`.asc`, as GIS tools
     /// and bathymetry services export a digital elevation model): the header's `ncols`,
-    /// `nrows`, `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize` and
-    /// the optional `nodata_value` (any case), then `nrows` rows of `ncols` heights, the
-    /// northernmost (largest y) first. The heights sit at the cells' centres.
+    /// `nrows`, `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize` (or
+    /// `dx` and `dy`, for cells that are not square) and the optional `nodata_value`
+    /// (any case), then `nrows` rows of `ncols` heights, the northernmost (largest y)
+    /// first. The heights sit at the cells' centres.
     ///
     /// # Errors
     ///
@@ -293,18 +294,24 @@ impl TriangleMesh {
                     .ok_or_else(|| grid(format!("`{k}` = {v}: need a whole number >= 2")))
             })
         };
-        let (columns, rows, cell) = (whole("ncols")?, whole("nrows")?, key("cellsize")?);
-        let corner = |axis: &str| match (
+        let (columns, rows) = (whole("ncols")?, whole("nrows")?);
+        // Square cells of `cellsize`, or `dx` by `dy` (as GDAL writes cells that are not
+        // square).
+        let cell = match (header.get("dx"), header.get("dy")) {
+            (Some(&dx), Some(&dy)) if !header.contains_key("cellsize") => DVec2::new(dx, dy),
+            _ => DVec2::splat(key("cellsize")?),
+        };
+        let corner = |axis: &str, size: f64| match (
             header.get(&format!("{axis}llcorner")),
             header.get(&format!("{axis}llcenter")),
         ) {
-            (Some(&c), _) => Ok(c + 0.5 * cell),
+            (Some(&c), _) => Ok(c + 0.5 * size),
             (None, Some(&c)) => Ok(c),
             (None, None) => Err(grid(format!(
                 "the header has no `{axis}llcorner` or `{axis}llcenter`"
             ))),
         };
-        let origin = DVec2::new(corner("x")?, corner("y")?);
+        let origin = DVec2::new(corner("x", cell.x)?, corner("y", cell.y)?);
         if heights.len() != columns * rows {
             return Err(grid(format!(
                 "{} heights, where ncols × nrows = {columns} × {rows}",
@@ -322,6 +329,6 @@ impl TriangleMesh {
         }
         // The file runs from the north; the grid from the south.
         let south_first: Vec<f64> = heights.chunks(columns).rev().flatten().copied().collect();
-        Self::height_grid(origin, DVec2::splat(cell), columns, &south_first, bottom)
+        Self::height_grid(origin, cell, columns, &south_first, bottom)
     }
 }
