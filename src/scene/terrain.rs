@@ -6,7 +6,7 @@
 
 use crate::scene::mesh::{MeshError, TriangleMesh, check_corners};
 use glam::{DVec2, DVec3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -107,12 +107,8 @@ impl TriangleMesh {
         // Walls: for the outline's edge a → b (as the sheet's triangles run it), the
         // quad b, a, a', b' below it; the bottom: the fan about c' run clockwise seen
         // from above, so that it faces down.
+        // The foot of outline vertex k is vertex `first + k`.
         let first = vertices.len() as u32;
-        let below: HashMap<u32, u32> = outline
-            .iter()
-            .enumerate()
-            .map(|(k, &a)| (a, first + k as u32))
-            .collect();
         let feet: Vec<DVec3> = outline
             .iter()
             .map(|&a| vertices[a as usize].truncate().extend(bottom))
@@ -120,66 +116,17 @@ impl TriangleMesh {
         vertices.extend(feet);
         let centre_below = vertices.len() as u32;
         vertices.push(centre.extend(bottom));
+        let n = outline.len();
         for (k, &a) in outline.iter().enumerate() {
-            let b = outline[(k + 1) % outline.len()];
-            let (a2, b2) = (below[&a], below[&b]);
+            let b = outline[(k + 1) % n];
+            let (a2, b2) = (first + k as u32, first + ((k + 1) % n) as u32);
             triangles.push([b, a, a2]);
             triangles.push([b, a2, b2]);
             triangles.push([centre_below, b2, a2]);
         }
         Self::new(vertices, triangles)
     }
-}
 
-/// The outline of a sheet of triangles: its edges that one triangle only runs, in the
-/// order they join, as one closed loop of vertices (a → next as the triangles run
-/// them).
-fn outline(triangles: &[[u32; 3]]) -> Result<Vec<u32>, MeshError> {
-    let mut runs: HashMap<(u32, u32), usize> = HashMap::new();
-    for t in triangles {
-        for k in 0..3 {
-            *runs.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
-        }
-    }
-    let mut next: HashMap<u32, u32> = HashMap::new();
-    let mut edges = 0;
-    for (&(a, b), _) in runs
-        .iter()
-        .filter(|&(&(a, b), _)| !runs.contains_key(&(b, a)))
-    {
-        edges += 1;
-        if next.insert(a, b).is_some() {
-            return Err(MeshError::TerrainOutline {
-                loops: 0,
-                reason: "the outline passes through one vertex twice",
-            });
-        }
-    }
-    let Some(&start) = next.keys().min() else {
-        return Err(MeshError::TerrainOutline {
-            loops: 0,
-            reason: "the surface has no open edge (it is closed: use TriangleMesh::new)",
-        });
-    };
-    let mut loop_ = vec![start];
-    let mut at = next[&start];
-    while at != start && loop_.len() <= edges {
-        loop_.push(at);
-        at = match next.get(&at) {
-            Some(&b) => b,
-            None => break,
-        };
-    }
-    if at != start || loop_.len() != edges {
-        return Err(MeshError::TerrainOutline {
-            loops: if loop_.len() < edges { 2 } else { 1 },
-            reason: "the outline is not one closed loop (a hole, or several sheets)",
-        });
-    }
-    Ok(loop_)
-}
-
-impl TriangleMesh {
     /// The solid below a grid of heights, closed down to z = `bottom` as
     /// [`TriangleMesh::terrain`] closes a sheet: `heights[j * columns + i]` is the bed's
     /// height z (m) at (x₀ + i Δx, y₀ + j Δy), `origin` = (x₀, y₀), `spacing` = (Δx, Δy);
@@ -188,8 +135,8 @@ impl TriangleMesh {
     /// # Errors
     ///
     /// [`MeshError::TerrainGrid`] for fewer than 2 × 2 heights, a count that is not a
-    /// whole number of rows, a spacing or origin that is not finite and positive, or a
-    /// height that is not finite (a survey's missing value, named by its column and
+    /// whole number of rows, an origin that is not finite, a spacing that is not finite
+    /// and positive, or a height that is not finite (a survey's missing value, named by its column and
     /// row); else as [`TriangleMesh::terrain`].
     pub fn height_grid(
         origin: DVec2,
@@ -237,9 +184,7 @@ impl TriangleMesh {
         }
         Self::terrain(vertices, triangles, bottom)
     }
-}
 
-impl TriangleMesh {
     /// [`TriangleMesh::height_grid`] from an ESRI ASCII grid file (`.asc`, as GIS tools
     /// and bathymetry services export a digital elevation model): the header's `ncols`,
     /// `nrows`, `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize` (or
@@ -331,4 +276,47 @@ impl TriangleMesh {
         let south_first: Vec<f64> = heights.chunks(columns).rev().flatten().copied().collect();
         Self::height_grid(origin, cell, columns, &south_first, bottom)
     }
+}
+
+/// The outline of a sheet of triangles: its edges that one triangle only runs, in the
+/// order they join, as one closed loop of vertices (a → next as the triangles run
+/// them).
+fn outline(triangles: &[[u32; 3]]) -> Result<Vec<u32>, MeshError> {
+    let runs: HashSet<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .collect();
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    let mut edges = 0;
+    for &(a, b) in runs.iter().filter(|&&(a, b)| !runs.contains(&(b, a))) {
+        edges += 1;
+        if next.insert(a, b).is_some() {
+            return Err(MeshError::TerrainOutline {
+                loops: 0,
+                reason: "the outline passes through one vertex twice",
+            });
+        }
+    }
+    let Some(&start) = next.keys().min() else {
+        return Err(MeshError::TerrainOutline {
+            loops: 0,
+            reason: "the surface has no open edge (it is closed: use TriangleMesh::new)",
+        });
+    };
+    let mut loop_ = vec![start];
+    let mut at = next[&start];
+    while at != start && loop_.len() <= edges {
+        loop_.push(at);
+        at = match next.get(&at) {
+            Some(&b) => b,
+            None => break,
+        };
+    }
+    if at != start || loop_.len() != edges {
+        return Err(MeshError::TerrainOutline {
+            loops: if loop_.len() < edges { 2 } else { 1 },
+            reason: "the outline is not one closed loop (a hole, or several sheets)",
+        });
+    }
+    Ok(loop_)
 }
