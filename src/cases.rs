@@ -362,3 +362,175 @@ pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V
             )
         })
 }
+
+/// The sloshing tank of [`sloshing_tank_2d`]: a rectangular tank `length` long, filled to
+/// `depth`, swayed along x by x_T(t) = a (1 − cos ωt) for `cycles` periods of the drive
+/// and then held still where the drive left it (back at x_T = 0 after whole cycles), so
+/// that the water first follows the drive and then sloshes freely.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SloshingTank {
+    /// The tank's inner length L (m).
+    pub length: f64,
+    /// The still water's depth h (m).
+    pub depth: f64,
+    /// The drive's amplitude a (m): the tank moves between x = 0 and 2a.
+    pub amplitude: f64,
+    /// The drive's angular frequency ω (rad/s); `None` drives at the first natural
+    /// frequency ω₁ ([`SloshingTank::natural_frequency`]).
+    pub frequency: Option<f64>,
+    /// How many periods 2π/ω the drive lasts.
+    pub cycles: f64,
+    /// Particle spacing l₀ (m).
+    pub l0: f64,
+}
+
+impl Default for SloshingTank {
+    /// The repository's sloshing rung: L = 0.6 m, h = 0.15 m (h/L = 0.25), one period
+    /// of the drive at ω₁ with a = 5 mm, l₀ = 5 mm (h/30).
+    fn default() -> Self {
+        Self {
+            length: 0.6,
+            depth: 0.15,
+            amplitude: 0.005,
+            frequency: None,
+            cycles: 1.0,
+            l0: 0.005,
+        }
+    }
+}
+
+/// g of the sloshing case's theory (m/s²), the library's default gravity.
+const SLOSHING_G: f64 = 9.81;
+
+impl SloshingTank {
+    /// The n-th natural frequency of linear sloshing, ωₙ² = g kₙ tanh(kₙ h), kₙ = nπ/L
+    /// (rad/s; g = 9.81 m/s²). Sway excites the odd modes only.
+    pub fn natural_frequency(&self, n: u32) -> f64 {
+        let k = f64::from(n) * std::f64::consts::PI / self.length;
+        (SLOSHING_G * k * (k * self.depth).tanh()).sqrt()
+    }
+
+    /// The drive's angular frequency ω (rad/s).
+    pub fn drive_frequency(&self) -> f64 {
+        self.frequency.unwrap_or_else(|| self.natural_frequency(1))
+    }
+
+    /// When the drive stops (s): `cycles` periods of 2π/ω.
+    pub fn drive_end(&self) -> f64 {
+        self.cycles * std::f64::consts::TAU / self.drive_frequency()
+    }
+
+    /// The tank's displacement x_T(t) and velocity ẋ_T(t) along x (m, m/s): at rest
+    /// before t = 0 and after the drive's end, where the drive left it.
+    pub fn sway(&self, t: f64) -> (f64, f64) {
+        let w = self.drive_frequency();
+        let driven = (0.0..=self.drive_end()).contains(&t);
+        let (s, c) = (w * t.clamp(0.0, self.drive_end())).sin_cos();
+        let speed = if driven { self.amplitude * w * s } else { 0.0 };
+        (self.amplitude * (1.0 - c), speed)
+    }
+
+    /// The free-surface elevation η (m) of linear potential theory at `x` (m from the
+    /// tank's left wall, in the tank's frame) at time `t` (s), the water at rest at
+    /// t = 0: η = Σₙ ηₙ(t) cos(kₙ x) over the odd modes n ≤ 99, where
+    /// η̈ₙ + ωₙ² ηₙ = (ωₙ²/g) (4L/(n²π²)) ẍ_T (the linear modal equations of sway,
+    /// after Faltinsen 1978 and Faltinsen & Timokha 2009, ch. 5), solved in closed form
+    /// (Duhamel's integral of ẍ_T = a ω² cos ωt up to the drive's end; exact at
+    /// resonance, ω = ωₙ, too). Positive η at the left wall while the tank accelerates
+    /// towards +x.
+    pub fn linear_elevation(&self, x: f64, t: f64) -> f64 {
+        let w = self.drive_frequency();
+        let s = t.clamp(0.0, self.drive_end());
+        // s sin(A − e s/2) sinc(e s/2) = ∫₀ˢ sin(A − e τ) dτ, without a 0/0 at e = 0.
+        let integral = |a: f64, e: f64| {
+            let half = 0.5 * e * s;
+            let sinc = if half.abs() < 1e-8 {
+                1.0
+            } else {
+                half.sin() / half
+            };
+            s * (a - half).sin() * sinc
+        };
+        (1..100)
+            .step_by(2)
+            .map(|n| {
+                let wn = self.natural_frequency(n);
+                let k = f64::from(n) * std::f64::consts::PI / self.length;
+                let forcing = wn * wn / SLOSHING_G * 4.0 * self.length
+                    / (f64::from(n * n) * std::f64::consts::PI.powi(2))
+                    * self.amplitude
+                    * w
+                    * w;
+                // ∫₀ˢ cos(ωτ) sin(ωₙ(t − τ)) dτ, as half the sum of two sines' integrals.
+                let duhamel = 0.5 * (integral(wn * t, wn - w) + integral(wn * t, wn + w));
+                forcing * duhamel / wn * (k * x).cos()
+            })
+            .sum()
+    }
+}
+
+/// A 2D sloshing tank: still water h deep in a tank L long and 2h high (the moving
+/// obstacle `tank`, walls 4 l₀ thick) that the [`SloshingTank`]'s drive sways along x,
+/// with two water-level gauges carried by the tank, `left` and `right`, l₀ inside its
+/// end walls ([`Probe::carried_by`]; each reads the highest fluid particle within l₀ of
+/// its line). The pressure gradient is the piezometric form
+/// ([`GradientForm::MinimumPiezometric`]): with the minimum-pressure form the free
+/// sloshing's height fell to a third in four periods at h/30, where the piezometric form
+/// kept it within 25% of linear theory and its period within 1% (docs/validation.md,
+/// "Sloshing in a swayed tank"). The domain holds the tank's path and reaches 4h up; a
+/// particle thrown out of it is removed and counted ([`Outflow::Remove`]).
+///
+/// # Errors
+///
+/// [`BuildError::InvalidParameter`](crate::BuildError::InvalidParameter) naming the
+/// field for a length, depth, amplitude, frequency, number of cycles or l₀ that is not
+/// finite and positive.
+pub fn sloshing_tank_2d(tank: SloshingTank) -> Result<SimulationBuilder<DVec2>, crate::BuildError> {
+    let SloshingTank {
+        length,
+        depth: h,
+        amplitude,
+        l0,
+        ..
+    } = tank;
+    for (field, value) in [
+        ("SloshingTank::length", length),
+        ("SloshingTank::depth", h),
+        ("SloshingTank::amplitude", amplitude),
+        ("SloshingTank::frequency", tank.drive_frequency()),
+        ("SloshingTank::cycles", tank.cycles),
+        ("SloshingTank::l0", l0),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(crate::BuildError::InvalidParameter {
+                field,
+                value,
+                expected: "finite and > 0",
+            });
+        }
+    }
+    let wall = 4.0 * l0;
+    let margin = wall + 2.0 * amplitude + 2.0 * l0;
+    Ok(Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            outflow: Outflow::Remove,
+            gradient: GradientForm::MinimumPiezometric,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(length, h)))
+        .moving_obstacle(
+            "tank",
+            Tank::new(DVec2::ZERO, DVec2::new(length, 2.0 * h), wall),
+            move |t: f64| {
+                let (x, u) = tank.sway(t);
+                crate::dynamics::Kinematics::translation(DVec2::new(x, 0.0), DVec2::new(u, 0.0))
+            },
+        )
+        .probe(Probe::water_level("left", DVec2::new(l0, 0.0)).carried_by("tank"))
+        .probe(Probe::water_level("right", DVec2::new(length - l0, 0.0)).carried_by("tank"))
+        .domain(Aabb::new(
+            DVec2::new(-margin, -wall - 2.0 * l0),
+            DVec2::new(length + margin, 4.0 * h),
+        )))
+}

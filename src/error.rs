@@ -129,6 +129,17 @@ pub enum BuildError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// A probe is carried by a body the scene has not: no moving or floating obstacle
+    /// of that name ([`Probe::carried_by`](crate::Probe::carried_by)).
+    #[error(
+        "probe `{probe}` is carried by `{carrier}`, which is not a moving or floating obstacle of the scene"
+    )]
+    UnknownCarrier {
+        /// The probe's name.
+        probe: String,
+        /// The carrier's name as the probe gives it.
+        carrier: String,
+    },
     /// A probe lies outside the domain.
     #[error("probe `{name}` at {position:?} lies outside the domain {lower:?}..{upper:?}")]
     ProbeOutsideDomain {

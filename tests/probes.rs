@@ -399,3 +399,114 @@ fn a_wall_sensor_off_the_wall_or_facing_into_it_is_refused() {
         }
     }
 }
+
+/// A tank that moves at a steady 0.5 m/s with its water (given the same velocity) is the
+/// still tank seen from a moving frame. Probes carried by the moving tank read what the
+/// same probes fixed in the still tank read, step for step with the same Δt: the water
+/// level to 1e-9 m, the pressure and the floor's wall pressure to 1e-6 of ρ g H, the
+/// fluid's velocity relative to the tank to 1e-6 m/s (the two runs differ by the
+/// round-off of positions that are offset by up to 0.05 m, nothing else).
+#[test]
+fn probes_carried_by_a_moving_tank_read_what_fixed_probes_read_in_a_still_one() {
+    let (w, h, l0) = (0.3, 0.2, 0.01);
+    let v = DVec2::new(0.5, 0.0);
+    let probes = [
+        Probe::water_level("level", DVec2::new(0.1, 0.0)),
+        Probe::pressure("p", DVec2::new(0.15, 0.05)),
+        Probe::wall_pressure("floor", DVec2::new(0.15, 0.0), DVec2::Y, 0.02),
+        Probe::velocity("u", DVec2::new(0.15, 0.1), 0.03),
+        Probe::point_velocity("ldv", DVec2::new(0.05, 0.15)),
+    ];
+    let scene = |moving: bool| {
+        let tank = Tank::new(DVec2::ZERO, DVec2::new(w, 0.4), 4.0 * l0);
+        let water = BoxShape::new(DVec2::ZERO, DVec2::new(w, h));
+        let mut b = Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                time_step: mps::TimeStep::Fixed(1e-3),
+                ..Parameters::default()
+            })
+            .domain(mps::scene::geometry::Aabb::new(
+                DVec2::new(-0.1, -0.1),
+                DVec2::new(0.5, 0.5),
+            ));
+        b = if moving {
+            b.moving_obstacle("tank", tank, move |t: f64| {
+                mps::dynamics::Kinematics::translation(v * t, v)
+            })
+            .fluid_moving(water, v)
+        } else {
+            b.obstacle("tank", tank).fluid(water)
+        };
+        for p in &probes {
+            b = b.probe(if moving {
+                p.clone().carried_by("tank")
+            } else {
+                p.clone()
+            });
+        }
+        b.build().unwrap()
+    };
+    let (mut still, mut moving) = (scene(false), scene(true));
+    let full_scale = 1000.0 * 9.81 * h;
+    for _ in 0..100 {
+        still.step().unwrap();
+        moving.step().unwrap();
+        let (a, b) = (still.probe_values(), moving.probe_values());
+        assert_abs_diff_eq!(a[0], b[0], epsilon = 1e-9);
+        for k in 1..3 {
+            assert_abs_diff_eq!(a[k], b[k], epsilon = 1e-6 * full_scale);
+        }
+        for k in 3..7 {
+            assert_abs_diff_eq!(a[k], b[k], epsilon = 1e-6);
+        }
+    }
+    // The moving tank did move, and its probes' readings are not trivially zero.
+    assert_abs_diff_eq!(
+        moving.body("tank").unwrap().displacement.x,
+        0.05,
+        epsilon = 1e-9
+    );
+    let readings = moving.probe_values();
+    assert_abs_diff_eq!(readings[0], h, epsilon = 0.5 * l0);
+    assert!(readings[1] > 0.5 * full_scale && readings[2] > 0.5 * full_scale);
+}
+
+/// A probe carried by a fixed solid, or by a name no moving obstacle has, is refused at
+/// `build()` with the probe's and the carrier's names; a carried surge front, which has
+/// no point, is an invalid probe.
+#[test]
+fn a_probe_carried_by_no_moving_obstacle_is_refused() {
+    let l0 = 0.01;
+    let base = || {
+        Simulation::<DVec2>::builder()
+            .parameters(Parameters {
+                l0,
+                ..Parameters::default()
+            })
+            .boundary(Tank::new(DVec2::ZERO, DVec2::new(0.3, 0.4), 4.0 * l0))
+            .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(0.3, 0.2)))
+            .obstacle(
+                "post",
+                BoxShape::new(DVec2::new(0.1, 0.0), DVec2::new(0.12, 0.3)),
+            )
+    };
+    for carrier in ["post", "boundary 1", "nothing"] {
+        let err = base()
+            .probe(Probe::water_level("gauge", DVec2::new(0.05, 0.0)).carried_by(carrier))
+            .build()
+            .unwrap_err();
+        match &err {
+            mps::BuildError::UnknownCarrier { probe, carrier: c } => {
+                assert_eq!((probe.as_str(), c.as_str()), ("gauge", carrier));
+                assert!(err.to_string().contains(carrier), "{err}");
+            }
+            other => panic!("expected UnknownCarrier, got {other}"),
+        }
+    }
+    let err = base()
+        .probe(Probe::surge_front("front", 0, 1.0).carried_by("post"))
+        .build()
+        .unwrap_err();
+    assert!(matches!(err, mps::BuildError::InvalidProbe { .. }), "{err}");
+}

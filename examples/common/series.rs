@@ -151,3 +151,36 @@ pub fn observed_order(points: &[(f64, f64)], min_points: usize) -> Option<f64> {
     let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
     (sxx > 0.0).then(|| sxy / sxx)
 }
+
+/// The times after `after` at which `values` changes sign, linearly interpolated; a
+/// crossing within `min_gap` seconds of the one before is taken for noise and skipped.
+pub fn zero_crossings(times: &[f64], values: &[f64], after: f64, min_gap: f64) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for k in 1..values.len() {
+        if times[k] <= after || (values[k - 1] < 0.0) == (values[k] < 0.0) {
+            continue;
+        }
+        let f = values[k - 1] / (values[k - 1] - values[k]);
+        let t = times[k - 1] + f * (times[k] - times[k - 1]);
+        if out.last().is_none_or(|&last| t - last > min_gap) {
+            out.push(t);
+        }
+    }
+    out
+}
+
+/// The largest |value| between each pair of neighbouring `crossings`: the height of each
+/// half-oscillation.
+pub fn half_wave_heights(times: &[f64], values: &[f64], crossings: &[f64]) -> Vec<f64> {
+    crossings
+        .windows(2)
+        .map(|w| {
+            times
+                .iter()
+                .zip(values)
+                .filter(|(t, _)| (w[0]..w[1]).contains(*t))
+                .map(|(_, v)| v.abs())
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}

@@ -3,6 +3,8 @@
 //! A scene with no probe does no probe work. Each probe yields a fixed number of values
 //! (its columns), named with their units for output.
 
+use crate::dynamics::Kinematics;
+use crate::dynamics::motion::RigidAcceleration;
 use crate::space::Vector;
 
 /// What a probe measures.
@@ -80,64 +82,102 @@ pub struct Probe<V: Vector> {
     pub name: String,
     /// What it measures.
     pub kind: ProbeKind<V>,
+    /// The moving or floating obstacle the probe is fixed to, by name (`None`: it stands
+    /// still). See [`Probe::carried_by`].
+    pub carrier: Option<String>,
 }
 
 impl<V: Vector> Probe<V> {
-    /// A velocity probe.
-    pub fn velocity(name: impl Into<String>, point: V, radius: f64) -> Self {
+    fn new(name: impl Into<String>, kind: ProbeKind<V>) -> Self {
         Self {
             name: name.into(),
-            kind: ProbeKind::Velocity { point, radius },
+            kind,
+            carrier: None,
         }
+    }
+
+    /// The same probe fixed to the moving or floating obstacle named `body`, as a gauge is
+    /// fixed to a sloshing tank or a sensor to a floating box: its point (given where the
+    /// body was built) moves and turns with the body, and it reads what an instrument on
+    /// the body reads.
+    /// - A velocity probe reads the fluid's velocity relative to the body,
+    ///   uⱼ − (V + ω × (rⱼ − x)), in the body's axes as built.
+    /// - A wall pressure sensor's normal turns with the body, and its extrapolation takes
+    ///   the acceleration a of the body's point at each sample, g − a (Adami, Hu &
+    ///   Adams 2012, eq. 27 for a moving wall), as the obstacle's own face force does.
+    /// - A water level is searched along the body's vertical (its last axis as built,
+    ///   turned with it), within l₀ of that line, and read as a height in the body's frame
+    ///   as built: the point's own height plus the distance along that axis to the
+    ///   highest fluid particle, plus l₀/2.
+    /// - A pressure probe reads at its moving point.
+    ///
+    /// `build()` refuses a carrier that is not a moving or floating obstacle of the scene
+    /// ([`BuildError::UnknownCarrier`](crate::BuildError::UnknownCarrier)) and a surge
+    /// front, which has no point to carry.
+    ///
+    /// ```
+    /// use mps::glam::DVec2;
+    /// use mps::Probe;
+    ///
+    /// // A wave gauge 1 cm inside the left wall of a tank built from x = 0.
+    /// let gauge = Probe::water_level("left", DVec2::new(0.01, 0.0)).carried_by("tank");
+    /// assert_eq!(gauge.carrier.as_deref(), Some("tank"));
+    /// ```
+    #[must_use]
+    pub fn carried_by(mut self, body: impl Into<String>) -> Self {
+        self.carrier = Some(body.into());
+        self
+    }
+
+    /// A velocity probe.
+    pub fn velocity(name: impl Into<String>, point: V, radius: f64) -> Self {
+        Self::new(name, ProbeKind::Velocity { point, radius })
     }
     /// A pressure probe averaging over rₑ around `point` (see [`ProbeKind::Pressure`]).
     pub fn pressure(name: impl Into<String>, point: V) -> Self {
-        Self {
-            name: name.into(),
-            kind: ProbeKind::Pressure {
+        Self::new(
+            name,
+            ProbeKind::Pressure {
                 point,
                 radius: None,
             },
-        }
+        )
     }
     /// A pressure probe averaging over `radius` (m) around `point`.
     pub fn pressure_within(name: impl Into<String>, point: V, radius: f64) -> Self {
-        Self {
-            name: name.into(),
-            kind: ProbeKind::Pressure {
+        Self::new(
+            name,
+            ProbeKind::Pressure {
                 point,
                 radius: Some(radius),
             },
-        }
+        )
     }
     /// A point-velocity (LDV) probe with the support rₑ (see [`ProbeKind::PointVelocity`]).
     pub fn point_velocity(name: impl Into<String>, point: V) -> Self {
-        Self {
-            name: name.into(),
-            kind: ProbeKind::PointVelocity {
+        Self::new(
+            name,
+            ProbeKind::PointVelocity {
                 point,
                 radius: None,
             },
-        }
+        )
     }
     /// A wall pressure sensor of `diameter` (m) at `point` on a solid's surface, facing
     /// the fluid along `normal` (see [`ProbeKind::WallPressure`]).
     pub fn wall_pressure(name: impl Into<String>, point: V, normal: V, diameter: f64) -> Self {
-        Self {
-            name: name.into(),
-            kind: ProbeKind::WallPressure {
+        Self::new(
+            name,
+            ProbeKind::WallPressure {
                 point,
                 normal,
                 diameter,
             },
-        }
+        )
     }
     /// A water-level probe.
     pub fn water_level(name: impl Into<String>, point: V) -> Self {
-        Self {
-            name: name.into(),
-            kind: ProbeKind::WaterLevel { point },
-        }
+        Self::new(name, ProbeKind::WaterLevel { point })
     }
     /// A surge-front probe along the coordinate axis `axis` (0 = x) counting particles
     /// below `max_height`. `build()` rejects an axis beyond the dimension.
@@ -152,13 +192,13 @@ impl<V: Vector> Probe<V> {
     /// A surge-front probe along `direction` (a bore running down a diagonal flume, or
     /// towards −x), counting particles below `max_height`.
     pub fn surge_front_along(name: impl Into<String>, direction: V, max_height: f64) -> Self {
-        Self {
-            name: name.into(),
-            kind: ProbeKind::SurgeFront {
+        Self::new(
+            name,
+            ProbeKind::SurgeFront {
                 direction,
                 max_height,
             },
-        }
+        )
     }
 
     /// Checks the probe's settings; the error says what is wrong.
@@ -166,13 +206,18 @@ impl<V: Vector> Probe<V> {
     /// # Errors
     ///
     /// [`BuildError::InvalidProbe`](crate::BuildError::InvalidProbe) for a non-positive or
-    /// non-finite radius or diameter, a zero or non-finite direction or normal, or a
-    /// non-finite height.
+    /// non-finite radius or diameter, a zero or non-finite direction or normal, a
+    /// NaN height, or a surge front carried by a body.
     pub fn validate(&self) -> Result<(), crate::BuildError> {
         let bad = |reason: &'static str| crate::BuildError::InvalidProbe {
             name: self.name.clone(),
             reason,
         };
+        if self.carrier.is_some() && matches!(self.kind, ProbeKind::SurgeFront { .. }) {
+            return Err(bad(
+                "a surge front has no point to carry: it cannot be carried by a body",
+            ));
+        }
         match self.kind {
             ProbeKind::Velocity { radius, .. }
             | ProbeKind::Pressure {
@@ -253,6 +298,12 @@ impl<V: Vector> Probe<V> {
     }
 }
 
+/// Where the body that carries a probe is now, and how its points accelerate.
+pub(crate) struct Carrier<V: Vector> {
+    pub kinematics: Kinematics<V>,
+    pub acceleration: RigidAcceleration<V>,
+}
+
 /// The particle state a probe reads.
 pub(crate) struct ProbeInput<'a, V: Vector> {
     /// Positions of all particles.
@@ -276,8 +327,17 @@ pub(crate) struct ProbeInput<'a, V: Vector> {
 }
 
 impl<V: Vector> Probe<V> {
-    /// Samples the probe, appending its values to `out`.
-    pub(crate) fn sample(&self, s: &ProbeInput<'_, V>, out: &mut Vec<f64>) {
+    /// Samples the probe, appending its values to `out`; `carrier` is the body it is
+    /// fixed to, where it is now (see [`Probe::carried_by`]).
+    pub(crate) fn sample(
+        &self,
+        s: &ProbeInput<'_, V>,
+        carrier: Option<&Carrier<V>>,
+        out: &mut Vec<f64>,
+    ) {
+        if let Some(c) = carrier {
+            return self.sample_carried(s, c, out);
+        }
         let fluid = &s.positions[..s.fluid];
         match self.kind {
             ProbeKind::Velocity { point, radius } => {
@@ -296,17 +356,7 @@ impl<V: Vector> Probe<V> {
                 out.extend((0..V::DIM).map(|k| mean.get(k)));
             }
             ProbeKind::Pressure { point, radius } => {
-                let r_max = radius.unwrap_or(s.re);
-                let (mut wp, mut ws) = (0.0, 0.0);
-                for (i, p) in s.positions[..s.pressure_particles].iter().enumerate() {
-                    let r = (*p - point).length();
-                    if r < r_max {
-                        let w = (1.0 - r / r_max).powi(2);
-                        wp += w * s.pressure[i];
-                        ws += w;
-                    }
-                }
-                out.push(if ws > 0.0 { wp / ws } else { 0.0 });
+                out.push(mean_pressure(s, point, radius.unwrap_or(s.re)));
             }
             ProbeKind::PointVelocity { point, radius } => {
                 let r_max = radius.unwrap_or(s.re);
@@ -326,7 +376,7 @@ impl<V: Vector> Probe<V> {
                 point,
                 normal,
                 diameter,
-            } => out.push(wall_pressure(s, point, normal, diameter)),
+            } => out.push(wall_pressure(s, point, normal, diameter, |_| s.gravity)),
             ProbeKind::WaterLevel { point } => {
                 let up = V::DIM - 1;
                 let mut level = point.vertical();
@@ -354,6 +404,90 @@ impl<V: Vector> Probe<V> {
             }
         }
     }
+
+    /// [`Probe::sample`] for a probe fixed to a body.
+    fn sample_carried(&self, s: &ProbeInput<'_, V>, c: &Carrier<V>, out: &mut Vec<f64>) {
+        let kin = &c.kinematics;
+        let fluid = &s.positions[..s.fluid];
+        // The fluid's velocity relative to the body, in the body's axes as built.
+        let relative = |j: usize| kin.rotate_back(s.velocities[j] - kin.velocity_at(fluid[j]));
+        match self.kind {
+            ProbeKind::Velocity { point, radius } => {
+                let at = kin.place(point);
+                let (mut sum, mut n) = (V::ZERO, 0usize);
+                for (j, p) in fluid.iter().enumerate() {
+                    if (*p - at).length_squared() < radius * radius {
+                        sum += relative(j);
+                        n += 1;
+                    }
+                }
+                let mean = if n > 0 {
+                    sum * (1.0 / n as f64)
+                } else {
+                    V::ZERO
+                };
+                out.extend((0..V::DIM).map(|k| mean.get(k)));
+            }
+            ProbeKind::PointVelocity { point, radius } => {
+                let (at, r_max) = (kin.place(point), radius.unwrap_or(s.re));
+                let (mut wu, mut ws) = (V::ZERO, 0.0);
+                for (j, p) in fluid.iter().enumerate() {
+                    let r = (*p - at).length();
+                    if r < r_max {
+                        let w = (1.0 - r / r_max).powi(2);
+                        wu += relative(j) * w;
+                        ws += w;
+                    }
+                }
+                let u = if ws > 0.0 { wu * (1.0 / ws) } else { V::ZERO };
+                out.extend((0..V::DIM).map(|k| u.get(k)));
+            }
+            ProbeKind::Pressure { point, radius } => {
+                out.push(mean_pressure(s, kin.place(point), radius.unwrap_or(s.re)));
+            }
+            ProbeKind::WallPressure {
+                point,
+                normal,
+                diameter,
+            } => out.push(wall_pressure(
+                s,
+                kin.place(point),
+                kin.rotate(normal),
+                diameter,
+                |y| s.gravity - c.acceleration.at(y),
+            )),
+            ProbeKind::WaterLevel { point } => {
+                let (at, up) = (kin.place(point), kin.rotate(V::unit(V::DIM - 1)));
+                let mut level = point.vertical();
+                for p in fluid {
+                    let d = *p - at;
+                    let along = d.dot(up);
+                    if along >= 0.0 && d.length_squared() - along * along < s.l0 * s.l0 {
+                        level = level.max(point.vertical() + along + 0.5 * s.l0);
+                    }
+                }
+                out.push(level);
+            }
+            ProbeKind::SurgeFront { .. } => {
+                unreachable!("build() refuses a carried surge front")
+            }
+        }
+    }
+}
+
+/// The weighted mean pressure of the particles within `r_max` of `point` (see
+/// [`ProbeKind::Pressure`]).
+fn mean_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, r_max: f64) -> f64 {
+    let (mut wp, mut ws) = (0.0, 0.0);
+    for (i, p) in s.positions[..s.pressure_particles].iter().enumerate() {
+        let r = (*p - point).length();
+        if r < r_max {
+            let w = (1.0 - r / r_max).powi(2);
+            wp += w * s.pressure[i];
+            ws += w;
+        }
+    }
+    if ws > 0.0 { wp / ws } else { 0.0 }
 }
 
 /// The most points a sensor's disc is sampled at (3D).
@@ -394,8 +528,15 @@ fn disc_points<V: Vector>(point: V, n: V, diameter: f64) -> ([V; DISC_POINTS], u
 }
 
 /// The mean extrapolated wall pressure over a sensor's disc (see
-/// [`ProbeKind::WallPressure`]).
-fn wall_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, normal: V, diameter: f64) -> f64 {
+/// [`ProbeKind::WallPressure`]); `g` is the body force per unit mass the extrapolation
+/// takes at a sample point (g − a on an accelerating wall).
+fn wall_pressure<V: Vector>(
+    s: &ProbeInput<'_, V>,
+    point: V,
+    normal: V,
+    diameter: f64,
+    g: impl Fn(V) -> V,
+) -> f64 {
     let n = normal * (1.0 / normal.length());
     let (points, count) = disc_points(point, n, diameter);
     let samples = &points[..count];
@@ -410,7 +551,7 @@ fn wall_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, normal: V, diameter
             let dist = d.length();
             if dist < s.re && d.dot(n) > 0.0 {
                 let w = (1.0 - dist / s.re).powi(2);
-                sum[k] += w * (s.pressure[j] + s.density * s.gravity.dot(-d));
+                sum[k] += w * (s.pressure[j] + s.density * g(*y).dot(-d));
                 weight[k] += w;
             }
         }
@@ -421,4 +562,56 @@ fn wall_pressure<V: Vector>(s: &ProbeInput<'_, V>, point: V, normal: V, diameter
         .map(|(p, w)| if *w > 0.0 { (p / w).max(0.0) } else { 0.0 })
         .sum();
     total / count as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// A body turned by 90° (its vertical now along −x), moving at (1, 0) m/s and turning
+    /// at 2 rad/s: a carried water level searches along −x from where its point went, and
+    /// a carried velocity probe reads the velocity relative to the body in its axes.
+    #[test]
+    fn a_carried_probe_reads_in_the_frame_of_its_turned_body() {
+        let kin = Kinematics::planar(DVec2::ZERO, DVec2::ZERO, FRAC_PI_2, DVec2::X, 2.0);
+        let carrier = Carrier {
+            kinematics: kin,
+            acceleration: RigidAcceleration::NONE,
+        };
+        let positions = [
+            DVec2::new(-0.15, 0.0),
+            DVec2::new(-0.3, 0.004),
+            DVec2::new(-0.5, 0.05),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(-0.1, 0.005),
+        ];
+        let mut velocities = positions.map(|q| kin.velocity_at(q));
+        velocities[4] += DVec2::Y;
+        let input = ProbeInput {
+            positions: &positions,
+            velocities: &velocities,
+            pressure: &[0.0; 5],
+            fluid: 5,
+            pressure_particles: 5,
+            l0: 0.01,
+            re: 0.021,
+            density: 1000.0,
+            gravity: DVec2::new(0.0, -9.81),
+        };
+        let mut out = Vec::new();
+        let level = Probe::water_level("level", DVec2::new(0.0, 0.1));
+        level.sample(&input, Some(&carrier), &mut out);
+        // The point went to (−0.1, 0); the farthest particle within l₀ of the line is
+        // 0.2 m along it, so the level is 0.1 + 0.2 + l₀/2 in the body's frame.
+        approx::assert_relative_eq!(out[0], 0.305, max_relative = 1e-12);
+        out.clear();
+        let u = Probe::velocity("u", DVec2::new(0.0, 0.1), 0.02);
+        u.sample(&input, Some(&carrier), &mut out);
+        // Only the last particle is within 0.02 m of (−0.1, 0): +y in the world is +x on
+        // the body turned by 90°.
+        approx::assert_abs_diff_eq!(out[0], 1.0, epsilon = 1e-12);
+        approx::assert_abs_diff_eq!(out[1], 0.0, epsilon = 1e-12);
+    }
 }

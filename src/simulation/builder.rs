@@ -386,6 +386,16 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
         }
         for pr in &self.probes {
             pr.validate()?;
+            if let Some(carrier) = &pr.carrier
+                && !self.solids.iter().any(|s| {
+                    s.obstacle && s.name == *carrier && !matches!(s.movement, Movement::Fixed)
+                })
+            {
+                return Err(BuildError::UnknownCarrier {
+                    probe: pr.name.clone(),
+                    carrier: carrier.clone(),
+                });
+            }
             if !names.insert(pr.name.clone()) {
                 return Err(BuildError::DuplicateName {
                     name: pr.name.clone(),
@@ -730,6 +740,15 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 },
             )?),
         };
+        let probe_carriers = self
+            .probes
+            .iter()
+            .map(|pr| {
+                pr.carrier
+                    .as_ref()
+                    .and_then(|c| bodies.list.iter().position(|b| b.name == *c))
+            })
+            .collect();
         let mut solids = Solids::fixed(self.solids.into_iter().map(|s| s.shape).collect());
         solids.domain = Some(domain);
         let boundary_depth = positions[fluid..]
@@ -771,6 +790,7 @@ impl<V: Vector, K: Kernel> SimulationBuilder<V, K> {
                 solids,
                 boundary_depth,
                 probes: self.probes,
+                probe_carriers,
                 probe_values: Vec::new(),
                 report: filled.report,
                 bodies,

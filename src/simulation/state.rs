@@ -99,6 +99,8 @@ pub(crate) struct Scene<V: Vector> {
     /// viscous wall.
     pub(crate) boundary_depth: Vec<f64>,
     pub(crate) probes: Vec<Probe<V>>,
+    /// The index among `bodies` of the body each probe is carried by, if any.
+    pub(crate) probe_carriers: Vec<Option<usize>>,
     pub(crate) probe_values: Vec<f64>,
     pub(crate) report: SceneReport<V>,
     /// The solids that move (none in most scenes: then no stage touches them).

@@ -2,9 +2,10 @@
 //! stage, called in order by [`Simulation::step`].
 
 use crate::dynamics::body::PlaceError;
+use crate::dynamics::motion::RigidAcceleration;
 use crate::error::StepError;
 use crate::measure::output::Frame;
-use crate::measure::probe::ProbeInput;
+use crate::measure::probe::{Carrier, ProbeInput};
 use crate::operators::free_surface;
 use crate::operators::gradient::{
     GradientForm, corrected_pressure_gradient, minimum_neighbor_pressure,
@@ -1073,8 +1074,17 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             gravity: self.config.params.gravity,
         };
         self.scene.probe_values.clear();
-        for p in &self.scene.probes {
-            p.sample(&input, &mut self.scene.probe_values);
+        for (p, carrier) in self.scene.probes.iter().zip(&self.scene.probe_carriers) {
+            let carrier = carrier.map(|k| {
+                let body = &self.scene.bodies.list[k];
+                Carrier {
+                    kinematics: body.drive.kinematics(self.state.time),
+                    acceleration: body.obstacle.map_or(RigidAcceleration::NONE, |o| {
+                        self.scene.obstacles[o].acceleration
+                    }),
+                }
+            });
+            p.sample(&input, carrier.as_ref(), &mut self.scene.probe_values);
         }
     }
 

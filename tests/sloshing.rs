@@ -1,0 +1,118 @@
+//! Sloshing in a swayed tank against linear potential theory: a moving tank carries its
+//! water and its gauges (docs/validation.md, "Sloshing in a swayed tank").
+
+#[path = "../examples/common/series.rs"]
+mod series;
+
+use approx::assert_relative_eq;
+use mps::cases::{SloshingTank, sloshing_tank_2d};
+
+/// The case's tank (L = 0.6 m, h = 0.15 m, l₀ = h/30) swayed for one period at its first
+/// natural frequency with a = 5 mm, then held: the free sloshing that follows, read from
+/// the antisymmetric part of the two carried gauges (smoothed over T₁/20, the jitter of
+/// one particle's height), has the period of linear theory within 2% (measured +0.1%;
+/// the weakly nonlinear correction at k₁η = 0.07 is of the order of (k₁η)² ≈ 0.5%), and
+/// each of its first five half-waves the theory's height within 25% (measured 5–18% low:
+/// standard MPS damps the wave numerically, by about a sixth in two periods at this
+/// spacing). No particle leaves the tank.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 4.3 s run: release tier")]
+fn a_swayed_tank_sloshes_at_the_period_and_height_of_linear_theory() {
+    let tank = SloshingTank::default();
+    let t1 = std::f64::consts::TAU / tank.natural_frequency(1);
+    let mut sim = sloshing_tank_2d(tank).unwrap().build().unwrap();
+    let fluid = sim.fluid_count();
+    let (x_left, x_right) = (tank.l0, tank.length - tank.l0);
+    let end = tank.drive_end() + 3.0 * t1 + 0.1;
+    let (mut times, mut odd, mut theory) = (vec![], vec![], vec![]);
+    while sim.time() < end {
+        sim.step().unwrap();
+        let t = sim.time();
+        let level = |name: &str| sim.probe(name).unwrap()[0] - tank.depth;
+        times.push(t);
+        odd.push(0.5 * (level("left") - level("right")));
+        theory.push(0.5 * (tank.linear_elevation(x_left, t) - tank.linear_elevation(x_right, t)));
+    }
+    assert_eq!(sim.fluid_count(), fluid);
+    assert!(odd.iter().all(|v| v.is_finite()));
+    let smooth = series::moving_average(&times, &odd, t1 / 20.0);
+    let after = tank.drive_end();
+    let model = series::zero_crossings(&times, &smooth, after, 0.25 * t1);
+    let exact = series::zero_crossings(&times, &theory, after, 0.25 * t1);
+    assert!(
+        model.len() >= 6 && exact.len() >= 6,
+        "{model:?} / {exact:?}"
+    );
+    let period = |x: &[f64]| 2.0 * (x[5] - x[0]) / 5.0;
+    println!(
+        "period {:.4} s, linear theory {:.4} s",
+        period(&model),
+        period(&exact)
+    );
+    assert_relative_eq!(period(&model), period(&exact), max_relative = 0.02);
+    let heights = series::half_wave_heights(&times, &smooth, &model[..6]);
+    let expected = series::half_wave_heights(&times, &theory, &exact[..6]);
+    for (k, (h, e)) in heights.iter().zip(&expected).enumerate() {
+        println!("half-wave {}: {h:.5} m, linear theory {e:.5} m", k + 1);
+        assert_relative_eq!(*h, *e, max_relative = 0.25);
+    }
+}
+
+/// The linear theory itself: before the drive starts nothing moves; at resonance the
+/// closed form has no 0/0 (its value is the limit of the frequencies either side); the
+/// surface is antisymmetric about the tank's middle (sway excites odd modes only); and
+/// while the tank accelerates towards +x the water rises at the left wall.
+#[test]
+fn the_sloshing_theory_is_finite_at_resonance_and_antisymmetric() {
+    let tank = SloshingTank::default();
+    let w1 = tank.natural_frequency(1);
+    assert_eq!(tank.linear_elevation(0.0, 0.0), 0.0);
+    let near = |r: f64| {
+        SloshingTank {
+            frequency: Some(w1 * r),
+            ..tank
+        }
+        .linear_elevation(0.0, 0.9)
+    };
+    let at = tank.linear_elevation(0.0, 0.9);
+    assert!(at.is_finite());
+    assert_relative_eq!(
+        at,
+        0.5 * (near(1.0 + 1e-6) + near(1.0 - 1e-6)),
+        max_relative = 1e-6
+    );
+    for t in [0.1, 0.5, 1.0, 2.5] {
+        let (l, r) = (tank.linear_elevation(0.1, t), tank.linear_elevation(0.5, t));
+        approx::assert_abs_diff_eq!(l, -r, epsilon = 1e-12);
+    }
+    assert!(tank.linear_elevation(0.0, 0.1) > 0.0);
+    // Linear theory at the natural frequency: ω₁² = g k tanh(k h), k = π/L.
+    let k = std::f64::consts::PI / 0.6;
+    assert_relative_eq!(w1 * w1, 9.81 * k * (k * 0.15).tanh(), max_relative = 1e-12);
+}
+
+/// A tank of no length, or a drive of no amplitude, is refused, naming the field.
+#[test]
+fn a_sloshing_tank_without_a_length_is_refused() {
+    for (tank, field) in [
+        (
+            SloshingTank {
+                length: 0.0,
+                ..SloshingTank::default()
+            },
+            "SloshingTank::length",
+        ),
+        (
+            SloshingTank {
+                amplitude: f64::NAN,
+                ..SloshingTank::default()
+            },
+            "SloshingTank::amplitude",
+        ),
+    ] {
+        match sloshing_tank_2d(tank) {
+            Err(mps::BuildError::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("expected InvalidParameter, got {:?}", other.err()),
+        }
+    }
+}
