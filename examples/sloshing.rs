@@ -172,7 +172,7 @@ fn main() -> Result<(), failure::Failure> {
                 100.0 * (a / b - 1.0)
             )?;
         }
-    } else {
+    } else if after < o.end {
         writeln!(
             s,
             "free sloshing: fewer than three zero crossings after {after:.3} s"
@@ -188,11 +188,15 @@ fn main() -> Result<(), failure::Failure> {
         }
         (d / r).sqrt()
     };
+    let free = if after < o.end {
+        format!("{:.3}", rms(after, f64::INFINITY))
+    } else {
+        "none (the drive lasts the run)".to_string()
+    };
     writeln!(
         s,
-        "RMS of (smoothed model - theory) over RMS of theory: driven {:.3}, free {:.3}",
-        rms(0.0, after),
-        rms(after, f64::INFINITY)
+        "RMS of (smoothed model - theory) over RMS of theory: driven {:.3}, free {free}",
+        rms(0.0, after.min(o.end))
     )?;
     writeln!(s, "fluid particles removed: {}", sim.left_domain())?;
     print!("{}", &s[head.len()..]);

@@ -6,7 +6,7 @@
 use mps::cases::{BuoyancyTank, floating_box};
 use mps::glam::{DVec2, DVec3};
 use mps::space::Vector;
-use mps::{Collision, CollisionStage, Parameters, SimulationBuilder};
+use mps::{Collision, CollisionStage, Parameters, Probe, SimulationBuilder};
 
 #[path = "../examples/common/buoyancy.rs"]
 mod buoyancy;
@@ -62,7 +62,14 @@ fn turned_box(center: DVec2, half: DVec2, turn: f64) -> impl Shape<DVec2> {
 #[cfg_attr(debug_assertions, ignore = "a 3 s run: release tier")]
 fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
     let (l0, width, depth) = (0.01, 0.6, 0.3);
-    let sim = scene::<DVec2>(l0, width, depth, 500.0).build().unwrap();
+    let bottom_centre = DVec2::new(0.5 * width, depth - 0.5 * HEIGHT);
+    let sim = scene::<DVec2>(l0, width, depth, 500.0)
+        .probe(
+            Probe::wall_pressure("bottom", bottom_centre, DVec2::NEG_Y, 0.5 * SIDE)
+                .carried_by("box"),
+        )
+        .build()
+        .unwrap();
     let (bottom, height) = represented(&sim, "box");
     approx::assert_abs_diff_eq!(bottom, depth - 0.5 * HEIGHT, epsilon = 1e-9);
     approx::assert_abs_diff_eq!(height, HEIGHT, epsilon = 1e-9);
@@ -75,6 +82,15 @@ fn a_light_box_floats_at_its_archimedes_draft_in_2d() {
     );
     approx::assert_relative_eq!(mean(&r.surface_drafts), 0.05, max_relative = 0.03);
     assert!((head_draft - 0.05).abs() < 0.5 * l0);
+    // The sensor carried on the middle half of its bottom holds the box up: at rest the
+    // pressure under a box with vertical sides is its weight over its width,
+    // ρ_b g H = 490.5 Pa (a heave that has died down adds nothing on the mean).
+    let bottom = mean(&r.bottom_pressures);
+    println!(
+        "bottom sensor {bottom:.1} Pa, the weight over the width {:.1} Pa",
+        500.0 * 9.81 * HEIGHT
+    );
+    approx::assert_relative_eq!(bottom, 500.0 * 9.81 * HEIGHT, max_relative = 0.05);
     assert!((draft - 0.05).abs() < l0);
     assert!(
         r.late_rms < r.early_rms,

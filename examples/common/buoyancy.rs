@@ -24,6 +24,9 @@ pub struct Record {
     /// particles take more room than l₀ᵈ each, which lowers the volume gauge's level);
     /// empty where the water is too shallow for the slab.
     pub packing: Vec<f64>,
+    /// The probe `bottom`'s reading every step after settling, when the scene has one (a
+    /// wall pressure sensor carried by the box on its bottom face, Pa); empty otherwise.
+    pub bottom_pressures: Vec<f64>,
     /// RMS of the heave about its mean over 0.5–1.5 s (m).
     pub early_rms: f64,
     /// RMS of the heave about its mean over the last second (m).
@@ -83,6 +86,7 @@ pub fn record<V: Vector>(
     let (mut drafts, mut head_drafts, mut heave) = (Vec::new(), Vec::new(), Vec::new());
     let mut surface_drafts = Vec::new();
     let mut packing = Vec::new();
+    let mut bottom_pressures = Vec::new();
     let floor = sim
         .positions()
         .iter()
@@ -105,6 +109,9 @@ pub fn record<V: Vector>(
         lowest = lowest.min(box_bottom);
         heave.push((sim.time(), dy));
         if sim.time() > t_settle {
+            if let Some(p) = sim.probe("bottom") {
+                bottom_pressures.push(p[0]);
+            }
             let fluid = &sim.positions()[..sim.fluid_count()];
             let near_wall = |p: &V| p.get(0) < margin || p.get(0) > width - margin;
             let count = fluid.iter().filter(|p| near_wall(p)).count() as f64;
@@ -159,6 +166,7 @@ pub fn record<V: Vector>(
         head_drafts,
         surface_drafts,
         packing,
+        bottom_pressures,
         early_rms: rms(0.5, 1.5),
         late_rms: rms(t_end - 1.0, t_end),
         lowest,
