@@ -937,3 +937,76 @@ fn deep_still_water_at_a_fine_spacing_holds() {
         m.max_speed
     );
 }
+
+/// A tank rolled at its first sloshing frequency, ±6° about the middle of its floor: a
+/// 2D tank 0.6 m long, walls 0.3 m high, water 0.15 m deep, l₀ = 0.01 m, the
+/// piezometric gradient of the sloshing case. The resonant wave runs up the walls and
+/// over their rims from about 1.5 s; the spilt water falls outside the tank and leaves the
+/// domain (removed and counted, `Outflow::Remove`). For 2.5 s: no failed step, no fluid
+/// particle inside a wall (its signed distance to the moving tank, at the tank's pose,
+/// not below −1e-6 l₀ after any step), the fluid count plus the removed particles
+/// conserved, and the fluid pressure below 20 ρ g h. Before the guard sent water that sank
+/// into a rim back out of it, such a particle was put back through the wall into the tank,
+/// next to the water there, and the run ran away at 1.67 s.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "release tier: cargo test --release")]
+fn a_tank_rolled_at_resonance_spills_over_its_rims_and_holds() {
+    let (l0, len, h) = (0.01, 0.6, 0.15);
+    let k = std::f64::consts::PI / len;
+    let w1 = (G * k * (k * h).tanh()).sqrt();
+    let amplitude = 6f64.to_radians();
+    let pivot = DVec2::new(0.5 * len, 0.0);
+    let tank = Tank::new(DVec2::ZERO, DVec2::new(len, 2.0 * h), 4.0 * l0);
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(Parameters {
+            l0,
+            gradient: GradientForm::MinimumPiezometric,
+            outflow: mps::Outflow::Remove,
+            ..Parameters::default()
+        })
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(len, h)))
+        .moving_obstacle("tank", tank, move |t: f64| {
+            let (s, c) = (w1 * t).sin_cos();
+            mps::dynamics::Kinematics::planar(
+                pivot,
+                DVec2::ZERO,
+                amplitude * s,
+                DVec2::ZERO,
+                amplitude * w1 * c,
+            )
+        })
+        .domain(Aabb::new(DVec2::new(-0.2, -0.2), DVec2::new(0.8, 0.6)))
+        .build()
+        .unwrap();
+    let fluid = sim.fluid_count();
+    let (mut deepest, mut max_pressure) = (f64::INFINITY, 0.0f64);
+    while sim.time() < 2.5 {
+        sim.step()
+            .unwrap_or_else(|e| panic!("the rolled tank failed: {e}"));
+        assert_eq!(sim.fluid_count() + sim.left_domain(), fluid);
+        let pose = sim.body("tank").unwrap();
+        for (i, p) in sim.positions()[..sim.fluid_count()].iter().enumerate() {
+            assert!(p.is_finite() && sim.velocities()[i].is_finite());
+            deepest = deepest.min(tank.signed_distance(pose.locate(*p)));
+        }
+        max_pressure = max_pressure.max(
+            sim.pressures()[..sim.fluid_count()]
+                .iter()
+                .fold(0.0f64, |a, &b| a.max(b)),
+        );
+    }
+    println!(
+        "rolled tank, 2.5 s: {} steps, {} particles spilt, deepest in a wall {deepest:.2e} m, max pressure {max_pressure:.0} Pa",
+        sim.steps(),
+        sim.left_domain()
+    );
+    assert!(sim.left_domain() > 0, "no water went over the rims");
+    assert!(
+        deepest >= -1e-6 * l0,
+        "a fluid particle {deepest} m inside a wall"
+    );
+    assert!(
+        max_pressure < 20.0 * RHO * G * h,
+        "pressure {max_pressure} Pa"
+    );
+}

@@ -7,7 +7,9 @@
 //! (seen in the tsunami column at l₀ = 0.015–0.02 m after 1–2 s). The guard closes that
 //! gap with the geometry itself: a fluid particle found inside a solid (signed distance
 //! < 0) is moved back onto the solid's wetted surface (10⁻³ l₀ on the fluid side) along
-//! the surface normal, and the
+//! the surface normal — or, for a particle that came from beyond the wetted surface (water
+//! spilt over a tank's wall, landing on its rim), out through the nearest face of the
+//! solid — and the
 //! part of its velocity that points into the solid is removed (a perfectly inelastic
 //! wall impact). A particle that never enters a solid is untouched, so the guard changes
 //! nothing in a run that needs no guarding; it costs one signed-distance evaluation per
@@ -145,20 +147,36 @@ impl<V: Vector> Solids<V> {
                     *r = hit;
                 }
                 for k in 0..self.shapes.len() {
-                    if self.signed_distance_to(k, *r) >= 0.0 {
+                    let inside = self.signed_distance_to(k, *r);
+                    if inside >= 0.0 {
                         continue;
                     }
                     let wet = self.wet_distance_to(k, *r);
+                    // Back the way it came: a particle that was on the wetted side
+                    // goes back onto the wetted surface; one that came from beyond it
+                    // (water spilt over a tank's wall that sinks into its rim, or hits
+                    // the wall's outside, neither of which carries wall particles)
+                    // goes out through the nearer of the solid's own faces, not through
+                    // the wall into the tank.
+                    let rim = inside > wet && self.wet_distance_to(k, start) < 0.0;
+                    let depth = if rim { inside } else { wet };
+                    let distance = |q: V| {
+                        if rim {
+                            self.signed_distance_to(k, q)
+                        } else {
+                            self.wet_distance_to(k, q)
+                        }
+                    };
                     let normal = V::from_fn(|a| {
                         let e = V::unit(a) * h;
-                        self.wet_distance_to(k, *r + e) - self.wet_distance_to(k, *r - e)
+                        distance(*r + e) - distance(*r - e)
                     });
                     let len = normal.length();
-                    if wet >= 0.0 || len.is_nan() || len == 0.0 {
+                    if depth >= 0.0 || len.is_nan() || len == 0.0 {
                         continue;
                     }
                     let n = normal * (1.0 / len);
-                    *r -= n * (wet - margin);
+                    *r -= n * (depth - margin);
                     let wall = match &self.poses[k] {
                         None => V::ZERO,
                         Some(kin) => kin.velocity_at(*r),
@@ -259,6 +277,38 @@ mod tests {
         // Back on the wetted side of the wall, the velocity into it removed.
         assert!(r[0].x < 0.3 && r[0].x > 0.3 - l0, "{:?}", r[0]);
         assert!(u[0].length() < 1e-9, "{:?}", u[0]);
+    }
+
+    #[test]
+    fn a_particle_sunk_into_a_tank_rim_goes_back_out_of_the_rim() {
+        // The right wall of a tank 0.3 m high, 0.04 m thick (x from 0.3 to 0.34): water
+        // spilt over it lands on its top at y = 0.3 and sinks 1e-4 m into it. It came from
+        // above the rim, beyond the wetted surface, and the rim is the wall's nearest face
+        // (the tank's inside is 0.02 m away), so it goes back up, without its velocity
+        // into the rim; a particle that came from inside the tank goes back there, even
+        // beside the rim.
+        let l0 = 0.01;
+        let solids = Solids::<DVec2>::fixed(vec![Box::new(Tank::new(
+            DVec2::ZERO,
+            DVec2::new(0.3, 0.3),
+            0.04,
+        ))]);
+        let start = [DVec2::new(0.32, 0.301), DVec2::new(0.299, 0.2995)];
+        let mut r = [DVec2::new(0.32, 0.2999), DVec2::new(0.301, 0.2995)];
+        let mut u = [DVec2::new(0.1, -0.5), DVec2::new(0.5, 0.0)];
+        assert_eq!(solids.guard(&mut r, &mut u, &start, l0), 2);
+        assert!(
+            (r[0] - DVec2::new(0.32, 0.3 + 1e-3 * l0)).length() < 1e-9,
+            "{:?}",
+            r[0]
+        );
+        assert!((u[0] - DVec2::new(0.1, 0.0)).length() < 1e-9, "{:?}", u[0]);
+        assert!(
+            (r[1] - DVec2::new(0.3 - 1e-3 * l0, 0.2995)).length() < 1e-9,
+            "{:?}",
+            r[1]
+        );
+        assert!(u[1].length() < 1e-9, "{:?}", u[1]);
     }
 
     #[test]
