@@ -26,6 +26,8 @@ pub struct Record {
     pub packing: Vec<f64>,
     /// The probe `bottom`'s reading every step after settling, when the scene has one (a
     /// wall pressure sensor carried by the box on its bottom face, Pa); empty otherwise.
+    /// The buoyancy test reads it; the example's scenes have no such probe.
+    #[allow(dead_code)]
     pub bottom_pressures: Vec<f64>,
     /// RMS of the heave about its mean over 0.5–1.5 s (m).
     pub early_rms: f64,
