@@ -6,6 +6,10 @@ mod series;
 
 use approx::assert_relative_eq;
 use mps::cases::{SloshingTank, sloshing_tank_2d};
+use mps::dynamics::Kinematics;
+use mps::glam::DVec2;
+use mps::scene::geometry::{Aabb, BoxShape, Tank};
+use mps::{Probe, Simulation};
 
 /// The case's tank (L = 0.6 m, h = 0.15 m, l₀ = h/30) swayed for one period at its first
 /// natural frequency with a = 5 mm, then held: the free sloshing that follows, read from
@@ -115,4 +119,66 @@ fn a_sloshing_tank_without_a_length_is_refused() {
             other => panic!("expected InvalidParameter, got {:?}", other.err()),
         }
     }
+}
+
+/// The case's tank at h/15 tilted slowly (over 3 s, 2.8 periods of its first mode, by
+/// θ(t) = θ₀ (1 − cos(πt/3 s))/2) to θ₀ = 5° about the middle of its floor, then held:
+/// the water's surface stays level in the world, so in the tank's frame the gauges it
+/// carries, which read along its turned vertical, differ by (x_r − x_l) tan θ₀ =
+/// 0.0507 m. Their mean difference over the last second (the slow tilt leaves a
+/// sloshing of a few millimetres, which the mean over about one period takes out) is
+/// that within l₀/2, the resolution of two gauges that each read one particle's
+/// height.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 5 s run: release tier")]
+fn a_tilted_tank_keeps_its_water_level_in_the_world() {
+    let tank = SloshingTank {
+        l0: 0.01,
+        ..SloshingTank::default()
+    };
+    let (l0, len) = (tank.l0, tank.length);
+    let (tilt, ramp) = (5f64.to_radians(), 3.0);
+    let pivot = DVec2::new(0.5 * len, 0.0);
+    let builder = sloshing_tank_2d(tank).unwrap();
+    // The case's scene with the tank turned instead of swayed: the same shapes and
+    // gauges, another motion.
+    let mut sim = Simulation::<DVec2>::builder()
+        .parameters(*builder.parameters_ref())
+        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(len, tank.depth)))
+        .moving_obstacle(
+            "tank",
+            Tank::new(DVec2::ZERO, DVec2::new(len, 2.0 * tank.depth), 4.0 * l0),
+            move |t: f64| {
+                let s = (std::f64::consts::PI * t.min(ramp) / ramp).sin_cos();
+                let rate = if t < ramp {
+                    0.5 * tilt * std::f64::consts::PI / ramp * s.0
+                } else {
+                    0.0
+                };
+                Kinematics::planar(
+                    pivot,
+                    DVec2::ZERO,
+                    0.5 * tilt * (1.0 - s.1),
+                    DVec2::ZERO,
+                    rate,
+                )
+            },
+        )
+        .probe(Probe::water_level("left", DVec2::new(l0, 0.0)).carried_by("tank"))
+        .probe(Probe::water_level("right", DVec2::new(len - l0, 0.0)).carried_by("tank"))
+        .domain(Aabb::new(DVec2::new(-0.2, -0.2), DVec2::new(0.8, 0.6)))
+        .build()
+        .unwrap();
+    let mut differences = Vec::new();
+    while sim.time() < ramp + 2.0 {
+        sim.step().unwrap();
+        if sim.time() > ramp + 1.0 {
+            differences.push(sim.probe("left").unwrap()[0] - sim.probe("right").unwrap()[0]);
+        }
+    }
+    let mean = differences.iter().sum::<f64>() / differences.len() as f64;
+    let expected = (len - 2.0 * l0) * tilt.tan();
+    println!("gauges' difference {mean:.4} m, level water {expected:.4} m");
+    approx::assert_abs_diff_eq!(mean, expected, epsilon = 0.5 * l0);
+    assert_eq!(sim.left_domain(), 0);
 }
