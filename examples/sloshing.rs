@@ -7,7 +7,9 @@
 //! modal solution (`SloshingTank::linear_elevation`) at the gauges' points.
 //!
 //! `cargo run --release --example sloshing [-- --l0 0.005 --amplitude 0.005 --ratio 1
-//! --cycles 1 --end 6 --gradient piezometric --out out/sloshing]`
+//! --cycles 1 --end 6 --gradient piezometric --out out/sloshing]`; `--roll H --angle A`
+//! rolls the tank by A (1 − cos ωt) degrees about the axis H metres above the middle of
+//! its floor instead of swaying it.
 //!
 //! Writes `series.csv` (time, both gauges, their antisymmetric part and the theory's),
 //! `summary.txt` and `sloshing.png`.
@@ -22,7 +24,7 @@ mod plot;
 mod series;
 
 use mps::Parameters;
-use mps::cases::{SloshingTank, sloshing_tank_2d};
+use mps::cases::{SloshingDrive, SloshingTank, sloshing_tank_2d};
 use mps::operators::gradient::GradientForm;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -40,9 +42,15 @@ struct Options {
     /// Water depth h (m).
     #[arg(long, default_value_t = 0.15, value_parser = options::positive)]
     depth: f64,
-    /// Drive amplitude a (m).
+    /// Sway amplitude a (m).
     #[arg(long, default_value_t = 0.005, value_parser = options::positive)]
     amplitude: f64,
+    /// Roll instead of sway, about the axis at this height above the floor (m).
+    #[arg(long)]
+    roll: Option<f64>,
+    /// Roll amplitude a (degrees; with --roll): the tank turns between 0 and 2a.
+    #[arg(long, default_value_t = 1.0, value_parser = options::positive)]
+    angle: f64,
     /// Drive frequency over the first natural frequency, ω/ω₁.
     #[arg(long, default_value_t = 1.0, value_parser = options::positive)]
     ratio: f64,
@@ -62,10 +70,26 @@ struct Options {
 
 fn main() -> Result<(), failure::Failure> {
     let o = <Options as clap::Parser>::parse();
+    let (drive, amplitude, drive_text) = match o.roll {
+        None => (
+            SloshingDrive::Sway,
+            o.amplitude,
+            format!("a = {} m", o.amplitude),
+        ),
+        Some(axis_height) => (
+            SloshingDrive::Roll { axis_height },
+            o.angle.to_radians(),
+            format!(
+                "roll a = {} deg about the axis {axis_height} m above the floor",
+                o.angle
+            ),
+        ),
+    };
     let mut tank = SloshingTank {
         length: o.length,
         depth: o.depth,
-        amplitude: o.amplitude,
+        drive,
+        amplitude,
         cycles: o.cycles,
         l0: o.l0,
         ..SloshingTank::default()
@@ -86,13 +110,12 @@ fn main() -> Result<(), failure::Failure> {
     let t1 = std::f64::consts::TAU / w1;
     let head = format!(
         "sloshing: tank {} m long, water {} m deep, l0 = {} m ({} fluid particles), gradient {}\n\
-         drive a = {} m at {} omega1 (omega1 = {:.4} rad/s, T1 = {:.4} s) for {} cycles, until {:.4} s; run to {} s\n",
+         drive {drive_text} at {} omega1 (omega1 = {:.4} rad/s, T1 = {:.4} s) for {} cycles, until {:.4} s; run to {} s\n",
         o.length,
         o.depth,
         o.l0,
         sim.fluid_count(),
         o.gradient,
-        o.amplitude,
         o.ratio,
         w1,
         t1,

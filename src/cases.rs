@@ -363,17 +363,35 @@ pub fn floating_box<V: crate::Vector>(tank: BuoyancyTank) -> SimulationBuilder<V
         })
 }
 
+/// How the tank of a [`SloshingTank`] is driven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SloshingDrive {
+    /// Sway along x: the tank's displacement x_T(t) = a (1 − cos ωt) (m).
+    Sway,
+    /// Roll about the horizontal axis through the middle of the tank at `axis_height`
+    /// above its floor: the tank's angle θ(t) = a (1 − cos ωt) (radians,
+    /// counter-clockwise, so that its right end rises first).
+    Roll {
+        /// The axis's height above the tank's floor (m; 0 turns it about the middle of
+        /// its floor).
+        axis_height: f64,
+    },
+}
+
 /// The sloshing tank of [`sloshing_tank_2d`]: a rectangular tank `length` long, filled to
-/// `depth`, swayed along x by x_T(t) = a (1 − cos ωt) for `cycles` periods of the drive
-/// and then held still where the drive left it (back at x_T = 0 after whole cycles), so
-/// that the water first follows the drive and then sloshes freely.
+/// `depth`, driven by a (1 − cos ωt), swayed or rolled ([`SloshingDrive`]), for `cycles`
+/// periods of the drive and then held still where the drive left it (as it started after
+/// whole cycles), so that the water first follows the drive and then sloshes freely.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SloshingTank {
     /// The tank's inner length L (m).
     pub length: f64,
     /// The still water's depth h (m).
     pub depth: f64,
-    /// The drive's amplitude a (m): the tank moves between x = 0 and 2a.
+    /// How the tank is driven.
+    pub drive: SloshingDrive,
+    /// The drive's amplitude a: metres for sway (the tank moves between x = 0 and 2a),
+    /// radians for roll (it turns between 0 and 2a).
     pub amplitude: f64,
     /// The drive's angular frequency ω (rad/s); `None` drives at the first natural
     /// frequency ω₁ ([`SloshingTank::natural_frequency`]).
@@ -385,12 +403,13 @@ pub struct SloshingTank {
 }
 
 impl Default for SloshingTank {
-    /// The repository's sloshing rung: L = 0.6 m, h = 0.15 m (h/L = 0.25), one period
-    /// of the drive at ω₁ with a = 5 mm, l₀ = 5 mm (h/30).
+    /// The repository's sloshing rung: L = 0.6 m, h = 0.15 m (h/L = 0.25), swayed for one
+    /// period at ω₁ with a = 5 mm, l₀ = 5 mm (h/30).
     fn default() -> Self {
         Self {
             length: 0.6,
             depth: 0.15,
+            drive: SloshingDrive::Sway,
             amplitude: 0.005,
             frequency: None,
             cycles: 1.0,
@@ -404,7 +423,7 @@ const SLOSHING_G: f64 = 9.81;
 
 impl SloshingTank {
     /// The n-th natural frequency of linear sloshing, ωₙ² = g kₙ tanh(kₙ h), kₙ = nπ/L
-    /// (rad/s; g = 9.81 m/s²). Sway excites the odd modes only.
+    /// (rad/s; g = 9.81 m/s²). Sway and roll excite the odd modes only.
     pub fn natural_frequency(&self, n: u32) -> f64 {
         let k = f64::from(n) * std::f64::consts::PI / self.length;
         (SLOSHING_G * k * (k * self.depth).tanh()).sqrt()
@@ -420,57 +439,104 @@ impl SloshingTank {
         self.cycles * std::f64::consts::TAU / self.drive_frequency()
     }
 
-    /// The tank's displacement x_T(t) and velocity ẋ_T(t) along x (m, m/s): at rest
+    /// The drive's value and rate at `t`: the tank's displacement x_T (m) and velocity
+    /// (m/s) for sway, its angle θ (rad) and angular velocity (rad/s) for roll; at rest
     /// before t = 0 and after the drive's end, where the drive left it.
-    pub fn sway(&self, t: f64) -> (f64, f64) {
+    pub fn drive_at(&self, t: f64) -> (f64, f64) {
         let w = self.drive_frequency();
         let driven = (0.0..=self.drive_end()).contains(&t);
         let (s, c) = (w * t.clamp(0.0, self.drive_end())).sin_cos();
-        let speed = if driven { self.amplitude * w * s } else { 0.0 };
-        (self.amplitude * (1.0 - c), speed)
+        let rate = if driven { self.amplitude * w * s } else { 0.0 };
+        (self.amplitude * (1.0 - c), rate)
+    }
+
+    /// The tank's motion at `t`: its [`drive_at`](Self::drive_at) as a rigid motion of
+    /// the tank as built (roll about its axis at the tank's middle).
+    pub fn kinematics(&self, t: f64) -> crate::dynamics::Kinematics<DVec2> {
+        let (value, rate) = self.drive_at(t);
+        match self.drive {
+            SloshingDrive::Sway => crate::dynamics::Kinematics::translation(
+                DVec2::new(value, 0.0),
+                DVec2::new(rate, 0.0),
+            ),
+            SloshingDrive::Roll { axis_height } => crate::dynamics::Kinematics::planar(
+                DVec2::new(0.5 * self.length, axis_height),
+                DVec2::ZERO,
+                value,
+                DVec2::ZERO,
+                rate,
+            ),
+        }
     }
 
     /// The free-surface elevation η (m) of linear potential theory at `x` (m from the
-    /// tank's left wall, in the tank's frame) at time `t` (s), the water at rest at
-    /// t = 0: η = Σₙ ηₙ(t) cos(kₙ x) over the odd modes n ≤ 99, where
-    /// η̈ₙ + ωₙ² ηₙ = (ωₙ²/g) (4L/(n²π²)) ẍ_T (the linear modal equations of sway,
-    /// after Faltinsen 1978 and Faltinsen & Timokha 2009, ch. 5), solved in closed form
-    /// (Duhamel's integral of ẍ_T = a ω² cos ωt up to the drive's end; exact at
-    /// resonance, ω = ωₙ, too). Positive η at the left wall while the tank accelerates
-    /// towards +x.
+    /// tank's left wall, in the tank's frame, along its vertical) at time `t` (s), the
+    /// water at rest at t = 0: η = Σₙ ηₙ(t) cos(kₙ x) over the odd modes n ≤ 99, where
+    /// η̈ₙ + ωₙ² ηₙ = (ωₙ²/g) (4L/(n²π²)) fₙ(t). For sway fₙ = ẍ_T. For roll about an
+    /// axis at height z_O above the still surface (z_O = axis height − h), the tilted
+    /// gravity and the turning walls give fₙ = g θ + Sₙ θ̈, Sₙ = z_O + (2/kₙ) tanh(kₙh/2)
+    /// (the Stokes–Joukowski potential of the turning rectangle projected on mode n,
+    /// derived here for this crate; the linear modal equations after Faltinsen 1978 and
+    /// Faltinsen & Timokha 2009, ch. 5). Each is solved in closed form by Duhamel's
+    /// integral (exact at resonance, ω = ωₙ, too), the stop of the drive included:
+    /// after it the tank holds its last displacement or angle, and a drive stopped
+    /// part-way through a cycle stops with a jump of its rate. Positive η at the left
+    /// wall while the tank accelerates towards +x or tilts its right end up.
     pub fn linear_elevation(&self, x: f64, t: f64) -> f64 {
-        let w = self.drive_frequency();
-        let s = t.clamp(0.0, self.drive_end());
+        use std::f64::consts::PI;
+        let (a, w, end) = (self.amplitude, self.drive_frequency(), self.drive_end());
+        let s = t.clamp(0.0, end);
+        let theta_end = self.drive_at(end).0;
+        // The rate the drive had when it stopped (it jumps to zero then).
+        let rate_end = a * w * (w * end).sin();
         // s sin(A − e s/2) sinc(e s/2) = ∫₀ˢ sin(A − e τ) dτ, without a 0/0 at e = 0.
-        let integral = |a: f64, e: f64| {
+        let integral = |phase: f64, e: f64| {
             let half = 0.5 * e * s;
             let sinc = if half.abs() < 1e-8 {
                 1.0
             } else {
                 half.sin() / half
             };
-            s * (a - half).sin() * sinc
+            s * (phase - half).sin() * sinc
         };
         (1..100)
             .step_by(2)
             .map(|n| {
                 let wn = self.natural_frequency(n);
-                let k = f64::from(n) * std::f64::consts::PI / self.length;
-                let forcing = wn * wn / SLOSHING_G * 4.0 * self.length
-                    / (f64::from(n * n) * std::f64::consts::PI.powi(2))
-                    * self.amplitude
-                    * w
-                    * w;
-                // ∫₀ˢ cos(ωτ) sin(ωₙ(t − τ)) dτ, as half the sum of two sines' integrals.
-                let duhamel = 0.5 * (integral(wn * t, wn - w) + integral(wn * t, wn + w));
-                forcing * duhamel / wn * (k * x).cos()
+                let k = f64::from(n) * PI / self.length;
+                let weight =
+                    wn * wn / SLOSHING_G * 4.0 * self.length / (f64::from(n * n) * PI.powi(2));
+                // Duhamel's integrals ∫ f(τ) sin(ωₙ(t − τ)) dτ of the drive's parts: cos ωτ
+                // and 1 over the drive (0 ≤ τ ≤ s), 1 after it (s ≤ τ ≤ t), and the stop,
+                // −rate δ(τ − end).
+                let cosine = 0.5 * (integral(wn * t, wn - w) + integral(wn * t, wn + w));
+                let during = ((wn * (t - s)).cos() - (wn * t).cos()) / wn;
+                let after = (1.0 - (wn * (t - s)).cos()) / wn;
+                let stop = if t > end {
+                    -rate_end * (wn * (t - end)).sin()
+                } else {
+                    0.0
+                };
+                // The response to the drive's second derivative, a ω² cos ωτ and the stop.
+                let accelerated = a * w * w * cosine + stop;
+                let response = match self.drive {
+                    SloshingDrive::Sway => accelerated,
+                    SloshingDrive::Roll { axis_height } => {
+                        let z_o = axis_height - self.depth;
+                        let s_n = z_o + 2.0 / k * (0.5 * k * self.depth).tanh();
+                        // g θ with θ = a (1 − cos ωτ) while driven and θ_end after.
+                        SLOSHING_G * (a * (during - cosine) + theta_end * after) + s_n * accelerated
+                    }
+                };
+                weight * response / wn * (k * x).cos()
             })
             .sum()
     }
 }
 
 /// A 2D sloshing tank: still water h deep in a tank L long and 2h high (the moving
-/// obstacle `tank`, walls 4 l₀ thick) that the [`SloshingTank`]'s drive sways along x,
+/// obstacle `tank`, walls 4 l₀ thick) that the [`SloshingTank`]'s drive sways along x or
+/// rolls ([`SloshingTank::kinematics`]),
 /// with two water-level gauges carried by the tank, `left` and `right`, l₀ inside its
 /// end walls ([`Probe::carried_by`]; each reads the highest fluid particle within l₀ of
 /// its line). The pressure gradient is the piezometric form
@@ -484,7 +550,7 @@ impl SloshingTank {
 ///
 /// [`BuildError::InvalidParameter`](crate::BuildError::InvalidParameter) naming the
 /// field for a length, depth, amplitude, frequency, number of cycles or l₀ that is not
-/// finite and positive.
+/// finite and positive, or a roll axis's height that is not finite.
 pub fn sloshing_tank_2d(tank: SloshingTank) -> Result<SimulationBuilder<DVec2>, crate::BuildError> {
     let SloshingTank {
         length,
@@ -510,7 +576,27 @@ pub fn sloshing_tank_2d(tank: SloshingTank) -> Result<SimulationBuilder<DVec2>, 
         }
     }
     let wall = 4.0 * l0;
-    let margin = wall + 2.0 * amplitude + 2.0 * l0;
+    let (margin, low, high) = match tank.drive {
+        SloshingDrive::Sway => (wall + 2.0 * amplitude + 2.0 * l0, wall + 2.0 * l0, 4.0 * h),
+        SloshingDrive::Roll { axis_height } => {
+            if !axis_height.is_finite() {
+                return Err(crate::BuildError::InvalidParameter {
+                    field: "SloshingDrive::Roll::axis_height",
+                    value: axis_height,
+                    expected: "finite",
+                });
+            }
+            // The farthest a corner of the tank moves while it turns by up to 2a.
+            let lever =
+                (0.5 * length + wall).hypot((2.0 * h + wall - axis_height).max(axis_height + wall));
+            let reach = 2.0 * amplitude.min(std::f64::consts::FRAC_PI_2) * lever;
+            (
+                wall + 2.0 * l0 + reach,
+                wall + 2.0 * l0 + reach,
+                4.0 * h + reach,
+            )
+        }
+    };
     Ok(Simulation::<DVec2>::builder()
         .parameters(Parameters {
             l0,
@@ -522,15 +608,12 @@ pub fn sloshing_tank_2d(tank: SloshingTank) -> Result<SimulationBuilder<DVec2>, 
         .moving_obstacle(
             "tank",
             Tank::new(DVec2::ZERO, DVec2::new(length, 2.0 * h), wall),
-            move |t: f64| {
-                let (x, u) = tank.sway(t);
-                crate::dynamics::Kinematics::translation(DVec2::new(x, 0.0), DVec2::new(u, 0.0))
-            },
+            move |t: f64| tank.kinematics(t),
         )
         .probe(Probe::water_level("left", DVec2::new(l0, 0.0)).carried_by("tank"))
         .probe(Probe::water_level("right", DVec2::new(length - l0, 0.0)).carried_by("tank"))
         .domain(Aabb::new(
-            DVec2::new(-margin, -wall - 2.0 * l0),
-            DVec2::new(length + margin, 4.0 * h),
+            DVec2::new(-margin, -low),
+            DVec2::new(length + margin, high),
         )))
 }

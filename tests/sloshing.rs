@@ -5,7 +5,7 @@
 mod series;
 
 use approx::assert_relative_eq;
-use mps::cases::{SloshingTank, sloshing_tank_2d};
+use mps::cases::{SloshingDrive, SloshingTank, sloshing_tank_2d};
 use mps::dynamics::Kinematics;
 use mps::glam::DVec2;
 use mps::scene::geometry::{Aabb, BoxShape, Tank};
@@ -181,4 +181,66 @@ fn a_tilted_tank_keeps_its_water_level_in_the_world() {
     println!("gauges' difference {mean:.4} m, level water {expected:.4} m");
     approx::assert_abs_diff_eq!(mean, expected, epsilon = 0.5 * l0);
     assert_eq!(sim.left_domain(), 0);
+}
+
+/// The case's tank at h/15 rolled instead of swayed: θ = a (1 − cos ω₁t), a = 1°, for
+/// one period about the middle of its floor, then held. Its tilt and its turning walls
+/// (the theory's g θ + Sₙ θ̈) drive the water as a 5 mm sway does; while driven, the
+/// carried gauges' antisymmetric level (smoothed over T₁/20) follows the linear theory to
+/// an RMS difference of 15% of the theory's (measured 9.1%), and the free sloshing after
+/// it has the theory's period within 2% (measured −1.5%) and the theory's height in each
+/// of its first four half-waves within 20% (measured +1.5 to −12.2%).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 3.9 s run: release tier")]
+fn a_rolled_tank_sloshes_as_linear_theory_says() {
+    let tank = SloshingTank {
+        drive: SloshingDrive::Roll { axis_height: 0.0 },
+        amplitude: 1f64.to_radians(),
+        l0: 0.01,
+        ..SloshingTank::default()
+    };
+    let t1 = std::f64::consts::TAU / tank.natural_frequency(1);
+    let mut sim = sloshing_tank_2d(tank).unwrap().build().unwrap();
+    let (x_left, x_right) = (tank.l0, tank.length - tank.l0);
+    let (mut times, mut odd, mut theory) = (vec![], vec![], vec![]);
+    while sim.time() < tank.drive_end() + 2.5 * t1 + 0.1 {
+        sim.step().unwrap();
+        let t = sim.time();
+        let level = |name: &str| sim.probe(name).unwrap()[0] - tank.depth;
+        times.push(t);
+        odd.push(0.5 * (level("left") - level("right")));
+        theory.push(0.5 * (tank.linear_elevation(x_left, t) - tank.linear_elevation(x_right, t)));
+    }
+    assert_eq!(sim.left_domain(), 0);
+    let smooth = series::moving_average(&times, &odd, t1 / 20.0);
+    let after = tank.drive_end();
+    let (mut difference, mut size) = (0.0, 0.0);
+    for k in 0..times.len() {
+        if times[k] < after {
+            difference += (smooth[k] - theory[k]).powi(2);
+            size += theory[k].powi(2);
+        }
+    }
+    let driven = (difference / size).sqrt();
+    println!("driven: RMS difference {driven:.3} of the theory's");
+    assert!(driven < 0.15, "{driven}");
+    let model = series::zero_crossings(&times, &smooth, after, 0.25 * t1);
+    let exact = series::zero_crossings(&times, &theory, after, 0.25 * t1);
+    assert!(
+        model.len() >= 5 && exact.len() >= 5,
+        "{model:?} / {exact:?}"
+    );
+    let period = |x: &[f64]| 2.0 * (x[4] - x[0]) / 4.0;
+    println!(
+        "period {:.4} s, linear theory {:.4} s",
+        period(&model),
+        period(&exact)
+    );
+    assert_relative_eq!(period(&model), period(&exact), max_relative = 0.02);
+    let heights = series::half_wave_heights(&times, &smooth, &model[..5]);
+    let expected = series::half_wave_heights(&times, &theory, &exact[..5]);
+    for (k, (h, e)) in heights.iter().zip(&expected).enumerate() {
+        println!("half-wave {}: {h:.5} m, linear theory {e:.5} m", k + 1);
+        assert_relative_eq!(*h, *e, max_relative = 0.2);
+    }
 }
