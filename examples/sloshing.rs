@@ -1,10 +1,11 @@
-//! Sloshing in a swayed tank against linear potential theory (docs/validation.md,
-//! "Sloshing in a swayed tank"). The tank of `mps::cases::sloshing_tank_2d` (L = 0.6 m,
-//! h = 0.15 m by default) is swayed by x_T = a (1 − cos ωt) for `--cycles` periods at
-//! `--ratio` × ω₁ and then held; its two carried gauges read the water level l₀ inside
-//! each end wall. The antisymmetric part of the two, (η_left − η_right)/2, holds the odd
-//! (sway) modes only and no second-order even part; it is compared with the linear
-//! modal solution (`SloshingTank::linear_elevation`) at the gauges' points.
+//! Sloshing in a swayed or rolled tank against linear potential theory
+//! (docs/validation.md, "Sloshing in a swayed or rolled tank"). The tank of
+//! `mps::cases::sloshing_tank_2d` (L = 0.6 m, h = 0.15 m by default) is swayed by
+//! x_T = a (1 − cos ωt) (or rolled, `--roll`) for `--cycles` periods at `--ratio` × ω₁
+//! and then held; its two carried gauges read the water level l₀ inside each end wall. The antisymmetric part of the two, (η_left − η_right)/2, holds the odd
+//! modes (the ones sway and roll excite) and none of the second-order even part; it is
+//! compared with the linear modal solution (`SloshingTank::linear_elevation`) at the
+//! gauges' points.
 //!
 //! `cargo run --release --example sloshing [-- --l0 0.005 --amplitude 0.005 --ratio 1
 //! --cycles 1 --end 6 --gradient piezometric --out out/sloshing]`; `--roll H --angle A`

@@ -541,10 +541,11 @@ impl SloshingTank {
 /// end walls ([`Probe::carried_by`]; each reads the highest fluid particle within l₀ of
 /// its line). The pressure gradient is the piezometric form
 /// ([`GradientForm::MinimumPiezometric`]): with the minimum-pressure form the free
-/// sloshing's height fell to a third in four periods at h/30, where the piezometric form
-/// kept it within 25% of linear theory and its period within 1% (docs/validation.md,
-/// "Sloshing in a swayed tank"). The domain holds the tank's path and reaches 4h up; a
-/// particle thrown out of it is removed and counted ([`Outflow::Remove`]).
+/// sloshing's height fell to 38% of linear theory's in four periods at h/30, where the
+/// piezometric form kept it within 18% and its period within 0.1% (docs/validation.md,
+/// "Sloshing in a swayed or rolled tank"). The domain holds the tank's path and reaches
+/// 4h up (more for a roll, by the corners' reach); a particle thrown out of it is removed
+/// and counted ([`Outflow::Remove`]).
 ///
 /// # Errors
 ///

@@ -1,5 +1,6 @@
-//! Sloshing in a swayed tank against linear potential theory: a moving tank carries its
-//! water and its gauges (docs/validation.md, "Sloshing in a swayed tank").
+//! Sloshing in a swayed or rolled tank against linear potential theory: a moving tank
+//! carries its water and its gauges (docs/validation.md, "Sloshing in a swayed or rolled
+//! tank").
 
 #[path = "../examples/common/series.rs"]
 mod series;
