@@ -12,25 +12,27 @@ use mps::glam::DVec2;
 use mps::scene::geometry::{Aabb, BoxShape, Tank};
 use mps::{Probe, Simulation};
 
-/// The case's tank (L = 0.6 m, h = 0.15 m, l₀ = h/30) swayed for one period at its first
-/// natural frequency with a = 5 mm, then held: the free sloshing that follows, read from
-/// the antisymmetric part of the two carried gauges (smoothed over T₁/20, the jitter of
-/// one particle's height), has the period of linear theory within 2% (measured +0.1%;
-/// the weakly nonlinear correction at k₁η = 0.07 is of the order of (k₁η)² ≈ 0.5%), and
-/// each of its first five half-waves the theory's height within 25% (measured 5–18% low:
-/// standard MPS damps the wave numerically, by about a sixth in two periods at this
-/// spacing). No particle leaves the tank.
-#[test]
-#[cfg_attr(debug_assertions, ignore = "a 4.3 s run: release tier")]
-fn a_swayed_tank_sloshes_at_the_period_and_height_of_linear_theory() {
-    let tank = SloshingTank::default();
+/// A run of a sloshing tank, sampled after every step: the antisymmetric part of its two
+/// carried gauges, (η_left − η_right)/2, smoothed over T₁/20 (the jitter of one
+/// particle's height), and the linear theory's at the same points.
+struct Run {
+    times: Vec<f64>,
+    smooth: Vec<f64>,
+    theory: Vec<f64>,
+    /// T₁ (s).
+    t1: f64,
+    /// When the drive stopped (s).
+    after: f64,
+}
+
+/// Runs `tank`'s case until `periods` of T₁ (and 0.1 s) after its drive stopped; no
+/// particle may leave the tank, no level be other than finite.
+fn run(tank: SloshingTank, periods: f64) -> Run {
     let t1 = std::f64::consts::TAU / tank.natural_frequency(1);
     let mut sim = sloshing_tank_2d(tank).unwrap().build().unwrap();
-    let fluid = sim.fluid_count();
     let (x_left, x_right) = (tank.l0, tank.length - tank.l0);
-    let end = tank.drive_end() + 3.0 * t1 + 0.1;
     let (mut times, mut odd, mut theory) = (vec![], vec![], vec![]);
-    while sim.time() < end {
+    while sim.time() < tank.drive_end() + periods * t1 + 0.1 {
         sim.step().unwrap();
         let t = sim.time();
         let level = |name: &str| sim.probe(name).unwrap()[0] - tank.depth;
@@ -38,29 +40,55 @@ fn a_swayed_tank_sloshes_at_the_period_and_height_of_linear_theory() {
         odd.push(0.5 * (level("left") - level("right")));
         theory.push(0.5 * (tank.linear_elevation(x_left, t) - tank.linear_elevation(x_right, t)));
     }
-    assert_eq!(sim.fluid_count(), fluid);
+    assert_eq!(sim.left_domain(), 0);
     assert!(odd.iter().all(|v| v.is_finite()));
     let smooth = series::moving_average(&times, &odd, t1 / 20.0);
-    let after = tank.drive_end();
-    let model = series::zero_crossings(&times, &smooth, after, 0.25 * t1);
-    let exact = series::zero_crossings(&times, &theory, after, 0.25 * t1);
-    assert!(
-        model.len() >= 6 && exact.len() >= 6,
-        "{model:?} / {exact:?}"
-    );
-    let period = |x: &[f64]| 2.0 * (x[5] - x[0]) / 5.0;
-    println!(
-        "period {:.4} s, linear theory {:.4} s",
-        period(&model),
-        period(&exact)
-    );
-    assert_relative_eq!(period(&model), period(&exact), max_relative = 0.02);
-    let heights = series::half_wave_heights(&times, &smooth, &model[..6]);
-    let expected = series::half_wave_heights(&times, &theory, &exact[..6]);
-    for (k, (h, e)) in heights.iter().zip(&expected).enumerate() {
-        println!("half-wave {}: {h:.5} m, linear theory {e:.5} m", k + 1);
-        assert_relative_eq!(*h, *e, max_relative = 0.25);
+    Run {
+        times,
+        smooth,
+        theory,
+        t1,
+        after: tank.drive_end(),
     }
+}
+
+impl Run {
+    /// Asserts the free sloshing's first `half_waves`: their period within 2% of the
+    /// theory's (from its own zero crossings) and each one's height within `tolerance`
+    /// of the theory's.
+    fn assert_free_sloshing(&self, half_waves: usize, tolerance: f64) {
+        let model = series::zero_crossings(&self.times, &self.smooth, self.after, 0.25 * self.t1);
+        let exact = series::zero_crossings(&self.times, &self.theory, self.after, 0.25 * self.t1);
+        let n = half_waves;
+        assert!(model.len() > n && exact.len() > n, "{model:?} / {exact:?}");
+        let period = |x: &[f64]| 2.0 * (x[n] - x[0]) / n as f64;
+        println!(
+            "period {:.4} s, linear theory {:.4} s",
+            period(&model),
+            period(&exact)
+        );
+        assert_relative_eq!(period(&model), period(&exact), max_relative = 0.02);
+        let heights = series::half_wave_heights(&self.times, &self.smooth, &model[..=n]);
+        let expected = series::half_wave_heights(&self.times, &self.theory, &exact[..=n]);
+        for (k, (h, e)) in heights.iter().zip(&expected).enumerate() {
+            println!("half-wave {}: {h:.5} m, linear theory {e:.5} m", k + 1);
+            assert_relative_eq!(*h, *e, max_relative = tolerance);
+        }
+    }
+}
+
+/// The case's tank (L = 0.6 m, h = 0.15 m, l₀ = h/30) swayed for one period at its first
+/// natural frequency with a = 5 mm, then held: the free sloshing that follows, read from
+/// the antisymmetric part of the two carried gauges (smoothed over T₁/20, the jitter of
+/// one particle's height), has the period of linear theory within 2% (measured −0.6%;
+/// the weakly nonlinear correction at k₁η = 0.07 is of the order of (k₁η)² ≈ 0.5%), and
+/// each of its first five half-waves the theory's height within 25% (measured 5–18% low:
+/// standard MPS damps the wave numerically, by about a sixth in two periods at this
+/// spacing). No particle leaves the tank.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 4.3 s run: release tier")]
+fn a_swayed_tank_sloshes_at_the_period_and_height_of_linear_theory() {
+    run(SloshingTank::default(), 3.0).assert_free_sloshing(5, 0.25);
 }
 
 /// The linear theory itself: before the drive starts nothing moves; at resonance the
@@ -194,54 +222,24 @@ fn a_tilted_tank_keeps_its_water_level_in_the_world() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 3.9 s run: release tier")]
 fn a_rolled_tank_sloshes_as_linear_theory_says() {
-    let tank = SloshingTank {
-        drive: SloshingDrive::Roll { axis_height: 0.0 },
-        amplitude: 1f64.to_radians(),
-        l0: 0.01,
-        ..SloshingTank::default()
-    };
-    let t1 = std::f64::consts::TAU / tank.natural_frequency(1);
-    let mut sim = sloshing_tank_2d(tank).unwrap().build().unwrap();
-    let (x_left, x_right) = (tank.l0, tank.length - tank.l0);
-    let (mut times, mut odd, mut theory) = (vec![], vec![], vec![]);
-    while sim.time() < tank.drive_end() + 2.5 * t1 + 0.1 {
-        sim.step().unwrap();
-        let t = sim.time();
-        let level = |name: &str| sim.probe(name).unwrap()[0] - tank.depth;
-        times.push(t);
-        odd.push(0.5 * (level("left") - level("right")));
-        theory.push(0.5 * (tank.linear_elevation(x_left, t) - tank.linear_elevation(x_right, t)));
-    }
-    assert_eq!(sim.left_domain(), 0);
-    let smooth = series::moving_average(&times, &odd, t1 / 20.0);
-    let after = tank.drive_end();
+    let run = run(
+        SloshingTank {
+            drive: SloshingDrive::Roll { axis_height: 0.0 },
+            amplitude: 1f64.to_radians(),
+            l0: 0.01,
+            ..SloshingTank::default()
+        },
+        2.5,
+    );
     let (mut difference, mut size) = (0.0, 0.0);
-    for k in 0..times.len() {
-        if times[k] < after {
-            difference += (smooth[k] - theory[k]).powi(2);
-            size += theory[k].powi(2);
+    for k in 0..run.times.len() {
+        if run.times[k] < run.after {
+            difference += (run.smooth[k] - run.theory[k]).powi(2);
+            size += run.theory[k].powi(2);
         }
     }
     let driven = (difference / size).sqrt();
     println!("driven: RMS difference {driven:.3} of the theory's");
     assert!(driven < 0.15, "{driven}");
-    let model = series::zero_crossings(&times, &smooth, after, 0.25 * t1);
-    let exact = series::zero_crossings(&times, &theory, after, 0.25 * t1);
-    assert!(
-        model.len() >= 5 && exact.len() >= 5,
-        "{model:?} / {exact:?}"
-    );
-    let period = |x: &[f64]| 2.0 * (x[4] - x[0]) / 4.0;
-    println!(
-        "period {:.4} s, linear theory {:.4} s",
-        period(&model),
-        period(&exact)
-    );
-    assert_relative_eq!(period(&model), period(&exact), max_relative = 0.02);
-    let heights = series::half_wave_heights(&times, &smooth, &model[..5]);
-    let expected = series::half_wave_heights(&times, &theory, &exact[..5]);
-    for (k, (h, e)) in heights.iter().zip(&expected).enumerate() {
-        println!("half-wave {}: {h:.5} m, linear theory {e:.5} m", k + 1);
-        assert_relative_eq!(*h, *e, max_relative = 0.2);
-    }
+    run.assert_free_sloshing(4, 0.2);
 }

@@ -341,18 +341,7 @@ impl<V: Vector> Probe<V> {
         let fluid = &s.positions[..s.fluid];
         match self.kind {
             ProbeKind::Velocity { point, radius } => {
-                let (mut sum, mut n) = (V::ZERO, 0usize);
-                for (i, p) in fluid.iter().enumerate() {
-                    if (*p - point).length_squared() < radius * radius {
-                        sum += s.velocities[i];
-                        n += 1;
-                    }
-                }
-                let mean = if n > 0 {
-                    sum * (1.0 / n as f64)
-                } else {
-                    V::ZERO
-                };
+                let mean = mean_within(fluid, point, radius, |j| s.velocities[j]);
                 out.extend((0..V::DIM).map(|k| mean.get(k)));
             }
             ProbeKind::Pressure { point, radius } => {
@@ -360,16 +349,7 @@ impl<V: Vector> Probe<V> {
             }
             ProbeKind::PointVelocity { point, radius } => {
                 let r_max = radius.unwrap_or(s.re);
-                let (mut wu, mut ws) = (V::ZERO, 0.0);
-                for (i, p) in fluid.iter().enumerate() {
-                    let r = (*p - point).length();
-                    if r < r_max {
-                        let w = (1.0 - r / r_max).powi(2);
-                        wu += s.velocities[i] * w;
-                        ws += w;
-                    }
-                }
-                let u = if ws > 0.0 { wu * (1.0 / ws) } else { V::ZERO };
+                let u = weighted_within(fluid, point, r_max, |j| s.velocities[j]);
                 out.extend((0..V::DIM).map(|k| u.get(k)));
             }
             ProbeKind::WallPressure {
@@ -413,33 +393,12 @@ impl<V: Vector> Probe<V> {
         let relative = |j: usize| kin.rotate_back(s.velocities[j] - kin.velocity_at(fluid[j]));
         match self.kind {
             ProbeKind::Velocity { point, radius } => {
-                let at = kin.place(point);
-                let (mut sum, mut n) = (V::ZERO, 0usize);
-                for (j, p) in fluid.iter().enumerate() {
-                    if (*p - at).length_squared() < radius * radius {
-                        sum += relative(j);
-                        n += 1;
-                    }
-                }
-                let mean = if n > 0 {
-                    sum * (1.0 / n as f64)
-                } else {
-                    V::ZERO
-                };
+                let mean = mean_within(fluid, kin.place(point), radius, relative);
                 out.extend((0..V::DIM).map(|k| mean.get(k)));
             }
             ProbeKind::PointVelocity { point, radius } => {
-                let (at, r_max) = (kin.place(point), radius.unwrap_or(s.re));
-                let (mut wu, mut ws) = (V::ZERO, 0.0);
-                for (j, p) in fluid.iter().enumerate() {
-                    let r = (*p - at).length();
-                    if r < r_max {
-                        let w = (1.0 - r / r_max).powi(2);
-                        wu += relative(j) * w;
-                        ws += w;
-                    }
-                }
-                let u = if ws > 0.0 { wu * (1.0 / ws) } else { V::ZERO };
+                let r_max = radius.unwrap_or(s.re);
+                let u = weighted_within(fluid, kin.place(point), r_max, relative);
                 out.extend((0..V::DIM).map(|k| u.get(k)));
             }
             ProbeKind::Pressure { point, radius } => {
@@ -473,6 +432,38 @@ impl<V: Vector> Probe<V> {
             }
         }
     }
+}
+
+/// The mean of `value(j)` over the fluid particles j within `radius` of `at` (see
+/// [`ProbeKind::Velocity`]); zero when none is there.
+fn mean_within<V: Vector>(fluid: &[V], at: V, radius: f64, value: impl Fn(usize) -> V) -> V {
+    let (mut sum, mut n) = (V::ZERO, 0usize);
+    for (j, p) in fluid.iter().enumerate() {
+        if (*p - at).length_squared() < radius * radius {
+            sum += value(j);
+            n += 1;
+        }
+    }
+    if n > 0 {
+        sum * (1.0 / n as f64)
+    } else {
+        V::ZERO
+    }
+}
+
+/// The mean of `value(j)` over the fluid particles j within R = `r_max` of `at`,
+/// weighted by (1 − r/R)² (see [`ProbeKind::PointVelocity`]); zero when none is there.
+fn weighted_within<V: Vector>(fluid: &[V], at: V, r_max: f64, value: impl Fn(usize) -> V) -> V {
+    let (mut wu, mut ws) = (V::ZERO, 0.0);
+    for (j, p) in fluid.iter().enumerate() {
+        let r = (*p - at).length();
+        if r < r_max {
+            let w = (1.0 - r / r_max).powi(2);
+            wu += value(j) * w;
+            ws += w;
+        }
+    }
+    if ws > 0.0 { wu * (1.0 / ws) } else { V::ZERO }
 }
 
 /// The weighted mean pressure of the particles within `r_max` of `point` (see
