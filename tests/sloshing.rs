@@ -243,3 +243,30 @@ fn a_rolled_tank_sloshes_as_linear_theory_says() {
     assert!(driven < 0.15, "{driven}");
     run.assert_free_sloshing(4, 0.2);
 }
+
+/// The roll theory in its quasi-static limit: a tank tilted slowly (ω = ω₁/20) keeps its
+/// water level in the world, so in its frame the surface is the line η = θ (L/2 − x)
+/// (up at the left wall when the right end rises). Half a cycle tilts it to 2a and holds
+/// it there, and the surface stays tilted (its sloshing after so slow a drive is below
+/// 1% of the tilt). The odd modes to n = 99 sum the line to within 1% of θ L/2.
+#[test]
+fn the_roll_theory_keeps_the_water_level_under_a_slow_tilt() {
+    let tank = SloshingTank {
+        drive: SloshingDrive::Roll { axis_height: 0.0 },
+        amplitude: 0.01,
+        cycles: 0.5,
+        ..SloshingTank::default()
+    };
+    let tank = SloshingTank {
+        frequency: Some(tank.natural_frequency(1) / 20.0),
+        ..tank
+    };
+    let scale = tank.amplitude * tank.length;
+    for t in [0.25, 0.5, 1.0, 2.0].map(|f| f * tank.drive_end()) {
+        let theta = tank.drive_at(t).0;
+        for x in [0.0, 0.1, 0.2] {
+            let level = theta * (0.5 * tank.length - x);
+            approx::assert_abs_diff_eq!(tank.linear_elevation(x, t), level, epsilon = 0.01 * scale);
+        }
+    }
+}
