@@ -202,16 +202,7 @@ fn main() -> Result<(), failure::Failure> {
             "free sloshing: fewer than three zero crossings after {after:.3} s"
         )?;
     }
-    let rms = |from: f64, to: f64| {
-        let (mut d, mut r) = (0.0, 0.0);
-        for k in 0..times.len() {
-            if (from..to).contains(&times[k]) {
-                d += (smooth[k] - theory[k]).powi(2);
-                r += theory[k].powi(2);
-            }
-        }
-        (d / r).sqrt()
-    };
+    let rms = |from: f64, to: f64| series::relative_rms(&times, &smooth, &theory, (from, to));
     let free = if after < o.end {
         format!("{:.3}", rms(after, f64::INFINITY))
     } else {

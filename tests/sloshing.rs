@@ -7,10 +7,6 @@ mod series;
 
 use approx::assert_relative_eq;
 use mps::cases::{SloshingDrive, SloshingTank, sloshing_tank_2d};
-use mps::dynamics::Kinematics;
-use mps::glam::DVec2;
-use mps::scene::geometry::{Aabb, BoxShape, Tank};
-use mps::{Probe, Simulation};
 
 /// A run of a sloshing tank, sampled after every step: the antisymmetric part of its two
 /// carried gauges, (η_left − η_right)/2, smoothed over T₁/20 (the jitter of one
@@ -161,43 +157,18 @@ fn a_sloshing_tank_without_a_length_is_refused() {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 5 s run: release tier")]
 fn a_tilted_tank_keeps_its_water_level_in_the_world() {
+    // Half a cycle of roll, θ = (θ₀/2)(1 − cos ωt) with ω = π/3 s, is the slow tilt to θ₀.
+    let (tilt, ramp) = (5f64.to_radians(), 3.0);
     let tank = SloshingTank {
+        drive: SloshingDrive::Roll { axis_height: 0.0 },
+        amplitude: 0.5 * tilt,
+        frequency: Some(std::f64::consts::PI / ramp),
+        cycles: 0.5,
         l0: 0.01,
         ..SloshingTank::default()
     };
     let (l0, len) = (tank.l0, tank.length);
-    let (tilt, ramp) = (5f64.to_radians(), 3.0);
-    let pivot = DVec2::new(0.5 * len, 0.0);
-    let builder = sloshing_tank_2d(tank).unwrap();
-    // The case's scene with the tank turned instead of swayed: the same shapes and
-    // gauges, another motion.
-    let mut sim = Simulation::<DVec2>::builder()
-        .parameters(*builder.parameters_ref())
-        .fluid(BoxShape::new(DVec2::ZERO, DVec2::new(len, tank.depth)))
-        .moving_obstacle(
-            "tank",
-            Tank::new(DVec2::ZERO, DVec2::new(len, 2.0 * tank.depth), 4.0 * l0),
-            move |t: f64| {
-                let s = (std::f64::consts::PI * t.min(ramp) / ramp).sin_cos();
-                let rate = if t < ramp {
-                    0.5 * tilt * std::f64::consts::PI / ramp * s.0
-                } else {
-                    0.0
-                };
-                Kinematics::planar(
-                    pivot,
-                    DVec2::ZERO,
-                    0.5 * tilt * (1.0 - s.1),
-                    DVec2::ZERO,
-                    rate,
-                )
-            },
-        )
-        .probe(Probe::water_level("left", DVec2::new(l0, 0.0)).carried_by("tank"))
-        .probe(Probe::water_level("right", DVec2::new(len - l0, 0.0)).carried_by("tank"))
-        .domain(Aabb::new(DVec2::new(-0.2, -0.2), DVec2::new(0.8, 0.6)))
-        .build()
-        .unwrap();
+    let mut sim = sloshing_tank_2d(tank).unwrap().build().unwrap();
     let mut differences = Vec::new();
     while sim.time() < ramp + 2.0 {
         sim.step().unwrap();
@@ -231,14 +202,7 @@ fn a_rolled_tank_sloshes_as_linear_theory_says() {
         },
         2.5,
     );
-    let (mut difference, mut size) = (0.0, 0.0);
-    for k in 0..run.times.len() {
-        if run.times[k] < run.after {
-            difference += (run.smooth[k] - run.theory[k]).powi(2);
-            size += run.theory[k].powi(2);
-        }
-    }
-    let driven = (difference / size).sqrt();
+    let driven = series::relative_rms(&run.times, &run.smooth, &run.theory, (0.0, run.after));
     println!("driven: RMS difference {driven:.3} of the theory's");
     assert!(driven < 0.15, "{driven}");
     run.assert_free_sloshing(4, 0.2);

@@ -184,3 +184,21 @@ pub fn half_wave_heights(times: &[f64], values: &[f64], crossings: &[f64]) -> Ve
         })
         .collect()
 }
+
+/// √(Σ (modelₖ − referenceₖ)² / Σ referenceₖ²) over the samples with tₖ in [`from`, `to`):
+/// the RMS of the difference over the RMS of the reference, both sampled at `times`.
+pub fn relative_rms(
+    times: &[f64],
+    model: &[f64],
+    reference: &[f64],
+    (from, to): (f64, f64),
+) -> f64 {
+    let (mut difference, mut size) = (0.0, 0.0);
+    for k in 0..times.len() {
+        if (from..to).contains(&times[k]) {
+            difference += (model[k] - reference[k]).powi(2);
+            size += reference[k].powi(2);
+        }
+    }
+    (difference / size).sqrt()
+}
