@@ -1078,7 +1078,9 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             let carrier = carrier.map(|k| {
                 let body = &self.scene.bodies.list[k];
                 Carrier {
-                    kinematics: body.drive.kinematics(self.state.time),
+                    // Where the last placement put it (the motion is not asked again).
+                    kinematics: self.scene.solids.poses[body.solid]
+                        .unwrap_or_else(|| body.drive.kinematics(self.state.time)),
                     acceleration: body.obstacle.map_or(RigidAcceleration::NONE, |o| {
                         self.scene.obstacles[o].acceleration
                     }),
